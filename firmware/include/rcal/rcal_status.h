@@ -1,0 +1,29 @@
+/// The one status enum every fallible rcal function returns.
+#ifndef RCAL_STATUS_H
+#define RCAL_STATUS_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/// RCAL_OK is 0; failures are negative. -1 is skipped on purpose so that a stray -1
+/// from foreign code cannot pass for one of ours.
+typedef enum {
+    RCAL_OK = 0,
+    RCAL_E_ARG = -2,         ///< argument outside its documented domain (count, type, option)
+    RCAL_E_NONFINITE = -3,   ///< a NaN or Inf among the inputs
+    RCAL_E_RANGE = -4,       ///< a value outside its tolerance (e.g. a rotation not orthonormal)
+    RCAL_E_SINGULAR = -5,    ///< a matrix too ill-conditioned to use
+    RCAL_E_MSG_FORMAT = -6,  ///< a message of wrong size or fingerprint
+    RCAL_E_MSG_VERSION = -7  ///< a message of an unsupported version
+} rcal_status_t;
+
+/// Returns a static, human-readable name of status (never NULL; "unknown" for values
+/// outside the enum). Cannot fail by contract. No allocation.
+const char* rcal_status_str(rcal_status_t status);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* RCAL_STATUS_H */

@@ -1,0 +1,134 @@
+/* Internal helpers shared by the firmware sources; never installed, never included by
+ * users. Everything here is static inline so the only exported symbols stay rcal_*. */
+#ifndef RCAL_INTERNAL_H
+#define RCAL_INTERNAL_H
+
+#include <math.h>
+#include <stddef.h>
+#include <stdint.h>
+
+#include "rcal/rcal_config.h"
+#include "rcal/rcal_model.h"
+
+#if RCAL_SINGLE_PRECISION
+#define RCAL_SIN sinf
+#define RCAL_COS cosf
+#define RCAL_SQRT sqrtf
+#define RCAL_ATAN2 atan2f
+#define RCAL_FABS fabsf
+#else
+#define RCAL_SIN sin
+#define RCAL_COS cos
+#define RCAL_SQRT sqrt
+#define RCAL_ATAN2 atan2
+#define RCAL_FABS fabs
+#endif
+
+/* isfinite is a compiler builtin on gcc/clang with glibc and newlib: no library call. */
+static inline int real_is_finite(const rcal_real_t x)
+{
+    return isfinite(x) ? 1 : 0;
+}
+
+static inline rcal_real_t vec3_dot(const rcal_real_t a[3], const rcal_real_t b[3])
+{
+    return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+}
+
+static inline void vec3_cross(const rcal_real_t a[3], const rcal_real_t b[3], rcal_real_t out[3])
+{
+    out[0] = a[1] * b[2] - a[2] * b[1];
+    out[1] = a[2] * b[0] - a[0] * b[2];
+    out[2] = a[0] * b[1] - a[1] * b[0];
+}
+
+/* sin and cos of one angle, in bounded, data-independent time for the real-time loop
+ * (libm's sincos has slow paths and costs about 3x more). Cody-Waite reduction by
+ * pi/2 split into three constants (the first two have few enough bits that k * P1 and
+ * k * P2 are exact for |x| <= SINCOS_LIMIT), then the Taylor series of sin and cos on
+ * [-pi/4, pi/4], truncated where the next term is below half an ulp. Arguments beyond
+ * the limit (never a joint angle) and NaN go to libm. */
+#if RCAL_SINGLE_PRECISION
+#define SINCOS_LIMIT RCAL_REAL_C(4000.0)
+#define PIO2_1 RCAL_REAL_C(1.5703125)
+#define PIO2_2 RCAL_REAL_C(0.0004837512969970703)
+#define PIO2_3 RCAL_REAL_C(7.549790126404332e-08)
+#else
+#define SINCOS_LIMIT RCAL_REAL_C(1.0e5)
+#define PIO2_1 RCAL_REAL_C(1.5707963267341256)
+#define PIO2_2 RCAL_REAL_C(6.077100506303966e-11)
+#define PIO2_3 RCAL_REAL_C(2.0222662487959506e-21)
+#endif
+#define TWO_OVER_PI RCAL_REAL_C(0.6366197723675814)
+#if RCAL_SINGLE_PRECISION
+#define ROUND_MAGIC RCAL_REAL_C(12582912.0)
+#else
+#define ROUND_MAGIC RCAL_REAL_C(6755399441055744.0)
+#endif
+
+static inline void real_sincos(const rcal_real_t x, rcal_real_t* const s, rcal_real_t* const c)
+{
+    if (!(RCAL_FABS(x) <= SINCOS_LIMIT)) {
+        *s = RCAL_SIN(x);
+        *c = RCAL_COS(x);
+        return;
+    }
+    /* Nearest integer by the 1.5 * 2^(mantissa bits) trick: branch-free (a sign test
+     * mispredicts on random angles) and exact in round-to-nearest, the mode of every
+     * FPU we target (SSE2, VFP); x87 excess precision would break it. */
+    const rcal_real_t kf = (x * TWO_OVER_PI + ROUND_MAGIC) - ROUND_MAGIC;
+    const int32_t k = (int32_t)kf;
+    const rcal_real_t r = ((x - kf * PIO2_1) - kf * PIO2_2) - kf * PIO2_3;
+    const rcal_real_t z = r * r;
+#if RCAL_SINGLE_PRECISION
+    const rcal_real_t sp = RCAL_REAL_C(-1.0 / 6.0) +
+                           z * (RCAL_REAL_C(1.0 / 120.0) + z * (RCAL_REAL_C(-1.0 / 5040.0) + z * RCAL_REAL_C(1.0 / 362880.0)));
+    const rcal_real_t cp =
+        RCAL_REAL_C(-0.5) +
+        z * (RCAL_REAL_C(1.0 / 24.0) +
+             z * (RCAL_REAL_C(-1.0 / 720.0) + z * (RCAL_REAL_C(1.0 / 40320.0) + z * RCAL_REAL_C(-1.0 / 3628800.0))));
+#else
+    const rcal_real_t sp =
+        RCAL_REAL_C(-1.0 / 6.0) +
+        z * (RCAL_REAL_C(1.0 / 120.0) +
+             z * (RCAL_REAL_C(-1.0 / 5040.0) +
+                  z * (RCAL_REAL_C(1.0 / 362880.0) +
+                       z * (RCAL_REAL_C(-1.0 / 39916800.0) +
+                            z * (RCAL_REAL_C(1.0 / 6227020800.0) + z * RCAL_REAL_C(-1.0 / 1307674368000.0))))));
+    const rcal_real_t cp =
+        RCAL_REAL_C(-0.5) +
+        z * (RCAL_REAL_C(1.0 / 24.0) +
+             z * (RCAL_REAL_C(-1.0 / 720.0) +
+                  z * (RCAL_REAL_C(1.0 / 40320.0) +
+                       z * (RCAL_REAL_C(-1.0 / 3628800.0) +
+                            z * (RCAL_REAL_C(1.0 / 479001600.0) +
+                                 z * (RCAL_REAL_C(-1.0 / 87178291200.0) + z * RCAL_REAL_C(1.0 / 20922789888000.0)))))));
+#endif
+    const rcal_real_t sr = r + r * z * sp;
+    const rcal_real_t cr = RCAL_REAL_C(1.0) + z * cp;
+    /* Quadrant k mod 4 without branches (a random quadrant would mispredict): swap
+     * sin and cos on odd k, negate sin for k = 2, 3 and cos for k = 1, 2. */
+    const uint32_t q = (uint32_t)k & 3U;
+    const rcal_real_t v[2] = {sr, cr};
+    const rcal_real_t sign[2] = {RCAL_REAL_C(1.0), RCAL_REAL_C(-1.0)};
+    *s = sign[q >> 1] * v[q & 1U];
+    *c = sign[((q + 1U) >> 1) & 1U] * v[(q & 1U) ^ 1U];
+}
+
+/* out = a * b for rigid transforms (out aliases neither). Inline: it is the inner
+ * step of forward kinematics. 36 mul + 27 add. */
+static inline void transform_mul(const rcal_transform_t* const restrict a, const rcal_transform_t* const restrict b,
+                                 rcal_transform_t* const restrict out)
+{
+    for (int r = 0; r < 3; ++r) {
+        const rcal_real_t a0 = a->R[3 * r + 0];
+        const rcal_real_t a1 = a->R[3 * r + 1];
+        const rcal_real_t a2 = a->R[3 * r + 2];
+        out->R[3 * r + 0] = a0 * b->R[0] + a1 * b->R[3] + a2 * b->R[6];
+        out->R[3 * r + 1] = a0 * b->R[1] + a1 * b->R[4] + a2 * b->R[7];
+        out->R[3 * r + 2] = a0 * b->R[2] + a1 * b->R[5] + a2 * b->R[8];
+        out->p[r] = a0 * b->p[0] + a1 * b->p[1] + a2 * b->p[2] + a->p[r];
+    }
+}
+
+#endif /* RCAL_INTERNAL_H */

@@ -1,0 +1,213 @@
+/* Forward kinematics, geometric Jacobian and pose differences of a compiled chain.
+ * The hot path is written for the real-time loop: straight-line 3x3 arithmetic, one
+ * sin/cos pair per revolute joint, no branches on data except the joint type. */
+#include "rcal/rcal_kinematics.h"
+
+#include <string.h>
+
+#include "rcal_internal.h"
+
+#define PI_REAL RCAL_REAL_C(3.14159265358979323846)
+
+void rcal_data_init(rcal_data_t* const data, const rcal_model_t* const model)
+{
+    RCAL_ASSERT((data != NULL) && (model != NULL));
+    RCAL_ASSERT((model->joint_count >= 1U) && (model->joint_count <= (uint32_t)RCAL_MAX_JOINTS));
+    (void)memset(data, 0, sizeof(*data));
+    data->joint_count = model->joint_count;
+    data->fk_valid = false;
+    data->jacobian_valid = false;
+}
+
+/* t = t * M(q): Rz(q) mixes the first two columns (given sin and cos of q), Tz(q)
+ * moves the origin along z. */
+static void apply_joint(rcal_transform_t* const t, const uint8_t type, const rcal_real_t q, const rcal_real_t s,
+                        const rcal_real_t c)
+{
+    if (type == (uint8_t)RCAL_JOINT_REVOLUTE) {
+        for (int r = 0; r < 3; ++r) {
+            const rcal_real_t x = t->R[3 * r + 0];
+            const rcal_real_t y = t->R[3 * r + 1];
+            t->R[3 * r + 0] = c * x + s * y;
+            t->R[3 * r + 1] = c * y - s * x;
+        }
+    } else {
+        t->p[0] += q * t->R[2];
+        t->p[1] += q * t->R[5];
+        t->p[2] += q * t->R[8];
+    }
+}
+
+static int joints_finite(const rcal_real_t* const q, const uint32_t n)
+{
+    int ok = 1;
+    for (uint32_t i = 0U; i < n; ++i) {
+        ok &= real_is_finite(q[i]);
+    }
+    return ok;
+}
+
+static void fk_unchecked(const rcal_model_t* const model, rcal_data_t* const data, const rcal_real_t* const q)
+{
+    const uint32_t n = model->joint_count;
+    /* All sines and cosines first: they are independent of the chain product, so the
+     * CPU overlaps them instead of waiting on each link in turn. */
+    rcal_real_t s[RCAL_MAX_JOINTS];
+    rcal_real_t c[RCAL_MAX_JOINTS];
+    real_sincos(q[0], &s[0], &c[0]); /* n >= 1: written out so no compiler sees s[0] unset */
+    for (uint32_t i = 1U; i < n; ++i) {
+        real_sincos(q[i], &s[i], &c[i]);
+    }
+    data->world_T_joint[0] = model->link[0];
+    apply_joint(&data->world_T_joint[0], model->joint_type[0], q[0], s[0], c[0]);
+    for (uint32_t i = 1U; i < n; ++i) {
+        transform_mul(&data->world_T_joint[i - 1U], &model->link[i], &data->world_T_joint[i]);
+        apply_joint(&data->world_T_joint[i], model->joint_type[i], q[i], s[i], c[i]);
+    }
+    transform_mul(&data->world_T_joint[n - 1U], &model->link[n], &data->world_T_tool);
+    data->fk_valid = true;
+    data->jacobian_valid = false;
+}
+
+rcal_status_t rcal_compute_fk(const rcal_model_t* const model, rcal_data_t* const data, const rcal_real_t* const q)
+{
+    RCAL_ASSERT((model != NULL) && (data != NULL) && (q != NULL));
+    RCAL_ASSERT(data->joint_count == model->joint_count);
+    if (!joints_finite(q, model->joint_count)) {
+        return RCAL_E_NONFINITE;
+    }
+    fk_unchecked(model, data, q);
+    return RCAL_OK;
+}
+
+rcal_status_t rcal_compute_jacobian(const rcal_model_t* const model, rcal_data_t* const data,
+                                    const rcal_real_t* const q)
+{
+    RCAL_ASSERT((model != NULL) && (data != NULL) && (q != NULL));
+    RCAL_ASSERT(data->joint_count == model->joint_count);
+    if (!joints_finite(q, model->joint_count)) {
+        return RCAL_E_NONFINITE;
+    }
+    fk_unchecked(model, data, q);
+    const rcal_real_t* const tip = data->world_T_tool.p;
+    rcal_real_t* const J = data->world_J_tool;
+    for (uint32_t i = 0U; i < model->joint_count; ++i) {
+        const rcal_transform_t* const f = &data->world_T_joint[i];
+        const rcal_real_t z[3] = {f->R[2], f->R[5], f->R[8]};
+        if (model->joint_type[i] == (uint8_t)RCAL_JOINT_REVOLUTE) {
+            const rcal_real_t arm[3] = {tip[0] - f->p[0], tip[1] - f->p[1], tip[2] - f->p[2]};
+            rcal_real_t v[3];
+            vec3_cross(z, arm, v);
+            J[0 * RCAL_JACOBIAN_STRIDE + i] = v[0];
+            J[1 * RCAL_JACOBIAN_STRIDE + i] = v[1];
+            J[2 * RCAL_JACOBIAN_STRIDE + i] = v[2];
+            J[3 * RCAL_JACOBIAN_STRIDE + i] = z[0];
+            J[4 * RCAL_JACOBIAN_STRIDE + i] = z[1];
+            J[5 * RCAL_JACOBIAN_STRIDE + i] = z[2];
+        } else {
+            J[0 * RCAL_JACOBIAN_STRIDE + i] = z[0];
+            J[1 * RCAL_JACOBIAN_STRIDE + i] = z[1];
+            J[2 * RCAL_JACOBIAN_STRIDE + i] = z[2];
+            J[3 * RCAL_JACOBIAN_STRIDE + i] = RCAL_REAL_C(0.0);
+            J[4 * RCAL_JACOBIAN_STRIDE + i] = RCAL_REAL_C(0.0);
+            J[5 * RCAL_JACOBIAN_STRIDE + i] = RCAL_REAL_C(0.0);
+        }
+    }
+    data->jacobian_valid = true;
+    return RCAL_OK;
+}
+
+const rcal_transform_t* rcal_get_tool_pose(const rcal_data_t* const data)
+{
+    RCAL_ASSERT((data != NULL) && data->fk_valid);
+    return &data->world_T_tool;
+}
+
+/* Below this |sin(angle)| the rotation vector is taken from its series or, near pi,
+ * from the symmetric part of the rotation; both keep full precision there. */
+#if RCAL_SINGLE_PRECISION
+#define SMALL_SIN RCAL_REAL_C(1e-3)
+#else
+#define SMALL_SIN RCAL_REAL_C(1e-6)
+#endif
+
+void rcal_pose_diff(const rcal_transform_t* const target, const rcal_transform_t* const current,
+                    rcal_real_t e[6])
+{
+    RCAL_ASSERT((target != NULL) && (current != NULL) && (e != NULL));
+    const rcal_real_t* const A = target->R;
+    const rcal_real_t* const B = current->R;
+    /* E = A * B^T maps the current orientation onto the target one (world frame). */
+    rcal_real_t E[9];
+    for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) {
+            E[3 * r + c] = A[3 * r] * B[3 * c] + A[3 * r + 1] * B[3 * c + 1] + A[3 * r + 2] * B[3 * c + 2];
+        }
+    }
+    const rcal_real_t v[3] = {RCAL_REAL_C(0.5) * (E[7] - E[5]), RCAL_REAL_C(0.5) * (E[2] - E[6]),
+                              RCAL_REAL_C(0.5) * (E[3] - E[1])};
+    const rcal_real_t cos_a = RCAL_REAL_C(0.5) * (E[0] + E[4] + E[8] - RCAL_REAL_C(1.0));
+    const rcal_real_t sin_a = RCAL_SQRT(vec3_dot(v, v));
+    const rcal_real_t angle = RCAL_ATAN2(sin_a, cos_a);
+    e[0] = target->p[0] - current->p[0];
+    e[1] = target->p[1] - current->p[1];
+    e[2] = target->p[2] - current->p[2];
+    if ((cos_a < RCAL_REAL_C(0.0)) && (sin_a < RCAL_REAL_C(0.01))) {
+        /* Near a half turn v carries no precision; E + E^T = 2 cos I + 2 (1 - cos) u u^T. */
+        const rcal_real_t k = RCAL_REAL_C(1.0) / (RCAL_REAL_C(1.0) - cos_a);
+        const rcal_real_t d[3] = {(E[0] - cos_a) * k, (E[4] - cos_a) * k, (E[8] - cos_a) * k};
+        int m = 0;
+        if (d[1] > d[m]) {
+            m = 1;
+        }
+        if (d[2] > d[m]) {
+            m = 2;
+        }
+        rcal_real_t u[3];
+        for (int r = 0; r < 3; ++r) {
+            u[r] = RCAL_REAL_C(0.5) * (E[3 * r + m] + E[3 * m + r]) * k;
+        }
+        u[m] = d[m];
+        const rcal_real_t norm = RCAL_SQRT(vec3_dot(u, u));
+        const rcal_real_t sign = (vec3_dot(u, v) < RCAL_REAL_C(0.0)) ? RCAL_REAL_C(-1.0) : RCAL_REAL_C(1.0);
+        const rcal_real_t scale = sign * angle / norm;
+        e[3] = scale * u[0];
+        e[4] = scale * u[1];
+        e[5] = scale * u[2];
+        return;
+    }
+    /* angle / sin(angle), with its series 1 + a^2/6 where the division would lose bits. */
+    const rcal_real_t scale =
+        (sin_a > SMALL_SIN) ? (angle / sin_a) : (RCAL_REAL_C(1.0) + angle * angle / RCAL_REAL_C(6.0));
+    e[3] = scale * v[0];
+    e[4] = scale * v[1];
+    e[5] = scale * v[2];
+}
+
+void rcal_axis_diff(const rcal_transform_t* const target, const rcal_transform_t* const current,
+                    rcal_real_t e[6])
+{
+    RCAL_ASSERT((target != NULL) && (current != NULL) && (e != NULL));
+    const rcal_real_t zc[3] = {current->R[2], current->R[5], current->R[8]};
+    const rcal_real_t zt[3] = {target->R[2], target->R[5], target->R[8]};
+    rcal_real_t w[3];
+    vec3_cross(zc, zt, w);
+    const rcal_real_t sin_a = RCAL_SQRT(vec3_dot(w, w));
+    const rcal_real_t cos_a = vec3_dot(zc, zt);
+    const rcal_real_t angle = RCAL_ATAN2(sin_a, cos_a);
+    e[0] = target->p[0] - current->p[0];
+    e[1] = target->p[1] - current->p[1];
+    e[2] = target->p[2] - current->p[2];
+    if ((sin_a <= SMALL_SIN) && (cos_a < RCAL_REAL_C(0.0))) {
+        /* Opposite axes: any perpendicular turn works; take current's x axis. */
+        e[3] = PI_REAL * current->R[0];
+        e[4] = PI_REAL * current->R[3];
+        e[5] = PI_REAL * current->R[6];
+        return;
+    }
+    const rcal_real_t scale =
+        (sin_a > SMALL_SIN) ? (angle / sin_a) : (RCAL_REAL_C(1.0) + angle * angle / RCAL_REAL_C(6.0));
+    e[3] = scale * w[0];
+    e[4] = scale * w[1];
+    e[5] = scale * w[2];
+}

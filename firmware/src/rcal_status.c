@@ -1,0 +1,24 @@
+/* Names of the status codes, for host logs and tests. */
+#include "rcal/rcal_status.h"
+
+const char* rcal_status_str(const rcal_status_t status)
+{
+    switch (status) {
+    case RCAL_OK:
+        return "ok";
+    case RCAL_E_ARG:
+        return "invalid argument";
+    case RCAL_E_NONFINITE:
+        return "non-finite value";
+    case RCAL_E_RANGE:
+        return "value out of range";
+    case RCAL_E_SINGULAR:
+        return "singular";
+    case RCAL_E_MSG_FORMAT:
+        return "bad message format";
+    case RCAL_E_MSG_VERSION:
+        return "unsupported message version";
+    default:
+        return "unknown";
+    }
+}
