@@ -1,0 +1,113 @@
+// The calibration file: write then read gives back the same numbers bit for bit, and
+// bad files are rejected with file and line.
+#include <cstring>
+#include <string>
+
+#include "calibration_file.hpp"
+#include "chain.hpp"
+#include "errors.hpp"
+#include "robot.hpp"
+#include "rcal_test.h"  // last: see its comment
+
+namespace {
+
+const char* const kRobot = R"(name: rp
+units: {length: mm, angle: deg}
+convention: dh
+base: {xyz: [10, 20, 30], rpy: [1, 2, 3]}
+joints:
+  - {type: R, theta: 0, d: 100, a: 50, alpha: 90}
+  - {type: P, theta: 0, d: 10, a: 0, alpha: 0}
+tool: {xyz: [0, 0, 50], rpy: [0, 0, 0]}
+measure: position
+)";
+
+rcal::Calibration sample()
+{
+    const rcal::Robot robot = rcal::parse_robot(kRobot, "rp.yaml");
+    rcal::Calibration cal;
+    cal.robot = robot.name;
+    cal.model_hash = rcal::model_hash(robot);
+    cal.joints = robot.joint_string();
+    cal.G = robot.G();
+    cal.approach = "modinc";
+    cal.solver = "ipopt";
+    cal.created = "2026-12-13T09:00:00Z";
+    cal.parameters = {{"dq1", "rotation", 0.0123456789, 0.0004, "deg"}, {"da0", "translation", -0.25, 0.01, "mm"}};
+    cal.nominal = rcal::nominal_chain(robot).compile();
+    cal.calibrated = cal.nominal;
+    cal.calibrated.link[1].p[0] += 1e-4 / 3.0;
+    return cal;
+}
+
+void test_calibration_round_trip_is_exact(void**)
+{
+    const rcal::Calibration a = sample();
+    const rcal::Calibration b = rcal::parse_calibration(rcal::format_calibration(a), "x.yaml");
+    assert_string_equal(b.robot.c_str(), "rp");
+    assert_true(a.model_hash == b.model_hash);
+    assert_string_equal(b.joints.c_str(), "RP");
+    assert_int_equal(b.G, 3);
+    assert_int_equal(b.parameters.size(), 2);
+    RCAL_ASSERT_NEAR(b.parameters[0].value, 0.0123456789, 1e-18, 0);
+    assert_memory_equal(&a.nominal, &b.nominal, sizeof(a.nominal));
+    assert_memory_equal(&a.calibrated, &b.calibrated, sizeof(a.calibrated));
+}
+
+void test_calibration_matches_only_its_robot(void**)
+{
+    const rcal::Calibration cal = sample();
+    const rcal::Robot same = rcal::parse_robot(kRobot, "rp.yaml");
+    rcal::check_calibration_matches(cal, same, "c.yaml");
+    std::string other = kRobot;
+    other.replace(other.find("a: 50"), 5, "a: 51");
+    bool threw = false;
+    try {
+        rcal::check_calibration_matches(cal, rcal::parse_robot(other, "other.yaml"), "c.yaml");
+    } catch (const rcal::InputError& e) {
+        threw = std::strstr(e.what(), "model hash") != nullptr;
+    }
+    assert_true(threw);
+}
+
+void expect_error(const std::string& from, const std::string& to, const std::string& what)
+{
+    std::string text = rcal::format_calibration(sample());
+    const size_t at = text.find(from);
+    assert_true(at != std::string::npos);
+    text.replace(at, from.size(), to);
+    try {
+        (void)rcal::parse_calibration(text, "bad.yaml");
+    } catch (const rcal::InputError& e) {
+        if (std::strstr(e.what(), what.c_str()) == nullptr || std::strncmp(e.what(), "bad.yaml:", 9) != 0) {
+            fail_msg("message '%s' lacks '%s'", e.what(), what.c_str());
+        }
+        return;
+    }
+    fail_msg("accepted a file that should fail with '%s'", what.c_str());
+}
+
+void test_calibration_bad_files_are_rejected(void**)
+{
+    expect_error("format: 1", "format: 2", "not supported");
+    expect_error("G: 3", "G: 4", "G must be 3, 5 or 6");
+    expect_error("joints: RP", "joints: RX", "joints must be");
+    expect_error("joints: RP", "joints: RPR", "must have 4 transforms");
+    expect_error("solver: ipopt", "solver: ipopt\nextra: 1", "unknown key 'extra'");
+    expect_error("kind: rotation", "kind: spin", "kind must be rotation or translation");
+    expect_error("value: 0.0123456789", "value: .nan", "must be finite");
+    // A scaled rotation is no rotation: the chain check catches it.
+    expect_error("{R: [1, 0, 0", "{R: [1.5, 0, 0", "not a valid chain");
+}
+
+}  // namespace
+
+int main()
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_calibration_round_trip_is_exact),
+        cmocka_unit_test(test_calibration_matches_only_its_robot),
+        cmocka_unit_test(test_calibration_bad_files_are_rejected),
+    };
+    return cmocka_run_group_tests_name("calibration_file", tests, nullptr, nullptr);
+}
