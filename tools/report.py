@@ -1,0 +1,243 @@
+#!/usr/bin/python3
+"""Render an rcal calibration report: DIR/report.json (written by `rcal fit --report DIR`)
+becomes DIR/index.html plus PNG figures, viewable offline (no external resources).
+
+Figures:
+  errors_per_pose.png   position error of every pose before and after, by set
+  histograms.png        error histograms before/after, calibration and control sets
+  parameters.png        identified parameter errors with +-3 sigma bars
+  workspace.png         measured tool points in three projections, coloured by error after
+  solvers.png           solver comparison (only when several solvers ran)
+
+usage: tools/report.py DIR
+Uses Debian's python3-matplotlib (run with /usr/bin/python3).
+"""
+import html
+import json
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+SET_COLOURS = {"cal": "#1f77b4", "ctl": "#ff7f0e"}
+SET_NAMES = {"cal": "calibration", "ctl": "control"}
+DPI = 110
+
+
+def load(directory):
+    path = os.path.join(directory, "report.json")
+    with open(path, encoding="utf-8") as f:
+        return json.load(f)
+
+
+def poses_by_set(rep):
+    out = {}
+    for p in rep["poses"]:
+        out.setdefault(p["set"], []).append(p)
+    return out
+
+
+def fig_errors_per_pose(rep, directory):
+    groups = poses_by_set(rep)
+    fig, axes = plt.subplots(len(groups), 1, figsize=(10, 2.8 * len(groups)), squeeze=False)
+    for ax, (name, poses) in zip(axes[:, 0], sorted(groups.items())):
+        x = np.arange(len(poses))
+        before = [p["before_mm"] for p in poses]
+        after = [p["after_mm"] for p in poses]
+        ax.bar(x, before, color="#cccccc", label="before", width=0.9)
+        ax.bar(x, after, color=SET_COLOURS.get(name, "#2ca02c"), label="after", width=0.6)
+        ax.set_ylabel("position error [mm]")
+        ax.set_title(f"{SET_NAMES.get(name, name)} set: {len(poses)} poses")
+        ax.set_xlim(-1, len(poses))
+        if len(poses) <= 40:
+            ax.set_xticks(x)
+            ax.set_xticklabels([str(p["id"]) for p in poses], rotation=90, fontsize=7)
+        else:
+            ax.set_xlabel("pose (file order)")
+        ax.legend(loc="upper right")
+        ax.grid(axis="y", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(directory, "errors_per_pose.png"), dpi=DPI)
+    plt.close(fig)
+
+
+def fig_histograms(rep, directory):
+    groups = poses_by_set(rep)
+    fig, axes = plt.subplots(1, 2, figsize=(10, 3.6))
+    for ax, key, title in ((axes[0], "before_mm", "before calibration"), (axes[1], "after_mm", "after calibration")):
+        data = [np.array([p[key] for p in groups[s]]) for s in sorted(groups)]
+        hi = max((d.max() for d in data if len(d)), default=1.0)
+        bins = np.linspace(0.0, hi * 1.05 if hi > 0 else 1.0, 25)
+        for s, d in zip(sorted(groups), data):
+            ax.hist(d, bins=bins, alpha=0.6, color=SET_COLOURS.get(s, "#2ca02c"),
+                    label=f"{SET_NAMES.get(s, s)} (mean {d.mean():.3f} mm)")
+        ax.set_xlabel("position error [mm]")
+        ax.set_ylabel("poses")
+        ax.set_title(title)
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(directory, "histograms.png"), dpi=DPI)
+    plt.close(fig)
+
+
+def fig_parameters(rep, directory):
+    params = rep["parameters"]
+    by_unit = {}
+    for p in params:
+        by_unit.setdefault(p["unit"], []).append(p)
+    units = sorted(by_unit)
+    if not units:
+        return False
+    heights = [max(2.0, 0.28 * len(by_unit[u]) + 1.0) for u in units]
+    fig, axes = plt.subplots(len(units), 1, figsize=(9, sum(heights)), squeeze=False,
+                             gridspec_kw={"height_ratios": heights})
+    for ax, unit in zip(axes[:, 0], units):
+        ps = by_unit[unit]
+        y = np.arange(len(ps))[::-1]
+        vals = np.array([p["value"] for p in ps])
+        errs = 3.0 * np.array([p["std"] for p in ps])
+        ax.errorbar(vals, y, xerr=errs, fmt="o", color="#1f77b4", ecolor="#7f7f7f", capsize=3)
+        if "truth" in ps[0]:
+            ax.plot([p["truth"] for p in ps], y, "x", color="#d62728", label="truth")
+            ax.legend(fontsize=8)
+        ax.axvline(0.0, color="black", lw=0.8)
+        ax.set_yticks(y)
+        ax.set_yticklabels([p["name"] for p in ps], fontsize=8)
+        ax.set_xlabel(f"identified error [{unit}], bars = +-3 sigma")
+        ax.grid(axis="x", alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(directory, "parameters.png"), dpi=DPI)
+    plt.close(fig)
+    return True
+
+
+def fig_workspace(rep, directory):
+    poses = rep["poses"]
+    xyz = np.array([p["xyz_mm"] for p in poses])
+    err = np.array([p["after_mm"] for p in poses])
+    marker = ["o" if p["set"] == "cal" else "^" for p in poses]
+    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
+    vmax = max(err.max(), 1e-9)
+    sc = None
+    for ax, (i, j, name) in zip(axes, ((0, 1, "x-y"), (0, 2, "x-z"), (1, 2, "y-z"))):
+        for m in ("o", "^"):
+            sel = np.array([mk == m for mk in marker])
+            if sel.any():
+                sc = ax.scatter(xyz[sel, i], xyz[sel, j], c=err[sel], cmap="viridis", vmin=0.0, vmax=vmax,
+                                marker=m, s=22, edgecolors="none")
+        ax.set_xlabel("xyz"[i] + " [mm]")
+        ax.set_ylabel("xyz"[j] + " [mm]")
+        ax.set_title(f"{name} projection")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(alpha=0.3)
+    fig.colorbar(sc, ax=axes, label="position error after [mm]  (o calibration, ^ control)")
+    fig.savefig(os.path.join(directory, "workspace.png"), dpi=DPI, bbox_inches="tight")
+    plt.close(fig)
+
+
+def fig_solvers(rep, directory):
+    runs = rep.get("runs", [])
+    if len(runs) < 2:
+        return False
+    sets = [s for s in ("calibration", "control", "complete") if runs[0]["after"].get(s)]
+    fig, axes = plt.subplots(1, 2, figsize=(11, 3.8))
+    width = 0.8 / len(runs)
+    x = np.arange(len(sets))
+    for k, run in enumerate(runs):
+        means = [run["after"][s]["position_mm"]["mean"] for s in sets]
+        maxes = [run["after"][s]["position_mm"]["max"] for s in sets]
+        axes[0].bar(x + k * width, means, width, label=f"{run['solver']} ({run['seconds'] * 1e3:.1f} ms)")
+        axes[1].bar(x + k * width, maxes, width, label=run["solver"])
+    for ax, what in zip(axes, ("mean", "max")):
+        ax.set_xticks(x + width * (len(runs) - 1) / 2)
+        ax.set_xticklabels(sets)
+        ax.set_ylabel(f"{what} position error after [mm]")
+        ax.set_yscale("log")
+        ax.grid(axis="y", alpha=0.3)
+    axes[0].legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(directory, "solvers.png"), dpi=DPI)
+    plt.close(fig)
+    return True
+
+
+def stats_rows(block):
+    cells = []
+    for s in ("calibration", "control", "complete"):
+        b = block.get(s)
+        if not b:
+            cells.append("<td colspan=4>-</td>")
+            continue
+        p = b["position_mm"]
+        cells.append(f"<td>{b['poses']}</td><td>{p['mean']:.3f}</td><td>{p['std']:.3f}</td><td>{p['max']:.3f}</td>")
+    return "".join(cells)
+
+
+def page(rep, figures):
+    e = html.escape
+    primary = rep["runs"][rep.get("primary", 0)]
+    rows = [f"<tr><th>before</th><td>nominal</td>{stats_rows(primary['before'])}</tr>"]
+    for run in rep["runs"]:
+        rows.append(f"<tr><th>after</th><td>{e(run['solver'])} ({run['seconds'] * 1e3:.1f} ms, "
+                    f"{run['iterations']} it.)</td>{stats_rows(run['after'])}</tr>")
+    params = "".join(
+        f"<tr><td>{e(p['name'])}</td><td>{e(p['kind'])}</td><td>{p['value']:.6g}</td>"
+        f"<td>{p['std']:.3g}</td><td>{e(p['unit'])}</td></tr>" for p in rep["parameters"])
+    warnings = "".join(f"<li>{e(w)}</li>" for w in rep.get("warnings", []))
+    imgs = "".join(f'<h2>{e(title)}</h2><img src="{name}" alt="{e(title)}">' for name, title in figures)
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>rcal report: {e(rep['robot'])}</title>
+<style>
+body {{ font-family: sans-serif; margin: 2em; max-width: 1300px; color: #222; }}
+table {{ border-collapse: collapse; margin: 1em 0; }}
+th, td {{ border: 1px solid #bbb; padding: 3px 8px; text-align: right; }}
+th {{ background: #eee; }} td:first-child, th:first-child {{ text-align: left; }}
+img {{ max-width: 100%; border: 1px solid #ddd; }} .warn {{ color: #a40; }}
+</style></head><body>
+<h1>Calibration report: {e(rep['robot'])}</h1>
+<p>approach <b>{e(rep['approach'])}</b>, mode <b>{e(rep['mode'])}</b>, G = {rep['G']},
+{len(rep['parameters'])} parameters, {len(rep['poses'])} poses. Positions in mm.</p>
+{'<ul class="warn">' + warnings + '</ul>' if warnings else ''}
+<table><tr><th></th><th></th><th colspan=4>calibration set</th><th colspan=4>control set</th>
+<th colspan=4>complete set</th></tr>
+<tr><th></th><th>model</th>{'<th>poses</th><th>average</th><th>s.dev.</th><th>max</th>' * 3}</tr>
+{''.join(rows)}</table>
+{imgs}
+<h2>Parameters</h2>
+<table><tr><th>name</th><th>kind</th><th>value</th><th>std</th><th>unit</th></tr>{params}</table>
+<p>Written by rcal. Figures: matplotlib {matplotlib.__version__}.</p>
+</body></html>
+"""
+
+
+def main():
+    if len(sys.argv) != 2:
+        print(__doc__, file=sys.stderr)
+        return 2
+    directory = sys.argv[1]
+    rep = load(directory)
+    figures = []
+    fig_errors_per_pose(rep, directory)
+    figures.append(("errors_per_pose.png", "Position error per pose"))
+    fig_histograms(rep, directory)
+    figures.append(("histograms.png", "Error histograms"))
+    if fig_parameters(rep, directory):
+        figures.append(("parameters.png", "Parameter estimates (+-3 sigma)"))
+    fig_workspace(rep, directory)
+    figures.append(("workspace.png", "Residual over the workspace"))
+    if fig_solvers(rep, directory):
+        figures.append(("solvers.png", "Solver comparison"))
+    tmp = os.path.join(directory, "index.html.tmp")
+    with open(tmp, "w", encoding="utf-8") as f:
+        f.write(page(rep, figures))
+    os.replace(tmp, os.path.join(directory, "index.html"))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
