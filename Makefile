@@ -5,6 +5,7 @@
 #                       symbol checks, static analysis); what .ci/run calls
 #   make bench          benchmarks: print figures, never fail on time
 #   make firmware-arm   the Cortex-M4F (float) and Cortex-M7 (double) libraries
+#   make m4-check       the firmware's vectors on an emulated Cortex-M4F against the host
 #   make install PREFIX=/usr/local
 #   make clean
 #
@@ -187,6 +188,37 @@ BENCH_$(1) := $$(patsubst tests/bench/%.c,$(B)/bench/$(1)/%,$(BENCH_C_SRCS))
 endef
 $(foreach v,host-double host-float,$(eval $(call bench_c,$(v))))
 
+# --- Cortex-M4F under emulation (tests/m4/, tools/m4-estimate) ------------------------
+# tests/m4/m4_harness.c linked bare-metal against the M4F library and newlib's libm,
+# and the same harness on the host float library, which writes the reference vectors.
+M4_ELF := $(B)/m4/harness.elf
+M4_VECTORS := $(B)/m4/vectors.bin
+M4_LIB := $(B)/firmware/cortex-m4f/librcal.a
+$(B)/m4/m4_harness.o: tests/m4/m4_harness.c
+	@mkdir -p $(@D)
+	$(call say,CC,$@)$(ARM_CC) $(FWV_FLAGS_cortex-m4f) $(TEST_CFLAGS) -Wdouble-promotion -ffunction-sections \
+	  -fdata-sections $(FW_INC) -MMD -MP -c $< -o $@
+$(M4_ELF): $(B)/m4/m4_harness.o tests/m4/m4.ld $(M4_LIB)
+	$(call say,LD,$@)$(ARM_CC) $(ARM_M4F) -nostartfiles -T tests/m4/m4.ld -Wl,--gc-sections \
+	  -Wl,-Map,$(B)/m4/harness.map $< $(M4_LIB) -lm -o $@
+$(B)/m4/m4-vectors: tests/m4/m4_vectors.c tests/m4/m4_harness.c tests/m4/m4_harness.h \
+    tests/support/rcal_test_models.c tests/support/rcal_test_models.h $(B)/firmware/host-float/librcal.a
+	@mkdir -p $(@D)
+	$(call say,LD,$@)$(CC) $(filter-out -fstack-usage -Wstack-usage=%,$(FWV_FLAGS_host-float)) $(TEST_CFLAGS) \
+	  $(TEST_INC) $(filter %.c,$^) $(B)/firmware/host-float/librcal.a -lm -o $@
+$(M4_VECTORS): $(B)/m4/m4-vectors
+	$(call say,GEN,$@)$< $@
+-include $(B)/m4/m4_harness.d
+
+define RUN_M4_CHECK
+	@tools/m4-estimate check $(M4_ELF) $(M4_VECTORS)
+endef
+.PHONY: m4-check
+m4-check: $(M4_ELF) $(M4_VECTORS)
+	$(RUN_M4_CHECK)
+# make test replays the vectors on the emulated M4F; make bench estimates its cycles.
+test bench: $(M4_ELF) $(M4_VECTORS)
+
 # --- top-level targets ----------------------------------------------------------
 ALL_FW_TESTS := $(FW_TESTS_test-double) $(FW_TESTS_test-float)
 SAN_FW_TESTS := $(FW_TESTS_san-double) $(FW_TESTS_san-float)
@@ -256,12 +288,14 @@ test: $(TEST_BUILD)
 	$(RUN_UNIT)
 	$(RUN_SANITIZE)
 	$(RUN_ARM)
+	$(RUN_M4_CHECK)
 	$(RUN_SYMBOLS)
 	$(RUN_LINT)
 	@echo "make test: all checks passed"
 
 bench: $(BENCH_host-double) $(BENCH_host-float) $(BINS)
 	@tools/bench $(BENCH_host-double) $(BENCH_host-float)
+	@tools/m4-estimate bench $(M4_ELF) $(M4_VECTORS) --lib $(M4_LIB) --su $(B)/firmware/cortex-m4f/obj
 
 install: $(BINS)
 	install -d $(PREFIX)/bin
