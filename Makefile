@@ -85,14 +85,22 @@ FWV_FLAGS_cortex-m7 := -O2 -DNDEBUG $(ARM_M7) $(FW_STACK)
 FWV_AR_cortex-m4f := $(ARM_AR)
 FWV_AR_cortex-m7 := $(ARM_AR)
 
+# The archives also depend on the list of sources, so deleting a source rebuilds them
+# (otherwise its stale member would stay in librcal.a).
+FW_SRC_LIST := $(B)/firmware/sources.list
+ifneq ($(filter clean,$(MAKECMDGOALS)),clean)
+$(shell mkdir -p $(B)/firmware; [ "$$(cat $(FW_SRC_LIST) 2>/dev/null)" = "$(FW_SRCS)" ] || \
+        echo "$(FW_SRCS)" > $(FW_SRC_LIST))
+endif
+
 define fw_lib
 FW_OBJS_$(1) := $$(patsubst firmware/src/%.c,$(B)/firmware/$(1)/obj/%.o,$(FW_SRCS))
 $(B)/firmware/$(1)/obj/%.o: firmware/src/%.c
 	@mkdir -p $$(@D)
 	$$(call say,CC,$$@)$$(FWV_CC_$(1)) $$(FWV_FLAGS_$(1)) $$(FW_WARN) $$(FW_INC) -MMD -MP -c $$< -o $$@
-$(B)/firmware/$(1)/librcal.a: $$(FW_OBJS_$(1))
+$(B)/firmware/$(1)/librcal.a: $$(FW_OBJS_$(1)) $(FW_SRC_LIST)
 	@rm -f $$@
-	$$(call say,AR,$$@)$$(or $$(FWV_AR_$(1)),ar) rcs $$@ $$^
+	$$(call say,AR,$$@)$$(or $$(FWV_AR_$(1)),ar) rcs $$@ $$(FW_OBJS_$(1))
 -include $$(FW_OBJS_$(1):.o=.d)
 endef
 $(foreach v,$(FW_VARIANTS),$(eval $(call fw_lib,$(v))))
