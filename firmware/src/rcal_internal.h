@@ -30,6 +30,17 @@ static inline int real_is_finite(const rcal_real_t x)
     return isfinite(x) ? 1 : 0;
 }
 
+/* Big-endian loads for wire formats (SHA-256 words, LCM fields); any alignment. */
+static inline uint32_t load_be32(const uint8_t* const p)
+{
+    return ((uint32_t)p[0] << 24) | ((uint32_t)p[1] << 16) | ((uint32_t)p[2] << 8) | (uint32_t)p[3];
+}
+
+static inline uint64_t load_be64(const uint8_t* const p)
+{
+    return ((uint64_t)load_be32(p) << 32) | (uint64_t)load_be32(&p[4]);
+}
+
 static inline rcal_real_t vec3_dot(const rcal_real_t a[3], const rcal_real_t b[3])
 {
     return a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
