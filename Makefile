@@ -96,23 +96,61 @@ $(B)/firmware/$(1)/librcal.a: $$(FW_OBJS_$(1))
 endef
 $(foreach v,$(FW_VARIANTS),$(eval $(call fw_lib,$(v))))
 
+# --- LCM message types: lcm-gen output, generated at build time, never committed ----
+# shared/lcm/rcalmsg/*.lcm -> build/gen/c/rcalmsg_*.{c,h} (C, --c-no-pubsub: LCM's own
+# encoder for the firmware tests, the benchmarks and the link probe) and
+# build/gen/rcalmsg/*.hpp (C++, for host/src/lcm_io.cpp and the host tests).
+# Both are included with -isystem: they are third-party code to our warnings.
+LCM_TYPES := $(wildcard shared/lcm/rcalmsg/*.lcm)
+LCM_GEN_TESTED := lcm-gen 1.3.1
+GEN_STAMP := $(B)/gen/lcm-gen.stamp
+GEN_C_SRCS := $(patsubst shared/lcm/rcalmsg/%.lcm,$(B)/gen/c/rcalmsg_%.c,$(LCM_TYPES))
+$(GEN_STAMP): $(LCM_TYPES) tools/check-lcm
+	@tools/check-lcm $(LCM_TYPES)
+	@rm -rf $(B)/gen/c $(B)/gen/rcalmsg
+	@mkdir -p $(B)/gen/c $(B)/gen/rcalmsg
+	@lcm-gen --version > $(B)/gen/lcm-gen.version
+	@echo "  LCMGEN $(B)/gen ($$(cat $(B)/gen/lcm-gen.version); tested with $(LCM_GEN_TESTED))"
+	@[ "$$(cat $(B)/gen/lcm-gen.version)" = "$(LCM_GEN_TESTED)" ] || \
+	  echo "  warning: $$(cat $(B)/gen/lcm-gen.version) differs from $(LCM_GEN_TESTED); the fingerprint tests decide"
+	$(if $(filter 1,$(V)),,@)lcm-gen -c --c-no-pubsub --c-cpath $(B)/gen/c --c-hpath $(B)/gen/c $(LCM_TYPES)
+	$(if $(filter 1,$(V)),,@)lcm-gen -x --cpp-hpath $(B)/gen $(LCM_TYPES)
+	@touch $@
+$(GEN_C_SRCS): $(GEN_STAMP) ;
+GEN_INC := -isystem $(B)/gen/c
+# lcm-gen's C has unused parameters; nothing else is relaxed.
+GEN_CFLAGS := -std=c99 -Wall -Wextra -Werror -Wno-unused-parameter -ffunction-sections -fdata-sections -ffp-contract=off
+
+# $(1): firmware variant whose flags (sanitizers, optimisation) the generated C shares
+define gen_lib
+GEN_OBJS_$(1) := $$(patsubst $(B)/gen/c/%.c,$(B)/gen/$(1)/%.o,$(GEN_C_SRCS))
+$(B)/gen/$(1)/%.o: $(B)/gen/c/%.c $(GEN_STAMP)
+	@mkdir -p $$(@D)
+	$$(call say,CC,$$@)$(CC) $$(FWV_FLAGS_$(1)) $(GEN_CFLAGS) $(GEN_INC) -c $$< -o $$@
+$(B)/gen/$(1)/librcalmsg.a: $$(GEN_OBJS_$(1))
+	@rm -f $$@
+	$$(call say,AR,$$@)ar rcs $$@ $$^
+endef
+$(foreach v,host-double host-float test-double test-float san-double san-float,$(eval $(call gen_lib,$(v))))
+
 # --- firmware tests: one executable per tests/firmware/test_*.c and variant ------
 SUP_SRCS := $(wildcard tests/support/*.c)
 FW_TEST_SRCS := $(wildcard tests/firmware/test_*.c)
 TEST_CFLAGS := -std=c99 -Wall -Wextra -Werror -Wshadow -Wno-missing-field-initializers -ffp-contract=off
-TEST_INC := -Itests/support -Ifirmware/include -Ifirmware/src
+TEST_INC := -Itests/support -Ifirmware/include -Ifirmware/src $(GEN_INC)
 ALLOC_WRAP := -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc -Wl,--wrap=free
 
 # $(1): firmware variant the tests link (test-* or san-*)
 define fw_tests
 SUP_OBJS_$(1) := $$(patsubst tests/support/%.c,$(B)/tests/$(1)/support/%.o,$(SUP_SRCS))
-$(B)/tests/$(1)/support/%.o: tests/support/%.c
+$(B)/tests/$(1)/support/%.o: tests/support/%.c $(GEN_STAMP)
 	@mkdir -p $$(@D)
 	$$(call say,CC,$$@)$(CC) $$(FWV_FLAGS_$(1)) $$(TEST_CFLAGS) $$(TEST_INC) -MMD -MP -c $$< -o $$@
-$(B)/tests/$(1)/firmware/%: tests/firmware/%.c $$(SUP_OBJS_$(1)) $(B)/firmware/$(1)/librcal.a
+$(B)/tests/$(1)/firmware/%: tests/firmware/%.c $$(SUP_OBJS_$(1)) $(B)/firmware/$(1)/librcal.a \
+    $(B)/gen/$(1)/librcalmsg.a
 	@mkdir -p $$(@D)
 	$$(call say,LD,$$@)$(CC) $$(FWV_FLAGS_$(1)) $$(TEST_CFLAGS) $$(TEST_INC) -MMD -MP $$< $$(SUP_OBJS_$(1)) \
-	  $(B)/firmware/$(1)/librcal.a -lcmocka -lm -lpthread $(ALLOC_WRAP) -o $$@
+	  $(B)/firmware/$(1)/librcal.a $(B)/gen/$(1)/librcalmsg.a -lcmocka -lm -lpthread $(ALLOC_WRAP) -o $$@
 FW_TESTS_$(1) := $$(patsubst tests/firmware/%.c,$(B)/tests/$(1)/firmware/%,$(FW_TEST_SRCS))
 -include $$(SUP_OBJS_$(1):.o=.d) $$(addsuffix .d,$$(FW_TESTS_$(1)))
 endef
@@ -126,7 +164,7 @@ HOST_WARN := -std=c++17 -Wall -Wextra -Wpedantic -Werror -Wshadow -Wconversion -
   -Wnon-virtual-dtor -Woverloaded-virtual -Wold-style-cast
 SYS_INC := -isystem /usr/include/eigen3 -isystem /usr/include/coin -isystem /usr/include/suitesparse \
   $(patsubst -I%,-isystem %,$(shell pkg-config --cflags-only-I lcm glib-2.0 2>/dev/null))
-HOST_INC := -Ihost/src -Ifirmware/include -I$(B)/gen $(SYS_INC) -DHAVE_CSTDDEF
+HOST_INC := -Ihost/src -Ifirmware/include -isystem $(B)/gen $(SYS_INC) -DHAVE_CSTDDEF
 HOST_LIBS := -lipopt -lspqr -lcholmod -lsuitesparseconfig -lyaml-cpp -lnlopt \
   $(shell pkg-config --libs lcm 2>/dev/null) -lpthread -lm
 
@@ -138,18 +176,19 @@ HOSTV_FW_san := san-double
 # $(1): host variant (rel or san)
 define host_build
 HOST_OBJS_$(1) := $$(patsubst host/src/%.cpp,$(B)/host/$(1)/obj/%.o,$(HOST_SRCS))
-$(B)/host/$(1)/obj/%.o: host/src/%.cpp | gen
+$(B)/host/$(1)/obj/%.o: host/src/%.cpp $(GEN_STAMP)
 	@mkdir -p $$(@D)
 	$$(call say,CXX,$$@)$(CXX) $$(HOSTV_FLAGS_$(1)) $$(HOST_WARN) $$(HOST_INC) -MMD -MP -c $$< -o $$@
 $(B)/host/$(1)/librcalhost.a: $$(HOST_OBJS_$(1))
 	@rm -f $$@
 	$$(call say,AR,$$@)ar rcs $$@ $$^
 $(B)/tests/host-$(1)/host/%: tests/host/%.cpp $(B)/host/$(1)/librcalhost.a \
-    $(B)/firmware/$$(HOSTV_FW_$(1))/librcal.a $$(SUP_OBJS_$$(HOSTV_FW_$(1))) | gen
+    $(B)/firmware/$$(HOSTV_FW_$(1))/librcal.a $$(SUP_OBJS_$$(HOSTV_FW_$(1))) \
+    $(B)/gen/$$(HOSTV_FW_$(1))/librcalmsg.a $(GEN_STAMP)
 	@mkdir -p $$(@D)
-	$$(call say,LD,$$@)$(CXX) $$(HOSTV_FLAGS_$(1)) $$(HOST_WARN) $$(HOST_INC) -Itests/support -MMD -MP $$< \
-	  $(B)/host/$(1)/librcalhost.a $(B)/firmware/$$(HOSTV_FW_$(1))/librcal.a \
-	  $$(SUP_OBJS_$$(HOSTV_FW_$(1))) $$(HOST_LIBS) -lcmocka -o $$@
+	$$(call say,LD,$$@)$(CXX) $$(HOSTV_FLAGS_$(1)) $$(HOST_WARN) $$(HOST_INC) -Itests/support $(GEN_INC) -MMD -MP $$< \
+	  $$(SUP_OBJS_$$(HOSTV_FW_$(1))) $(B)/host/$(1)/librcalhost.a $(B)/firmware/$$(HOSTV_FW_$(1))/librcal.a \
+	  $(B)/gen/$$(HOSTV_FW_$(1))/librcalmsg.a $$(HOST_LIBS) -lcmocka -o $$@
 HOST_TESTS_$(1) := $$(patsubst tests/host/%.cpp,$(B)/tests/host-$(1)/host/%,$(HOST_TEST_SRCS))
 -include $$(HOST_OBJS_$(1):.o=.d) $$(addsuffix .d,$$(HOST_TESTS_$(1)))
 endef
@@ -158,7 +197,7 @@ $(foreach v,rel san,$(eval $(call host_build,$(v))))
 # $(1): program name (host/app/$(1)/*.cpp -> build/bin/$(1))
 define host_app
 APP_OBJS_$(1) := $$(patsubst host/app/$(1)/%.cpp,$(B)/app/$(1)/%.o,$$(wildcard host/app/$(1)/*.cpp))
-$(B)/app/$(1)/%.o: host/app/$(1)/%.cpp | gen
+$(B)/app/$(1)/%.o: host/app/$(1)/%.cpp $(GEN_STAMP)
 	@mkdir -p $$(@D)
 	$$(call say,CXX,$$@)$(CXX) $$(HOSTV_FLAGS_rel) $$(HOST_WARN) $$(HOST_INC) -MMD -MP -c $$< -o $$@
 $(B)/bin/$(1): $$(APP_OBJS_$(1)) $(B)/host/rel/librcalhost.a $(B)/firmware/host-double/librcal.a
@@ -172,8 +211,7 @@ BINS := $(addprefix $(B)/bin/,$(HOST_APPS))
 
 # Generated code (LCM) lands in build/gen; nothing generated is committed.
 .PHONY: gen
-gen:
-	@mkdir -p $(B)/gen
+gen: $(GEN_STAMP)
 
 # --- benchmarks -----------------------------------------------------------------
 BENCH_C_SRCS := $(wildcard tests/bench/bench_*.c)
@@ -193,7 +231,7 @@ SAN_FW_TESTS := $(FW_TESTS_san-double) $(FW_TESTS_san-float)
 ALL_HOST_TESTS := $(HOST_TESTS_rel)
 SAN_HOST_TESTS := $(HOST_TESTS_san)
 
-.PHONY: all firmware host tests unit sanitize lint cross firmware-arm symbols test bench install clean
+.PHONY: all firmware host tests unit sanitize lint lcm-check cross firmware-arm symbols test bench install clean
 all: firmware host tests
 firmware: $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a
 host: $(BINS)
@@ -246,6 +284,8 @@ firmware-arm cross: $(B)/firmware/cortex-m4f/librcal.a $(B)/firmware/cortex-m7/l
 	$(RUN_ARM)
 symbols: $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a $(SYMBOL_PROBES)
 	$(RUN_SYMBOLS)
+lcm-check:
+	@tools/check-lcm $(LCM_TYPES)
 
 # Build everything in parallel first, then run the checks one after the other so
 # their reports do not interleave.
@@ -253,6 +293,7 @@ TEST_BUILD := $(ALL_FW_TESTS) $(ALL_HOST_TESTS) $(SAN_FW_TESTS) $(SAN_HOST_TESTS
   $(B)/firmware/cortex-m4f/librcal.a $(B)/firmware/cortex-m7/librcal.a \
   $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a $(SYMBOL_PROBES)
 test: $(TEST_BUILD)
+	@tools/check-lcm $(LCM_TYPES)
 	$(RUN_UNIT)
 	$(RUN_SANITIZE)
 	$(RUN_ARM)
