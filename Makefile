@@ -118,8 +118,13 @@ $(GEN_STAMP): $(LCM_TYPES) tools/check-lcm
 	@touch $@
 $(GEN_C_SRCS): $(GEN_STAMP) ;
 GEN_INC := -isystem $(B)/gen/c
+# LCM's lcm_coretypes.h stores doubles through int64_t pointers, which breaks C's
+# strict aliasing: gcc -O2 then reads stale values from a just-decoded message
+# (seen in host/src/lcm_io.cpp). Everything that inlines it gets -fno-strict-aliasing.
+LCM_ALIAS := -fno-strict-aliasing
 # lcm-gen's C has unused parameters; nothing else is relaxed.
-GEN_CFLAGS := -std=c99 -Wall -Wextra -Werror -Wno-unused-parameter -ffunction-sections -fdata-sections -ffp-contract=off
+GEN_CFLAGS := -std=c99 -Wall -Wextra -Werror -Wno-unused-parameter -ffunction-sections -fdata-sections -ffp-contract=off \
+  $(LCM_ALIAS)
 
 # $(1): firmware variant whose flags (sanitizers, optimisation) the generated C shares
 define gen_lib
@@ -178,7 +183,9 @@ define host_build
 HOST_OBJS_$(1) := $$(patsubst host/src/%.cpp,$(B)/host/$(1)/obj/%.o,$(HOST_SRCS))
 $(B)/host/$(1)/obj/%.o: host/src/%.cpp $(GEN_STAMP)
 	@mkdir -p $$(@D)
-	$$(call say,CXX,$$@)$(CXX) $$(HOSTV_FLAGS_$(1)) $$(HOST_WARN) $$(HOST_INC) -MMD -MP -c $$< -o $$@
+	$$(call say,CXX,$$@)$(CXX) $$(HOSTV_FLAGS_$(1)) $$(HOST_WARN) $$(HOST_INC) $$(OBJ_FLAGS) -MMD -MP -c $$< -o $$@
+# The one host file that includes LCM (see LCM_ALIAS).
+$(B)/host/$(1)/obj/lcm_io.o: OBJ_FLAGS := $(LCM_ALIAS)
 $(B)/host/$(1)/librcalhost.a: $$(HOST_OBJS_$(1))
 	@rm -f $$@
 	$$(call say,AR,$$@)ar rcs $$@ $$^
@@ -186,7 +193,7 @@ $(B)/tests/host-$(1)/host/%: tests/host/%.cpp $(B)/host/$(1)/librcalhost.a \
     $(B)/firmware/$$(HOSTV_FW_$(1))/librcal.a $$(SUP_OBJS_$$(HOSTV_FW_$(1))) \
     $(B)/gen/$$(HOSTV_FW_$(1))/librcalmsg.a $(GEN_STAMP)
 	@mkdir -p $$(@D)
-	$$(call say,LD,$$@)$(CXX) $$(HOSTV_FLAGS_$(1)) $$(HOST_WARN) $$(HOST_INC) -Itests/support $(GEN_INC) -MMD -MP $$< \
+	$$(call say,LD,$$@)$(CXX) $$(HOSTV_FLAGS_$(1)) $$(HOST_WARN) $$(HOST_INC) -Itests/support $(GEN_INC) $(LCM_ALIAS) -MMD -MP $$< \
 	  $$(SUP_OBJS_$$(HOSTV_FW_$(1))) $(B)/host/$(1)/librcalhost.a $(B)/firmware/$$(HOSTV_FW_$(1))/librcal.a \
 	  $(B)/gen/$$(HOSTV_FW_$(1))/librcalmsg.a $$(HOST_LIBS) -lcmocka -o $$@
 HOST_TESTS_$(1) := $$(patsubst tests/host/%.cpp,$(B)/tests/host-$(1)/host/%,$(HOST_TEST_SRCS))
@@ -217,13 +224,26 @@ gen: $(GEN_STAMP)
 BENCH_C_SRCS := $(wildcard tests/bench/bench_*.c)
 # $(1): firmware variant (host-double or host-float)
 define bench_c
-$(B)/bench/$(1)/%: tests/bench/%.c $(B)/firmware/$(1)/librcal.a
+$(B)/bench/$(1)/%: tests/bench/%.c $(B)/firmware/$(1)/librcal.a $(B)/gen/$(1)/librcalmsg.a
 	@mkdir -p $$(@D)
 	$$(call say,LD,$$@)$(CC) $$(FWV_FLAGS_$(1)) -std=c99 -Wall -Wextra -Werror -Ifirmware/include -Ifirmware/src -Itests/support \
-	  $$< tests/support/rcal_test_models.c $(B)/firmware/$(1)/librcal.a -lm -o $$@
+	  $(GEN_INC) $$< tests/support/rcal_test_models.c tests/support/rcal_test_messages.c \
+	  $(B)/firmware/$(1)/librcal.a $(B)/gen/$(1)/librcalmsg.a -lm -o $$@
 BENCH_$(1) := $$(patsubst tests/bench/%.c,$(B)/bench/$(1)/%,$(BENCH_C_SRCS))
 endef
 $(foreach v,host-double host-float,$(eval $(call bench_c,$(v))))
+
+# --- link probe (STYLE C8.4): firmware verify + lcm-gen's _decode, --gc-sections ---
+$(B)/symbols/probe-link: tests/symbols/probe_link.c $(B)/firmware/host-double/librcal.a $(B)/gen/host-double/librcalmsg.a
+	@mkdir -p $(@D)
+	$(call say,LD,$@)$(CC) -O2 -std=c99 -ffunction-sections -fdata-sections -Ifirmware/include $(GEN_INC) $< \
+	  $(B)/firmware/host-double/librcal.a $(B)/gen/host-double/librcalmsg.a -Wl,--gc-sections -o $@
+# The same probe calling _copy too must fail the check (the checker's negative control).
+$(B)/symbols/probe-link-copy: tests/symbols/probe_link.c $(B)/firmware/host-double/librcal.a $(B)/gen/host-double/librcalmsg.a
+	@mkdir -p $(@D)
+	$(call say,LD,$@)$(CC) -O2 -std=c99 -DPROBE_COPY=1 -ffunction-sections -fdata-sections -Ifirmware/include \
+	  $(GEN_INC) $< $(B)/firmware/host-double/librcal.a $(B)/gen/host-double/librcalmsg.a -Wl,--gc-sections -o $@
+LINK_PROBES := $(B)/symbols/probe-link $(B)/symbols/probe-link-copy
 
 # --- top-level targets ----------------------------------------------------------
 ALL_FW_TESTS := $(FW_TESTS_test-double) $(FW_TESTS_test-float)
@@ -259,6 +279,10 @@ endef
 define RUN_SYMBOLS
 	@tools/check-symbols --nm nm $(B)/firmware/host-double/librcal.a
 	@tools/check-symbols --nm nm $(B)/firmware/host-float/librcal.a
+	@tools/check-symbols --no-allocator $(B)/symbols/probe-link
+	@if tools/check-symbols --no-allocator $(B)/symbols/probe-link-copy 2>/dev/null; then \
+	  echo "symbols: the link probe check accepted a program that calls lcm-gen's _copy"; exit 1; \
+	else echo "check-symbols: rejects the link probe that calls _copy, as it must"; fi
 	@if tools/check-symbols --nm nm $(B)/symbols/probe-host.a 2>/dev/null || \
 	    tools/check-symbols --nm arm-none-eabi-nm --single-precision $(B)/symbols/probe-m4f.a 2>/dev/null; then \
 	  echo "symbols: the checker accepted a forbidden probe object"; exit 1; \
@@ -282,7 +306,7 @@ lint:
 	$(RUN_LINT)
 firmware-arm cross: $(B)/firmware/cortex-m4f/librcal.a $(B)/firmware/cortex-m7/librcal.a
 	$(RUN_ARM)
-symbols: $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a $(SYMBOL_PROBES)
+symbols: $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a $(SYMBOL_PROBES) $(LINK_PROBES)
 	$(RUN_SYMBOLS)
 lcm-check:
 	@tools/check-lcm $(LCM_TYPES)
@@ -291,7 +315,7 @@ lcm-check:
 # their reports do not interleave.
 TEST_BUILD := $(ALL_FW_TESTS) $(ALL_HOST_TESTS) $(SAN_FW_TESTS) $(SAN_HOST_TESTS) $(BINS) \
   $(B)/firmware/cortex-m4f/librcal.a $(B)/firmware/cortex-m7/librcal.a \
-  $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a $(SYMBOL_PROBES)
+  $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a $(SYMBOL_PROBES) $(LINK_PROBES)
 test: $(TEST_BUILD)
 	@tools/check-lcm $(LCM_TYPES)
 	$(RUN_UNIT)

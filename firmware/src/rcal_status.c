@@ -18,6 +18,12 @@ const char* rcal_status_str(const rcal_status_t status)
         return "bad message format";
     case RCAL_E_MSG_VERSION:
         return "unsupported message version";
+    case RCAL_E_MSG_AUTH:
+        return "message authentication failed";
+    case RCAL_E_MSG_REPLAY:
+        return "message sequence not newer (replay)";
+    case RCAL_E_MSG_ROBOT:
+        return "message made for another robot";
     default:
         return "unknown";
     }

@@ -15,7 +15,10 @@ typedef enum {
     RCAL_E_RANGE = -4,       ///< a value outside its tolerance (e.g. a rotation not orthonormal)
     RCAL_E_SINGULAR = -5,    ///< a matrix too ill-conditioned to use
     RCAL_E_MSG_FORMAT = -6,  ///< a message of wrong size or fingerprint
-    RCAL_E_MSG_VERSION = -7  ///< a message of an unsupported version
+    RCAL_E_MSG_VERSION = -7, ///< a message of an unsupported version
+    RCAL_E_MSG_AUTH = -8,    ///< a message whose authentication tag does not match (forged, corrupted, wrong key)
+    RCAL_E_MSG_REPLAY = -9,  ///< a message whose sequence number is not newer than the one in use
+    RCAL_E_MSG_ROBOT = -10   ///< a message made for another robot (model hash differs)
 } rcal_status_t;
 
 /// Returns a static, human-readable name of status (never NULL; "unknown" for values

@@ -1,0 +1,112 @@
+/// Calibration messages from the host: decoding and verifying the raw bytes of an
+/// LCM rcalmsg.calibration_t (shared/lcm/rcalmsg/calibration_t.lcm) into a record ready
+/// for installation.
+///
+/// The decoder is rcal's own, for the fixed big-endian LCM layout of that one type
+/// (the 8-byte fingerprint, then the fields in order); tests check it byte for byte
+/// against LCM's generated encoder. It needs no liblcm and no generated code on the
+/// robot. Nothing here allocates, recurses or blocks; all functions are reentrant.
+///
+/// Run rcal_params_verify outside the hard real-time step (or in a bounded step of
+/// its own): it costs one HMAC over the message, about 31 SHA-256 compressions.
+#ifndef RCAL_PARAMS_H
+#define RCAL_PARAMS_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "rcal_config.h"
+#include "rcal_model.h"
+#include "rcal_sha256.h"
+#include "rcal_status.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/// The calibration_t protocol version this library decodes (the message's `version`).
+#define RCAL_PARAMS_VERSION 1
+/// LCM fingerprint of rcalmsg.calibration_t: the first 8 bytes of every encoding,
+/// big-endian. Pinned here and checked against lcm-gen's getHash() by the tests.
+#define RCAL_PARAMS_FINGERPRINT UINT64_C(0x35b1ebb44b40aaba)
+/// Bytes of every encoded calibration_t (it has no variable-length fields).
+#define RCAL_PARAMS_SIZE 1886U
+/// Joints the message has room for.
+#define RCAL_PARAMS_MESSAGE_JOINTS 8U
+/// Offset of auth_tag, the message's last RCAL_SHA256_SIZE bytes.
+#define RCAL_PARAMS_TAG_OFFSET (RCAL_PARAMS_SIZE - RCAL_SHA256_SIZE)
+
+/// A decoded, verified calibration, ready for the calibration slot's install
+/// validation. Converted to the library's real type (round to nearest in float builds).
+typedef struct {
+    int64_t sequence;      ///< the message's sequence number (> the active one when verified)
+    uint64_t model_hash;   ///< robot model hash (== this robot's when verified)
+    int64_t utime;         ///< time of the fit [us since the Unix epoch, UTC]
+    uint32_t task_dims;    ///< task coordinates G the calibration was identified in: 3, 5 or 6
+    rcal_model_t nominal;  ///< nominal compiled chain; passes rcal_model_validate
+    rcal_model_t calibrated; ///< calibrated compiled chain, same joints; passes rcal_model_validate
+    rcal_real_t max_link_translation; ///< bound on |p_cal - p_nom| per link [m], > 0
+    rcal_real_t max_link_rotation;    ///< bound on the angle of R_nom^T R_cal per link [rad], > 0
+    /// Bound on |q_corrected - q_target| per joint [rad revolute, m prismatic], > 0 for
+    /// the first joint_count entries, 0 for the rest.
+    rcal_real_t max_joint_step[RCAL_MAX_JOINTS];
+} rcal_params_t;
+
+/// Decodes and verifies one received calibration message of size bytes, for a
+/// controller whose robot has model_hash and whose active calibration has sequence
+/// active_sequence (0 when none is active). key is the pre-shared key.
+/// The checks run in this order, and the first failure is returned:
+///   RCAL_E_MSG_FORMAT   size is not RCAL_PARAMS_SIZE, or the fingerprint is not
+///                       RCAL_PARAMS_FINGERPRINT (truncated, extended, another type);
+///   RCAL_E_MSG_VERSION  version is not RCAL_PARAMS_VERSION;
+///   RCAL_E_MSG_AUTH     auth_tag is not HMAC-SHA256(key, message with auth_tag zeroed)
+///                       (compared in constant time);
+///   RCAL_E_MSG_REPLAY   sequence <= active_sequence;
+///   RCAL_E_MSG_ROBOT    model_hash differs from this robot's;
+///   RCAL_E_ARG          joint_count outside 1..min(8, RCAL_MAX_JOINTS), a joint type
+///                       other than 0/1, task_dims not 3/5/6, or a nonzero byte where
+///                       the layout demands zeros (unused joints and links);
+///   RCAL_E_NONFINITE, RCAL_E_RANGE
+///                       a bound that is NaN/Inf or <= 0 (translation, rotation, then
+///                       each joint step);
+///   rcal_model_validate of the nominal, then of the calibrated chain
+///                       (RCAL_E_NONFINITE for NaN/Inf, RCAL_E_RANGE for a rotation not
+///                       orthonormal or a reflection).
+/// In float builds the doubles are rounded to nearest first, so a double beyond the
+/// float range counts as non-finite.
+/// On RCAL_OK writes all of *out; on any failure *out is untouched. Nothing is kept.
+/// Cost: one HMAC over RCAL_PARAMS_SIZE bytes (31 compressions) plus about 650 number
+/// conversions: 9-12 us, 112 000 instructions on a 2-core x86_64 host (make bench).
+/// No allocation; stack at most 1.4 KiB with callees (Cortex-M7 double; 1.0 KiB on
+/// the Cortex-M4F float build); reentrant.
+rcal_status_t rcal_params_verify(const rcal_hmac_key_t* key, uint64_t model_hash, int64_t active_sequence,
+                                 const uint8_t* msg, size_t size, rcal_params_t* out);
+
+/// Writes auth_tag into an encoded calibration_t of size bytes: the HMAC-SHA256 with
+/// key over msg with auth_tag zeroed (what rcal_params_verify checks). For the host.
+/// Returns RCAL_OK, or RCAL_E_MSG_FORMAT if size is not RCAL_PARAMS_SIZE (msg unchanged).
+/// Cost: one HMAC over the message; no allocation.
+rcal_status_t rcal_params_sign(const rcal_hmac_key_t* key, uint8_t* msg, size_t size);
+
+/// Index of the rejected[] counter of rcalmsg.controller_status_t for each reason.
+enum {
+    RCAL_PARAMS_REJECT_FORMAT = 0,  ///< RCAL_E_MSG_FORMAT
+    RCAL_PARAMS_REJECT_VERSION = 1, ///< RCAL_E_MSG_VERSION
+    RCAL_PARAMS_REJECT_AUTH = 2,    ///< RCAL_E_MSG_AUTH
+    RCAL_PARAMS_REJECT_REPLAY = 3,  ///< RCAL_E_MSG_REPLAY
+    RCAL_PARAMS_REJECT_ROBOT = 4,   ///< RCAL_E_MSG_ROBOT
+    RCAL_PARAMS_REJECT_INVALID = 5, ///< RCAL_E_ARG, RCAL_E_NONFINITE, RCAL_E_RANGE
+    RCAL_PARAMS_REJECT_OTHER = 7,   ///< any other failure (6 is reserved)
+    RCAL_PARAMS_REJECT_COUNT = 8    ///< length of the rejected[] array
+};
+
+/// The RCAL_PARAMS_REJECT_* counter index for a failure status of rcal_params_verify
+/// (or of the install step after it). Requires status != RCAL_OK. Cannot fail by
+/// contract.
+uint32_t rcal_params_reject_index(rcal_status_t status);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* RCAL_PARAMS_H */
