@@ -4,6 +4,7 @@
 #   make test           every check CI runs (unit tests, sanitizers, ARM build and
 #                       symbol checks, static analysis); what .ci/run calls
 #   make bench          benchmarks: print figures, never fail on time
+#   make fuzz           libFuzzer on the calibration decoder, FUZZ_SECONDS (60) in all
 #   make firmware-arm   the Cortex-M4F (float) and Cortex-M7 (double) libraries
 #   make install PREFIX=/usr/local
 #   make clean
@@ -156,7 +157,15 @@ $(B)/tests/$(1)/firmware/%: tests/firmware/%.c $$(SUP_OBJS_$(1)) $(B)/firmware/$
 	@mkdir -p $$(@D)
 	$$(call say,LD,$$@)$(CC) $$(FWV_FLAGS_$(1)) $$(TEST_CFLAGS) $$(TEST_INC) -MMD -MP $$< $$(SUP_OBJS_$(1)) \
 	  $(B)/firmware/$(1)/librcal.a $(B)/gen/$(1)/librcalmsg.a -lcmocka -lm -lpthread $(ALLOC_WRAP) -o $$@
-FW_TESTS_$(1) := $$(patsubst tests/firmware/%.c,$(B)/tests/$(1)/firmware/%,$(FW_TEST_SRCS))
+# The fuzz harness's entry point, replaying tests/data/fuzz/ as a normal test.
+$(B)/tests/$(1)/fuzz/test_fuzz_replay: tests/fuzz/test_fuzz_replay.c tests/fuzz/fuzz_params.c \
+    $$(SUP_OBJS_$(1)) $(B)/firmware/$(1)/librcal.a $(B)/gen/$(1)/librcalmsg.a
+	@mkdir -p $$(@D)
+	$$(call say,LD,$$@)$(CC) $$(FWV_FLAGS_$(1)) $$(TEST_CFLAGS) $$(TEST_INC) -Itests/fuzz -MMD -MP $$< \
+	  tests/fuzz/fuzz_params.c $$(SUP_OBJS_$(1)) $(B)/firmware/$(1)/librcal.a $(B)/gen/$(1)/librcalmsg.a \
+	  -lcmocka -lm -lpthread $(ALLOC_WRAP) -o $$@
+FW_TESTS_$(1) := $$(patsubst tests/firmware/%.c,$(B)/tests/$(1)/firmware/%,$(FW_TEST_SRCS)) \
+  $(B)/tests/$(1)/fuzz/test_fuzz_replay
 -include $$(SUP_OBJS_$(1):.o=.d) $$(addsuffix .d,$$(FW_TESTS_$(1)))
 endef
 $(foreach v,test-double test-float san-double san-float,$(eval $(call fw_tests,$(v))))
@@ -233,6 +242,40 @@ BENCH_$(1) := $$(patsubst tests/bench/%.c,$(B)/bench/$(1)/%,$(BENCH_C_SRCS))
 endef
 $(foreach v,host-double host-float,$(eval $(call bench_c,$(v))))
 
+# --- fuzzing: libFuzzer harness of decode + verify (tests/fuzz/) -------------------
+# `make fuzz` fuzzes the double and the float build for FUZZ_SECONDS in all, from the
+# seeds of tests/fuzz/fuzz_seeds.c plus tests/data/fuzz/; `make test` builds the
+# harness and replays those inputs once (and test_fuzz_replay replays them with gcc).
+FUZZ_SECONDS ?= 60
+FUZZ_CFLAGS := -g -O1 -fsanitize=fuzzer,address,undefined,float-divide-by-zero,float-cast-overflow \
+  -fno-sanitize-recover=all -fno-omit-frame-pointer -std=c99 -Wall -Wextra -Werror -ffp-contract=off \
+  $(FW_INC) -Ifirmware/src -Itests/fuzz
+FUZZ_DEPS := tests/fuzz/fuzz_params.c tests/fuzz/fuzz_params.h $(FW_SRCS) $(wildcard firmware/include/rcal/*.h) \
+  firmware/src/rcal_internal.h
+FUZZERS := $(B)/fuzz/double/fuzz_params $(B)/fuzz/float/fuzz_params
+$(B)/fuzz/double/fuzz_params: $(FUZZ_DEPS)
+	@mkdir -p $(@D)
+	$(call say,CLANG,$@)clang $(FUZZ_CFLAGS) tests/fuzz/fuzz_params.c $(FW_SRCS) -lm -o $@
+$(B)/fuzz/float/fuzz_params: $(FUZZ_DEPS)
+	@mkdir -p $(@D)
+	$(call say,CLANG,$@)clang $(FUZZ_CFLAGS) -DRCAL_SINGLE_PRECISION=1 tests/fuzz/fuzz_params.c $(FW_SRCS) -lm -o $@
+$(B)/fuzz/fuzz_seeds: tests/fuzz/fuzz_seeds.c tests/fuzz/fuzz_params.h $(B)/tests/test-double/support/rcal_test_models.o \
+    $(B)/tests/test-double/support/rcal_test_messages.o $(B)/firmware/test-double/librcal.a \
+    $(B)/gen/test-double/librcalmsg.a
+	@mkdir -p $(@D)
+	$(call say,LD,$@)$(CC) $(FWV_FLAGS_test-double) $(TEST_CFLAGS) $(TEST_INC) -Itests/fuzz $< \
+	  $(filter %.o %.a,$^) -lm -o $@
+$(B)/fuzz/seeds.stamp: $(B)/fuzz/fuzz_seeds
+	@rm -rf $(B)/fuzz/seeds && mkdir -p $(B)/fuzz/seeds
+	@$< $(B)/fuzz/seeds
+	@touch $@
+define RUN_FUZZ_REPLAY
+	@for f in $(FUZZERS); do \
+	  $$f -runs=0 tests/data/fuzz $(B)/fuzz/seeds >$(B)/fuzz/replay.log 2>&1 || { cat $(B)/fuzz/replay.log; exit 1; }; \
+	  echo "fuzz: ok   $$f replayed $$(sed -n 's/.*seed corpus: files: \([0-9]*\).*/\1/p' $(B)/fuzz/replay.log) inputs of tests/data/fuzz and the seeds"; \
+	done
+endef
+
 # --- link probe (STYLE C8.4): firmware verify + lcm-gen's _decode, --gc-sections ---
 $(B)/symbols/probe-link: tests/symbols/probe_link.c $(B)/firmware/host-double/librcal.a $(B)/gen/host-double/librcalmsg.a
 	@mkdir -p $(@D)
@@ -251,7 +294,7 @@ SAN_FW_TESTS := $(FW_TESTS_san-double) $(FW_TESTS_san-float)
 ALL_HOST_TESTS := $(HOST_TESTS_rel)
 SAN_HOST_TESTS := $(HOST_TESTS_san)
 
-.PHONY: all firmware host tests unit sanitize lint lcm-check cross firmware-arm symbols test bench install clean
+.PHONY: all firmware host tests unit sanitize lint lcm-check cross firmware-arm symbols fuzz test bench install clean
 all: firmware host tests
 firmware: $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a
 host: $(BINS)
@@ -268,7 +311,7 @@ define RUN_LINT
 	@echo "lint: cppcheck firmware/ tests/"
 	@cppcheck --quiet --enable=warning,style,performance,portability --error-exitcode=2 --inline-suppr \
 	  --std=c99 --suppress=missingIncludeSystem -DRCAL_SINGLE_PRECISION=0 -DRCAL_MAX_JOINTS=8 \
-	  -Ifirmware/include -Ifirmware/src -Itests/support firmware/src tests/firmware tests/support
+	  -Ifirmware/include -Ifirmware/src -Itests/support -Itests/fuzz firmware/src tests/firmware tests/support tests/fuzz
 	@echo "lint: ok"
 endef
 define RUN_ARM
@@ -310,16 +353,20 @@ symbols: $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a 
 	$(RUN_SYMBOLS)
 lcm-check:
 	@tools/check-lcm $(LCM_TYPES)
+fuzz: $(FUZZERS) $(B)/fuzz/seeds.stamp
+	@tools/fuzz $(FUZZ_SECONDS) $(B)/fuzz tests/data/fuzz $(FUZZERS)
 
 # Build everything in parallel first, then run the checks one after the other so
 # their reports do not interleave.
 TEST_BUILD := $(ALL_FW_TESTS) $(ALL_HOST_TESTS) $(SAN_FW_TESTS) $(SAN_HOST_TESTS) $(BINS) \
   $(B)/firmware/cortex-m4f/librcal.a $(B)/firmware/cortex-m7/librcal.a \
-  $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a $(SYMBOL_PROBES) $(LINK_PROBES)
+  $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a $(SYMBOL_PROBES) $(LINK_PROBES) \
+  $(FUZZERS) $(B)/fuzz/seeds.stamp
 test: $(TEST_BUILD)
 	@tools/check-lcm $(LCM_TYPES)
 	$(RUN_UNIT)
 	$(RUN_SANITIZE)
+	$(RUN_FUZZ_REPLAY)
 	$(RUN_ARM)
 	$(RUN_SYMBOLS)
 	$(RUN_LINT)

@@ -1,0 +1,77 @@
+/* libFuzzer harness for the calibration message decoder and verifier. Besides the
+ * sanitizers' findings (out-of-bounds reads, undefined behaviour), it checks the
+ * contract of rcal_params_verify: a documented status; on failure the output
+ * untouched; on success a record that passes every check and decodes the same
+ * again. `make fuzz` runs it under libFuzzer; `make test` replays tests/data/fuzz/
+ * through this same entry point (test_fuzz_replay.c). */
+#include "fuzz_params.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+#include "rcal/rcal.h"
+
+static void check(const int ok)
+{
+    if (!ok) {
+        abort();
+    }
+}
+
+static int documented(const rcal_status_t s)
+{
+    return (s == RCAL_OK) || (s == RCAL_E_MSG_FORMAT) || (s == RCAL_E_MSG_VERSION) || (s == RCAL_E_MSG_AUTH) ||
+           (s == RCAL_E_MSG_REPLAY) || (s == RCAL_E_MSG_ROBOT) || (s == RCAL_E_ARG) || (s == RCAL_E_NONFINITE) ||
+           (s == RCAL_E_RANGE);
+}
+
+static void verify_one(const rcal_hmac_key_t* key, const uint8_t* msg, const size_t size, const int signed_here)
+{
+    static rcal_params_t out;
+    static rcal_params_t before;
+    static rcal_params_t again;
+    memset(&out, 0x5A, sizeof(out));
+    memcpy(&before, &out, sizeof(out));
+    const rcal_status_t s = rcal_params_verify(key, FUZZ_MODEL_HASH, FUZZ_ACTIVE_SEQUENCE, msg, size, &out);
+    check(documented(s));
+    if (s != RCAL_OK) {
+        check(memcmp(&out, &before, sizeof(out)) == 0);
+        check(!signed_here || (s != RCAL_E_MSG_AUTH));
+        return;
+    }
+    check(size == RCAL_PARAMS_SIZE);
+    check(out.sequence > FUZZ_ACTIVE_SEQUENCE);
+    check(out.model_hash == FUZZ_MODEL_HASH);
+    check((out.task_dims == 3U) || (out.task_dims == 5U) || (out.task_dims == 6U));
+    check(rcal_model_validate(&out.nominal) == RCAL_OK);
+    check(rcal_model_validate(&out.calibrated) == RCAL_OK);
+    check(out.nominal.joint_count == out.calibrated.joint_count);
+    check(memcmp(out.nominal.joint_type, out.calibrated.joint_type, sizeof(out.nominal.joint_type)) == 0);
+    check((out.max_link_translation > 0) && (out.max_link_rotation > 0));
+    for (uint32_t i = 0; i < RCAL_MAX_JOINTS; ++i) {
+        check((i < out.nominal.joint_count) ? (out.max_joint_step[i] > 0) : (out.max_joint_step[i] == 0));
+    }
+    memset(&again, 0, sizeof(again));
+    check(rcal_params_verify(key, FUZZ_MODEL_HASH, FUZZ_ACTIVE_SEQUENCE, msg, size, &again) == RCAL_OK);
+    check(memcmp(&out, &again, sizeof(out)) == 0);
+    /* The same message is a replay for the controller that took it. */
+    check(rcal_params_verify(key, FUZZ_MODEL_HASH, out.sequence, msg, size, &again) == RCAL_E_MSG_REPLAY);
+}
+
+int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)
+{
+    static rcal_hmac_key_t key;
+    static int ready = 0;
+    if (!ready) {
+        rcal_hmac_key_init(&key, (const uint8_t*)FUZZ_KEY, sizeof(FUZZ_KEY) - 1U);
+        ready = 1;
+    }
+    verify_one(&key, data, size, 0);
+    if (size == RCAL_PARAMS_SIZE) {
+        static uint8_t copy[RCAL_PARAMS_SIZE];
+        memcpy(copy, data, size);
+        check(rcal_params_sign(&key, copy, size) == RCAL_OK);
+        verify_one(&key, copy, size, 1);
+    }
+    return 0;
+}
