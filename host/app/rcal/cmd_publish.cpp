@@ -1,0 +1,136 @@
+// rcal publish: sends a calibration over LCM to the controllers (INTERFACE §3, §6).
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+
+#include "calibration_file.hpp"
+#include "cli.hpp"
+#include "command.hpp"
+#include "errors.hpp"
+#include "key_file.hpp"
+#include "lcm_io.hpp"
+#include "publish.hpp"
+#include "rcal/rcal_params.h"
+
+namespace rcal {
+namespace {
+
+const char* const kUsage =
+    "rcal publish CALIB.yaml [--lcm-url URL] [--channel RCAL_CALIBRATION] [--key KEYFILE] [--sequence N]";
+
+double length_to_si(const Calibration& cal)
+{
+    if (cal.length_unit == "mm") {
+        return 1e-3;
+    }
+    if (cal.length_unit == "m") {
+        return 1.0;
+    }
+    throw InputError("unknown length unit '" + cal.length_unit + "' in the calibration file");
+}
+
+double angle_to_si(const Calibration& cal)
+{
+    if (cal.angle_unit == "deg") {
+        return M_PI / 180.0;
+    }
+    if (cal.angle_unit == "rad") {
+        return 1.0;
+    }
+    throw InputError("unknown angle unit '" + cal.angle_unit + "' in the calibration file");
+}
+
+std::int64_t sequence_option(const Args& args)
+{
+    const auto v = args.value("sequence");
+    if (!v) {
+        return default_sequence();
+    }
+    errno = 0;
+    char* end = nullptr;
+    const long long n = std::strtoll(v->c_str(), &end, 10);
+    if (v->empty() || *end != '\0' || errno == ERANGE || n < 1) {
+        throw UsageError("--sequence wants an integer from 1 to 9223372036854775807, not '" + *v + "'");
+    }
+    return static_cast<std::int64_t>(n);
+}
+
+int run(const std::vector<std::string>& argv)
+{
+    const std::vector<OptionSpec> specs = {
+        {"lcm-url", true, "LCM URL (default: $LCM_DEFAULT_URL, else LCM's default udpm://239.255.76.67:7667?ttl=0)"},
+        {"channel", true, "channel to publish on (default RCAL_CALIBRATION)"},
+        {"key", true, "pre-shared key file, hex digits (default: $RCAL_KEY_FILE)"},
+        {"sequence", true, "sequence number, > the controller's (default: now in us since 1970)"},
+        {"max-link-translation", true, "bound on |p_cal - p_nom| per link, file length units (default 50 mm)"},
+        {"max-link-rotation", true, "bound on the rotation between calibrated and nominal link, file angle units "
+                                    "(default 5 deg)"},
+        {"max-joint-step", true, "bound on |q_corrected - q_target| per joint, file units: angle for R, length "
+                                 "for P (default 5 deg / 50 mm)"},
+    };
+    const Args args("publish", specs, argv);
+    if (args.help()) {
+        std::cout << format_help(
+            kUsage,
+            "Sends the calibration in CALIB.yaml to the controllers over LCM, as one\n"
+            "rcalmsg.calibration_t tagged with HMAC-SHA256 under the pre-shared key. A\n"
+            "controller takes it only if the tag is right, the sequence is newer than the\n"
+            "one it uses and the model hash is its robot's. The default sequence is the\n"
+            "current time in us, so a later publish wins; give --sequence N to choose.\n"
+            "Key file: 16 to 64 bytes as hex digits (blanks and '#' comment lines\n"
+            "ignored), e.g. made with: od -An -tx1 -N32 /dev/urandom > rcal.key\n"
+            "Exit 2 for a bad calibration or key file, 1 when LCM cannot be created.",
+            specs);
+        return 0;
+    }
+    args.expect_positional(1, 1, kUsage);
+    const std::string cal_file = args.positional()[0];
+    const std::string channel = args.value_or("channel", kCalibrationChannel);
+    if (channel.empty() || channel.size() > 63) {
+        throw UsageError("--channel must have 1 to 63 characters");
+    }
+    const std::int64_t sequence = sequence_option(args);
+    std::string key_file = args.value_or("key", "");
+    if (key_file.empty()) {
+        const char* const env = std::getenv("RCAL_KEY_FILE");
+        key_file = env != nullptr ? env : "";
+    }
+    if (key_file.empty()) {
+        throw UsageError("no key: give --key KEYFILE or set RCAL_KEY_FILE (controllers accept only "
+                         "authenticated calibrations)");
+    }
+
+    const Calibration cal = load_calibration(cal_file);
+    const std::vector<std::uint8_t> key = load_key_file(key_file);
+    if (key_file_is_exposed(key_file)) {
+        std::cerr << "rcal: warning: key file " << key_file << " is readable by others (chmod 600 it)\n";
+    }
+    CorrectionBounds bounds;
+    const double length = length_to_si(cal);
+    const double angle = angle_to_si(cal);
+    if (const auto v = args.number("max-link-translation")) {
+        bounds.max_link_translation_m = *v * length;
+    }
+    if (const auto v = args.number("max-link-rotation")) {
+        bounds.max_link_rotation_rad = *v * angle;
+    }
+    if (const auto v = args.number("max-joint-step")) {
+        bounds.max_joint_step_rad = *v * angle;
+        bounds.max_joint_step_m = *v * length;
+    }
+    const CalibrationMessage msg = calibration_message(cal, sequence, bounds, cal_file);
+    const std::vector<std::uint8_t> bytes = signed_calibration(msg, key);
+
+    LcmBus bus(args.value_or("lcm-url", ""));
+    bus.publish(channel, bytes);
+    std::cout << "published " << cal_file << " (" << cal.robot << ", model hash " << model_hash_text(cal.model_hash)
+              << ") as sequence " << sequence << " on " << channel << ": " << bytes.size()
+              << " bytes, HMAC-SHA256 tagged\n";
+    return 0;
+}
+
+const RegisterCommand reg({"publish", "send a calibration to the controllers over LCM", 70, run});
+
+}  // namespace
+}  // namespace rcal

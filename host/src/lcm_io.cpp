@@ -1,0 +1,146 @@
+#include "lcm_io.hpp"
+
+#include <lcm/lcm-cpp.hpp>
+
+#include <cstring>
+
+#include "errors.hpp"
+#include "rcalmsg/calibration_t.hpp"
+#include "rcalmsg/controller_status_t.hpp"
+#include "rcalmsg/joint_command_t.hpp"
+#include "rcalmsg/joint_target_t.hpp"
+
+namespace rcal {
+
+namespace {
+
+std::int8_t to_int8(const int v, const char* what)
+{
+    if (v < -128 || v > 127) {
+        throw ComputeError(std::string("calibration message: ") + what + " " + std::to_string(v) +
+                           " does not fit its int8 field");
+    }
+    return static_cast<std::int8_t>(v);
+}
+
+std::uint64_t u64(const std::int64_t v)
+{
+    std::uint64_t u;
+    std::memcpy(&u, &v, sizeof(u));
+    return u;
+}
+
+std::int64_t i64(const std::uint64_t u)
+{
+    std::int64_t v;
+    std::memcpy(&v, &u, sizeof(v));
+    return v;
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> encode_calibration(const CalibrationMessage& m)
+{
+    rcalmsg::calibration_t c{};
+    c.version = m.version;
+    c.utime = m.utime;
+    c.sequence = m.sequence;
+    c.model_hash = i64(m.model_hash);
+    c.joint_count = to_int8(m.joint_count, "joint_count");
+    for (size_t i = 0; i < 8; ++i) {
+        c.joint_type[i] = to_int8(m.joint_type[i], "joint_type");
+        c.max_joint_step[i] = m.max_joint_step[i];
+    }
+    c.task_dims = to_int8(m.task_dims, "task_dims");
+    for (size_t i = 0; i < 9; ++i) {
+        for (size_t k = 0; k < 12; ++k) {
+            c.nominal_link[i][k] = m.nominal_link[i][k];
+            c.calibrated_link[i][k] = m.calibrated_link[i][k];
+        }
+    }
+    c.max_link_translation_m = m.max_link_translation_m;
+    c.max_link_rotation_rad = m.max_link_rotation_rad;
+    std::memcpy(c.auth_tag, m.auth_tag.data(), sizeof(c.auth_tag));
+    std::vector<std::uint8_t> bytes(static_cast<size_t>(c.getEncodedSize()));
+    if (c.encode(bytes.data(), 0, static_cast<int>(bytes.size())) != static_cast<int>(bytes.size())) {
+        throw ComputeError("calibration message: LCM's encoder failed");
+    }
+    return bytes;
+}
+
+CalibrationMessage decode_calibration(const std::vector<std::uint8_t>& bytes)
+{
+    rcalmsg::calibration_t c{};
+    const int used = c.decode(bytes.data(), 0, static_cast<int>(bytes.size()));
+    if (used < 0 || static_cast<size_t>(used) != bytes.size()) {
+        throw InputError("not an rcalmsg.calibration_t of " + std::to_string(c.getEncodedSize()) + " bytes (" +
+                         std::to_string(bytes.size()) + " bytes, or another fingerprint)");
+    }
+    CalibrationMessage m;
+    m.version = c.version;
+    m.utime = c.utime;
+    m.sequence = c.sequence;
+    m.model_hash = u64(c.model_hash);
+    m.joint_count = c.joint_count;
+    for (size_t i = 0; i < 8; ++i) {
+        m.joint_type[i] = c.joint_type[i];
+        m.max_joint_step[i] = c.max_joint_step[i];
+    }
+    m.task_dims = c.task_dims;
+    for (size_t i = 0; i < 9; ++i) {
+        for (size_t k = 0; k < 12; ++k) {
+            m.nominal_link[i][k] = c.nominal_link[i][k];
+            m.calibrated_link[i][k] = c.calibrated_link[i][k];
+        }
+    }
+    m.max_link_translation_m = c.max_link_translation_m;
+    m.max_link_rotation_rad = c.max_link_rotation_rad;
+    std::memcpy(m.auth_tag.data(), c.auth_tag, sizeof(c.auth_tag));
+    return m;
+}
+
+LcmFingerprints lcm_fingerprints()
+{
+    return {u64(rcalmsg::calibration_t::getHash()), u64(rcalmsg::controller_status_t::getHash()),
+            u64(rcalmsg::joint_command_t::getHash()), u64(rcalmsg::joint_target_t::getHash())};
+}
+
+LcmBus::LcmBus(const std::string& url) : url_(url), lcm_(std::make_unique<lcm::LCM>(url))
+{
+    if (!lcm_->good()) {
+        throw ComputeError("cannot create LCM with URL '" + (url.empty() ? std::string("(LCM's default)") : url) +
+                           "'; check --lcm-url or LCM_DEFAULT_URL");
+    }
+}
+
+LcmBus::~LcmBus() = default;
+
+void LcmBus::publish(const std::string& channel, const std::vector<std::uint8_t>& bytes)
+{
+    if (lcm_->publish(channel, bytes.data(), static_cast<unsigned int>(bytes.size())) != 0) {
+        throw ComputeError("LCM could not publish " + std::to_string(bytes.size()) + " bytes on " + channel);
+    }
+}
+
+void LcmBus::subscribe(const std::string& channel, Handler handler)
+{
+    handlers_.push_back(std::make_unique<Handler>(std::move(handler)));
+    Handler* const h = handlers_.back().get();
+    lcm_->subscribeFunction(
+        channel,
+        +[](const lcm::ReceiveBuffer* rbuf, const std::string& chan, Handler* self) {
+            (*self)(chan, static_cast<const std::uint8_t*>(rbuf->data), static_cast<std::size_t>(rbuf->data_size));
+        },
+        h);
+}
+
+bool LcmBus::handle(const int timeout_ms)
+{
+    const int r = lcm_->handleTimeout(timeout_ms);
+    if (r < 0) {
+        throw ComputeError("LCM failed while receiving");
+    }
+    return r > 0;
+}
+
+}  // namespace rcal

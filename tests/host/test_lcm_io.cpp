@@ -1,0 +1,143 @@
+// The host's LCM layer against lcm-gen's own C++ bindings: fingerprints pinned, and
+// over random messages the firmware decoder reads exactly what LCM's encoder wrote
+// (re-encoding the decoded record gives the same bytes, byte for byte).
+#include <cstring>
+#include <vector>
+
+#include "lcm_io.hpp"
+#include "rcal/rcal.h"
+#include "rcal_test_messages.h"
+extern "C" {
+#include "rcal_test_models.h"  // a C header without extern "C" of its own
+}
+#include "rcalmsg/calibration_t.hpp"
+#include "rcal_test.h"  // last: see its comment
+
+namespace {
+
+void put_chain(double link[9][12], const rcal_model_t& m)
+{
+    for (uint32_t i = 0; i < 9; ++i) {
+        for (int k = 0; k < 12; ++k) {
+            link[i][k] = i <= m.joint_count ? (k < 9 ? m.link[i].R[k] : m.link[i].p[k - 9]) : 0.0;
+        }
+    }
+}
+
+// The LCM struct of a decoded record (the inverse of the firmware's decoder).
+rcalmsg::calibration_t from_params(const rcal_params_t& p, const uint8_t* tag)
+{
+    rcalmsg::calibration_t c{};
+    c.version = RCAL_PARAMS_VERSION;
+    c.utime = p.utime;
+    c.sequence = p.sequence;
+    std::memcpy(&c.model_hash, &p.model_hash, sizeof(c.model_hash));
+    c.joint_count = static_cast<int8_t>(p.nominal.joint_count);
+    for (uint32_t i = 0; i < 8; ++i) {
+        c.joint_type[i] = static_cast<int8_t>(p.nominal.joint_type[i]);
+        c.max_joint_step[i] = p.max_joint_step[i];
+    }
+    c.task_dims = static_cast<int8_t>(p.task_dims);
+    put_chain(c.nominal_link, p.nominal);
+    put_chain(c.calibrated_link, p.calibrated);
+    c.max_link_translation_m = p.max_link_translation;
+    c.max_link_rotation_rad = p.max_link_rotation;
+    std::memcpy(c.auth_tag, tag, sizeof(c.auth_tag));
+    return c;
+}
+
+std::vector<uint8_t> lcm_encode(const rcalmsg::calibration_t& c)
+{
+    std::vector<uint8_t> bytes(static_cast<size_t>(c.getEncodedSize()));
+    assert_int_equal(c.encode(bytes.data(), 0, static_cast<int>(bytes.size())), bytes.size());
+    return bytes;
+}
+
+void test_lcm_fingerprints_are_pinned(void**)
+{
+    const rcal::LcmFingerprints f = rcal::lcm_fingerprints();
+    assert_true(f.calibration == UINT64_C(0x35b1ebb44b40aaba));
+    assert_true(f.controller_status == UINT64_C(0x2db57e0e959da3e1));
+    assert_true(f.joint_command == UINT64_C(0x4cc8291b9433a8fa));
+    assert_true(f.joint_target == UINT64_C(0xb6e89ea3ac9a76ea));
+    assert_true(f.calibration == RCAL_PARAMS_FINGERPRINT);
+    assert_int_equal(rcalmsg::calibration_t().getEncodedSize(), RCAL_PARAMS_SIZE);
+}
+
+void test_lcm_random_messages_round_trip_byte_for_byte(void**)
+{
+    rcal_hmac_key_t key;
+    rcal_test_key(&key);
+    uint64_t rng = 11;
+    static rcal_model_t nominal;
+    static rcal_model_t calibrated;
+    static rcal_params_t out;
+    for (int trial = 0; trial < 300; ++trial) {
+        const auto n = static_cast<uint32_t>(1 + trial % 8);
+        rcal_test_random_model(&nominal, &rng, n);
+        rcal_test_perturb_model(&calibrated, &nominal, &rng, 0.05, 0.01);
+        rcalmsg::calibration_t c{};
+        c.version = RCAL_PARAMS_VERSION;
+        c.utime = static_cast<int64_t>(rcal_test_uniform(&rng, -9e18, 9e18));
+        c.sequence = static_cast<int64_t>(rcal_test_uniform(&rng, 1.0, 9e18));
+        c.model_hash = static_cast<int64_t>(rcal_test_uniform(&rng, -9e18, 9e18));
+        c.joint_count = static_cast<int8_t>(n);
+        for (uint32_t i = 0; i < n; ++i) {
+            c.joint_type[i] = static_cast<int8_t>(nominal.joint_type[i]);
+            c.max_joint_step[i] = rcal_test_uniform(&rng, 1e-9, 10.0);
+        }
+        const int8_t dims[3] = {3, 5, 6};
+        c.task_dims = dims[trial % 3];
+        put_chain(c.nominal_link, nominal);
+        put_chain(c.calibrated_link, calibrated);
+        c.max_link_translation_m = rcal_test_uniform(&rng, 1e-9, 10.0);
+        c.max_link_rotation_rad = rcal_test_uniform(&rng, 1e-9, 10.0);
+        std::vector<uint8_t> bytes = lcm_encode(c);
+        assert_int_equal(rcal_params_sign(&key, bytes.data(), bytes.size()), RCAL_OK);
+        uint64_t hash;
+        std::memcpy(&hash, &c.model_hash, sizeof(hash));
+        assert_int_equal(rcal_params_verify(&key, hash, c.sequence - 1, bytes.data(), bytes.size(), &out), RCAL_OK);
+        const std::vector<uint8_t> again = lcm_encode(from_params(out, &bytes[RCAL_PARAMS_TAG_OFFSET]));
+        assert_int_equal(again.size(), bytes.size());
+        assert_memory_equal(again.data(), bytes.data(), bytes.size());
+        // and the host's own translation (lcm_io) is lossless both ways
+        const rcal::CalibrationMessage m = rcal::decode_calibration(bytes);
+        assert_true(m.model_hash == hash);
+        const std::vector<uint8_t> host = rcal::encode_calibration(m);
+        assert_memory_equal(host.data(), bytes.data(), bytes.size());
+    }
+}
+
+void test_lcm_decode_refuses_other_bytes(void**)
+{
+    std::vector<uint8_t> bytes = rcal::encode_calibration(rcal::CalibrationMessage{});
+    bytes.pop_back();
+    bool threw = false;
+    try {
+        (void)rcal::decode_calibration(bytes);
+    } catch (const std::exception&) {
+        threw = true;
+    }
+    assert_true(threw);
+    rcal::CalibrationMessage m;
+    m.joint_count = 200;
+    threw = false;
+    try {
+        (void)rcal::encode_calibration(m);
+    } catch (const std::exception& e) {
+        threw = std::strstr(e.what(), "int8") != nullptr;
+    }
+    assert_true(threw);
+}
+
+}  // namespace
+
+int main()
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_lcm_fingerprints_are_pinned),
+        cmocka_unit_test(test_lcm_random_messages_round_trip_byte_for_byte),
+        cmocka_unit_test(test_lcm_decode_refuses_other_bytes),
+    };
+    return cmocka_run_group_tests_name("lcm_io", tests, nullptr, nullptr);
+}
