@@ -4,6 +4,7 @@
 #   make test           every check CI runs (unit tests, sanitizers, ARM build and
 #                       symbol checks, static analysis); what .ci/run calls
 #   make bench          benchmarks: print figures, never fail on time
+#   make fuzz           libFuzzer on the calibration decoder, FUZZ_SECONDS (60) in all
 #   make firmware-arm   the Cortex-M4F (float) and Cortex-M7 (double) libraries
 #   make m4-check       the firmware's vectors on an emulated Cortex-M4F against the host
 #   make install PREFIX=/usr/local
@@ -105,24 +106,75 @@ $(B)/firmware/$(1)/librcal.a: $$(FW_OBJS_$(1)) $(FW_SRC_LIST)
 endef
 $(foreach v,$(FW_VARIANTS),$(eval $(call fw_lib,$(v))))
 
+# --- LCM message types: lcm-gen output, generated at build time, never committed ----
+# shared/lcm/rcalmsg/*.lcm -> build/gen/c/rcalmsg_*.{c,h} (C, --c-no-pubsub: LCM's own
+# encoder for the firmware tests, the benchmarks and the link probe) and
+# build/gen/rcalmsg/*.hpp (C++, for host/src/lcm_io.cpp and the host tests).
+# Both are included with -isystem: they are third-party code to our warnings.
+LCM_TYPES := $(wildcard shared/lcm/rcalmsg/*.lcm)
+LCM_GEN_TESTED := lcm-gen 1.3.1
+GEN_STAMP := $(B)/gen/lcm-gen.stamp
+GEN_C_SRCS := $(patsubst shared/lcm/rcalmsg/%.lcm,$(B)/gen/c/rcalmsg_%.c,$(LCM_TYPES))
+$(GEN_STAMP): $(LCM_TYPES) tools/check-lcm
+	@tools/check-lcm $(LCM_TYPES)
+	@rm -rf $(B)/gen/c $(B)/gen/rcalmsg
+	@mkdir -p $(B)/gen/c $(B)/gen/rcalmsg
+	@lcm-gen --version > $(B)/gen/lcm-gen.version
+	@echo "  LCMGEN $(B)/gen ($$(cat $(B)/gen/lcm-gen.version); tested with $(LCM_GEN_TESTED))"
+	@[ "$$(cat $(B)/gen/lcm-gen.version)" = "$(LCM_GEN_TESTED)" ] || \
+	  echo "  warning: $$(cat $(B)/gen/lcm-gen.version) differs from $(LCM_GEN_TESTED); the fingerprint tests decide"
+	$(if $(filter 1,$(V)),,@)lcm-gen -c --c-no-pubsub --c-cpath $(B)/gen/c --c-hpath $(B)/gen/c $(LCM_TYPES)
+	$(if $(filter 1,$(V)),,@)lcm-gen -x --cpp-hpath $(B)/gen $(LCM_TYPES)
+	@touch $@
+$(GEN_C_SRCS): $(GEN_STAMP) ;
+GEN_INC := -isystem $(B)/gen/c
+# LCM's lcm_coretypes.h stores doubles through int64_t pointers, which breaks C's
+# strict aliasing: gcc -O2 then reads stale values from a just-decoded message
+# (seen in host/src/lcm_io.cpp). Everything that inlines it gets -fno-strict-aliasing.
+LCM_ALIAS := -fno-strict-aliasing
+# lcm-gen's C has unused parameters; nothing else is relaxed.
+GEN_CFLAGS := -std=c99 -Wall -Wextra -Werror -Wno-unused-parameter -ffunction-sections -fdata-sections -ffp-contract=off \
+  $(LCM_ALIAS)
+
+# $(1): firmware variant whose flags (sanitizers, optimisation) the generated C shares
+define gen_lib
+GEN_OBJS_$(1) := $$(patsubst $(B)/gen/c/%.c,$(B)/gen/$(1)/%.o,$(GEN_C_SRCS))
+$(B)/gen/$(1)/%.o: $(B)/gen/c/%.c $(GEN_STAMP)
+	@mkdir -p $$(@D)
+	$$(call say,CC,$$@)$(CC) $$(FWV_FLAGS_$(1)) $(GEN_CFLAGS) $(GEN_INC) -c $$< -o $$@
+$(B)/gen/$(1)/librcalmsg.a: $$(GEN_OBJS_$(1))
+	@rm -f $$@
+	$$(call say,AR,$$@)ar rcs $$@ $$^
+endef
+$(foreach v,host-double host-float test-double test-float san-double san-float,$(eval $(call gen_lib,$(v))))
+
 # --- firmware tests: one executable per tests/firmware/test_*.c and variant ------
 SUP_SRCS := $(wildcard tests/support/*.c)
 FW_TEST_SRCS := $(wildcard tests/firmware/test_*.c)
 TEST_CFLAGS := -std=c99 -Wall -Wextra -Werror -Wshadow -Wno-missing-field-initializers -ffp-contract=off
-TEST_INC := -Itests/support -Ifirmware/include -Ifirmware/src
+TEST_INC := -Itests/support -Ifirmware/include -Ifirmware/src $(GEN_INC)
 ALLOC_WRAP := -Wl,--wrap=malloc -Wl,--wrap=calloc -Wl,--wrap=realloc -Wl,--wrap=free
 
 # $(1): firmware variant the tests link (test-* or san-*)
 define fw_tests
 SUP_OBJS_$(1) := $$(patsubst tests/support/%.c,$(B)/tests/$(1)/support/%.o,$(SUP_SRCS))
-$(B)/tests/$(1)/support/%.o: tests/support/%.c
+$(B)/tests/$(1)/support/%.o: tests/support/%.c $(GEN_STAMP)
 	@mkdir -p $$(@D)
 	$$(call say,CC,$$@)$(CC) $$(FWV_FLAGS_$(1)) $$(TEST_CFLAGS) $$(TEST_INC) -MMD -MP -c $$< -o $$@
-$(B)/tests/$(1)/firmware/%: tests/firmware/%.c $$(SUP_OBJS_$(1)) $(B)/firmware/$(1)/librcal.a
+$(B)/tests/$(1)/firmware/%: tests/firmware/%.c $$(SUP_OBJS_$(1)) $(B)/firmware/$(1)/librcal.a \
+    $(B)/gen/$(1)/librcalmsg.a
 	@mkdir -p $$(@D)
 	$$(call say,LD,$$@)$(CC) $$(FWV_FLAGS_$(1)) $$(TEST_CFLAGS) $$(TEST_INC) -MMD -MP $$< $$(SUP_OBJS_$(1)) \
-	  $(B)/firmware/$(1)/librcal.a -lcmocka -lm -lpthread $(ALLOC_WRAP) -o $$@
-FW_TESTS_$(1) := $$(patsubst tests/firmware/%.c,$(B)/tests/$(1)/firmware/%,$(FW_TEST_SRCS))
+	  $(B)/firmware/$(1)/librcal.a $(B)/gen/$(1)/librcalmsg.a -lcmocka -lm -lpthread $(ALLOC_WRAP) -o $$@
+# The fuzz harness's entry point, replaying tests/data/fuzz/ as a normal test.
+$(B)/tests/$(1)/fuzz/test_fuzz_replay: tests/fuzz/test_fuzz_replay.c tests/fuzz/fuzz_params.c \
+    $$(SUP_OBJS_$(1)) $(B)/firmware/$(1)/librcal.a $(B)/gen/$(1)/librcalmsg.a
+	@mkdir -p $$(@D)
+	$$(call say,LD,$$@)$(CC) $$(FWV_FLAGS_$(1)) $$(TEST_CFLAGS) $$(TEST_INC) -Itests/fuzz -MMD -MP $$< \
+	  tests/fuzz/fuzz_params.c $$(SUP_OBJS_$(1)) $(B)/firmware/$(1)/librcal.a $(B)/gen/$(1)/librcalmsg.a \
+	  -lcmocka -lm -lpthread $(ALLOC_WRAP) -o $$@
+FW_TESTS_$(1) := $$(patsubst tests/firmware/%.c,$(B)/tests/$(1)/firmware/%,$(FW_TEST_SRCS)) \
+  $(B)/tests/$(1)/fuzz/test_fuzz_replay
 -include $$(SUP_OBJS_$(1):.o=.d) $$(addsuffix .d,$$(FW_TESTS_$(1)))
 endef
 $(foreach v,test-double test-float san-double san-float,$(eval $(call fw_tests,$(v))))
@@ -135,7 +187,7 @@ HOST_WARN := -std=c++17 -Wall -Wextra -Wpedantic -Werror -Wshadow -Wconversion -
   -Wnon-virtual-dtor -Woverloaded-virtual -Wold-style-cast
 SYS_INC := -isystem /usr/include/eigen3 -isystem /usr/include/coin -isystem /usr/include/suitesparse \
   $(patsubst -I%,-isystem %,$(shell pkg-config --cflags-only-I lcm glib-2.0 2>/dev/null))
-HOST_INC := -Ihost/src -Ifirmware/include -I$(B)/gen $(SYS_INC) -DHAVE_CSTDDEF
+HOST_INC := -Ihost/src -Ifirmware/include -isystem $(B)/gen $(SYS_INC) -DHAVE_CSTDDEF
 HOST_LIBS := -lipopt -lspqr -lcholmod -lsuitesparseconfig -lyaml-cpp -lnlopt \
   $(shell pkg-config --libs lcm 2>/dev/null) -lpthread -lm
 
@@ -147,18 +199,21 @@ HOSTV_FW_san := san-double
 # $(1): host variant (rel or san)
 define host_build
 HOST_OBJS_$(1) := $$(patsubst host/src/%.cpp,$(B)/host/$(1)/obj/%.o,$(HOST_SRCS))
-$(B)/host/$(1)/obj/%.o: host/src/%.cpp | gen
+$(B)/host/$(1)/obj/%.o: host/src/%.cpp $(GEN_STAMP)
 	@mkdir -p $$(@D)
-	$$(call say,CXX,$$@)$(CXX) $$(HOSTV_FLAGS_$(1)) $$(HOST_WARN) $$(HOST_INC) -MMD -MP -c $$< -o $$@
+	$$(call say,CXX,$$@)$(CXX) $$(HOSTV_FLAGS_$(1)) $$(HOST_WARN) $$(HOST_INC) $$(OBJ_FLAGS) -MMD -MP -c $$< -o $$@
+# The one host file that includes LCM (see LCM_ALIAS).
+$(B)/host/$(1)/obj/lcm_io.o: OBJ_FLAGS := $(LCM_ALIAS)
 $(B)/host/$(1)/librcalhost.a: $$(HOST_OBJS_$(1))
 	@rm -f $$@
 	$$(call say,AR,$$@)ar rcs $$@ $$^
 $(B)/tests/host-$(1)/host/%: tests/host/%.cpp $(B)/host/$(1)/librcalhost.a \
-    $(B)/firmware/$$(HOSTV_FW_$(1))/librcal.a $$(SUP_OBJS_$$(HOSTV_FW_$(1))) | gen
+    $(B)/firmware/$$(HOSTV_FW_$(1))/librcal.a $$(SUP_OBJS_$$(HOSTV_FW_$(1))) \
+    $(B)/gen/$$(HOSTV_FW_$(1))/librcalmsg.a $(GEN_STAMP)
 	@mkdir -p $$(@D)
-	$$(call say,LD,$$@)$(CXX) $$(HOSTV_FLAGS_$(1)) $$(HOST_WARN) $$(HOST_INC) -Itests/support -MMD -MP $$< \
-	  $(B)/host/$(1)/librcalhost.a $(B)/firmware/$$(HOSTV_FW_$(1))/librcal.a \
-	  $$(SUP_OBJS_$$(HOSTV_FW_$(1))) $$(HOST_LIBS) -lcmocka -o $$@
+	$$(call say,LD,$$@)$(CXX) $$(HOSTV_FLAGS_$(1)) $$(HOST_WARN) $$(HOST_INC) -Itests/support $(GEN_INC) $(LCM_ALIAS) -MMD -MP $$< \
+	  $$(SUP_OBJS_$$(HOSTV_FW_$(1))) $(B)/host/$(1)/librcalhost.a $(B)/firmware/$$(HOSTV_FW_$(1))/librcal.a \
+	  $(B)/gen/$$(HOSTV_FW_$(1))/librcalmsg.a $$(HOST_LIBS) -lcmocka -o $$@
 HOST_TESTS_$(1) := $$(patsubst tests/host/%.cpp,$(B)/tests/host-$(1)/host/%,$(HOST_TEST_SRCS))
 -include $$(HOST_OBJS_$(1):.o=.d) $$(addsuffix .d,$$(HOST_TESTS_$(1)))
 endef
@@ -167,7 +222,7 @@ $(foreach v,rel san,$(eval $(call host_build,$(v))))
 # $(1): program name (host/app/$(1)/*.cpp -> build/bin/$(1))
 define host_app
 APP_OBJS_$(1) := $$(patsubst host/app/$(1)/%.cpp,$(B)/app/$(1)/%.o,$$(wildcard host/app/$(1)/*.cpp))
-$(B)/app/$(1)/%.o: host/app/$(1)/%.cpp | gen
+$(B)/app/$(1)/%.o: host/app/$(1)/%.cpp $(GEN_STAMP)
 	@mkdir -p $$(@D)
 	$$(call say,CXX,$$@)$(CXX) $$(HOSTV_FLAGS_rel) $$(HOST_WARN) $$(HOST_INC) -MMD -MP -c $$< -o $$@
 $(B)/bin/$(1): $$(APP_OBJS_$(1)) $(B)/host/rel/librcalhost.a $(B)/firmware/host-double/librcal.a
@@ -181,17 +236,17 @@ BINS := $(addprefix $(B)/bin/,$(HOST_APPS))
 
 # Generated code (LCM) lands in build/gen; nothing generated is committed.
 .PHONY: gen
-gen:
-	@mkdir -p $(B)/gen
+gen: $(GEN_STAMP)
 
 # --- benchmarks -----------------------------------------------------------------
 BENCH_C_SRCS := $(wildcard tests/bench/bench_*.c)
 # $(1): firmware variant (host-double or host-float)
 define bench_c
-$(B)/bench/$(1)/%: tests/bench/%.c $(B)/firmware/$(1)/librcal.a
+$(B)/bench/$(1)/%: tests/bench/%.c $(B)/firmware/$(1)/librcal.a $(B)/gen/$(1)/librcalmsg.a
 	@mkdir -p $$(@D)
 	$$(call say,LD,$$@)$(CC) $$(FWV_FLAGS_$(1)) -std=c99 -Wall -Wextra -Werror -Ifirmware/include -Ifirmware/src -Itests/support \
-	  $$< tests/support/rcal_test_models.c $(B)/firmware/$(1)/librcal.a -lm -o $$@
+	  $(GEN_INC) $$< tests/support/rcal_test_models.c tests/support/rcal_test_messages.c \
+	  $(B)/firmware/$(1)/librcal.a $(B)/gen/$(1)/librcalmsg.a -lm -o $$@
 BENCH_$(1) := $$(patsubst tests/bench/%.c,$(B)/bench/$(1)/%,$(BENCH_C_SRCS))
 endef
 $(foreach v,host-double host-float,$(eval $(call bench_c,$(v))))
@@ -227,13 +282,59 @@ m4-check: $(M4_ELF) $(M4_VECTORS)
 # make test replays the vectors on the emulated M4F; make bench estimates its cycles.
 test bench: $(M4_ELF) $(M4_VECTORS)
 
+# --- fuzzing: libFuzzer harness of decode + verify (tests/fuzz/) -------------------
+# `make fuzz` fuzzes the double and the float build for FUZZ_SECONDS in all, from the
+# seeds of tests/fuzz/fuzz_seeds.c plus tests/data/fuzz/; `make test` builds the
+# harness and replays those inputs once (and test_fuzz_replay replays them with gcc).
+FUZZ_SECONDS ?= 60
+FUZZ_CFLAGS := -g -O1 -fsanitize=fuzzer,address,undefined,float-divide-by-zero,float-cast-overflow \
+  -fno-sanitize-recover=all -fno-omit-frame-pointer -std=c99 -Wall -Wextra -Werror -ffp-contract=off \
+  $(FW_INC) -Ifirmware/src -Itests/fuzz
+FUZZ_DEPS := tests/fuzz/fuzz_params.c tests/fuzz/fuzz_params.h $(FW_SRCS) $(wildcard firmware/include/rcal/*.h) \
+  firmware/src/rcal_internal.h
+FUZZERS := $(B)/fuzz/double/fuzz_params $(B)/fuzz/float/fuzz_params
+$(B)/fuzz/double/fuzz_params: $(FUZZ_DEPS)
+	@mkdir -p $(@D)
+	$(call say,CLANG,$@)clang $(FUZZ_CFLAGS) tests/fuzz/fuzz_params.c $(FW_SRCS) -lm -o $@
+$(B)/fuzz/float/fuzz_params: $(FUZZ_DEPS)
+	@mkdir -p $(@D)
+	$(call say,CLANG,$@)clang $(FUZZ_CFLAGS) -DRCAL_SINGLE_PRECISION=1 tests/fuzz/fuzz_params.c $(FW_SRCS) -lm -o $@
+$(B)/fuzz/fuzz_seeds: tests/fuzz/fuzz_seeds.c tests/fuzz/fuzz_params.h $(B)/tests/test-double/support/rcal_test_models.o \
+    $(B)/tests/test-double/support/rcal_test_messages.o $(B)/firmware/test-double/librcal.a \
+    $(B)/gen/test-double/librcalmsg.a
+	@mkdir -p $(@D)
+	$(call say,LD,$@)$(CC) $(FWV_FLAGS_test-double) $(TEST_CFLAGS) $(TEST_INC) -Itests/fuzz $< \
+	  $(filter %.o %.a,$^) -lm -o $@
+$(B)/fuzz/seeds.stamp: $(B)/fuzz/fuzz_seeds
+	@rm -rf $(B)/fuzz/seeds && mkdir -p $(B)/fuzz/seeds
+	@$< $(B)/fuzz/seeds
+	@touch $@
+define RUN_FUZZ_REPLAY
+	@for f in $(FUZZERS); do \
+	  $$f -runs=0 tests/data/fuzz $(B)/fuzz/seeds >$(B)/fuzz/replay.log 2>&1 || { cat $(B)/fuzz/replay.log; exit 1; }; \
+	  echo "fuzz: ok   $$f replayed $$(sed -n 's/.*seed corpus: files: \([0-9]*\).*/\1/p' $(B)/fuzz/replay.log) inputs of tests/data/fuzz and the seeds"; \
+	done
+endef
+
+# --- link probe (STYLE C8.4): firmware verify + lcm-gen's _decode, --gc-sections ---
+$(B)/symbols/probe-link: tests/symbols/probe_link.c $(B)/firmware/host-double/librcal.a $(B)/gen/host-double/librcalmsg.a
+	@mkdir -p $(@D)
+	$(call say,LD,$@)$(CC) -O2 -std=c99 -ffunction-sections -fdata-sections -Ifirmware/include $(GEN_INC) $< \
+	  $(B)/firmware/host-double/librcal.a $(B)/gen/host-double/librcalmsg.a -Wl,--gc-sections -o $@
+# The same probe calling _copy too must fail the check (the checker's negative control).
+$(B)/symbols/probe-link-copy: tests/symbols/probe_link.c $(B)/firmware/host-double/librcal.a $(B)/gen/host-double/librcalmsg.a
+	@mkdir -p $(@D)
+	$(call say,LD,$@)$(CC) -O2 -std=c99 -DPROBE_COPY=1 -ffunction-sections -fdata-sections -Ifirmware/include \
+	  $(GEN_INC) $< $(B)/firmware/host-double/librcal.a $(B)/gen/host-double/librcalmsg.a -Wl,--gc-sections -o $@
+LINK_PROBES := $(B)/symbols/probe-link $(B)/symbols/probe-link-copy
+
 # --- top-level targets ----------------------------------------------------------
 ALL_FW_TESTS := $(FW_TESTS_test-double) $(FW_TESTS_test-float)
 SAN_FW_TESTS := $(FW_TESTS_san-double) $(FW_TESTS_san-float)
 ALL_HOST_TESTS := $(HOST_TESTS_rel)
 SAN_HOST_TESTS := $(HOST_TESTS_san)
 
-.PHONY: all firmware host tests unit sanitize lint cross firmware-arm symbols test bench install clean
+.PHONY: all firmware host tests unit sanitize lint lcm-check cross firmware-arm symbols fuzz test bench install clean
 all: firmware host tests
 firmware: $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a
 host: $(BINS)
@@ -250,7 +351,7 @@ define RUN_LINT
 	@echo "lint: cppcheck firmware/ tests/"
 	@cppcheck --quiet --enable=warning,style,performance,portability --error-exitcode=2 --inline-suppr \
 	  --std=c99 --suppress=missingIncludeSystem -DRCAL_SINGLE_PRECISION=0 -DRCAL_MAX_JOINTS=8 \
-	  -Ifirmware/include -Ifirmware/src -Itests/support firmware/src tests/firmware tests/support
+	  -Ifirmware/include -Ifirmware/src -Itests/support -Itests/fuzz firmware/src tests/firmware tests/support tests/fuzz
 	@echo "lint: ok"
 endef
 define RUN_ARM
@@ -261,6 +362,10 @@ endef
 define RUN_SYMBOLS
 	@tools/check-symbols --nm nm $(B)/firmware/host-double/librcal.a
 	@tools/check-symbols --nm nm $(B)/firmware/host-float/librcal.a
+	@tools/check-symbols --no-allocator $(B)/symbols/probe-link
+	@if tools/check-symbols --no-allocator $(B)/symbols/probe-link-copy 2>/dev/null; then \
+	  echo "symbols: the link probe check accepted a program that calls lcm-gen's _copy"; exit 1; \
+	else echo "check-symbols: rejects the link probe that calls _copy, as it must"; fi
 	@if tools/check-symbols --nm nm $(B)/symbols/probe-host.a 2>/dev/null || \
 	    tools/check-symbols --nm arm-none-eabi-nm --single-precision $(B)/symbols/probe-m4f.a 2>/dev/null; then \
 	  echo "symbols: the checker accepted a forbidden probe object"; exit 1; \
@@ -284,17 +389,24 @@ lint:
 	$(RUN_LINT)
 firmware-arm cross: $(B)/firmware/cortex-m4f/librcal.a $(B)/firmware/cortex-m7/librcal.a
 	$(RUN_ARM)
-symbols: $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a $(SYMBOL_PROBES)
+symbols: $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a $(SYMBOL_PROBES) $(LINK_PROBES)
 	$(RUN_SYMBOLS)
+lcm-check:
+	@tools/check-lcm $(LCM_TYPES)
+fuzz: $(FUZZERS) $(B)/fuzz/seeds.stamp
+	@tools/fuzz $(FUZZ_SECONDS) $(B)/fuzz tests/data/fuzz $(FUZZERS)
 
 # Build everything in parallel first, then run the checks one after the other so
 # their reports do not interleave.
 TEST_BUILD := $(ALL_FW_TESTS) $(ALL_HOST_TESTS) $(SAN_FW_TESTS) $(SAN_HOST_TESTS) $(BINS) \
   $(B)/firmware/cortex-m4f/librcal.a $(B)/firmware/cortex-m7/librcal.a \
-  $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a $(SYMBOL_PROBES)
+  $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a $(SYMBOL_PROBES) $(LINK_PROBES) \
+  $(FUZZERS) $(B)/fuzz/seeds.stamp
 test: $(TEST_BUILD)
+	@tools/check-lcm $(LCM_TYPES)
 	$(RUN_UNIT)
 	$(RUN_SANITIZE)
+	$(RUN_FUZZ_REPLAY)
 	$(RUN_ARM)
 	$(RUN_M4_CHECK)
 	$(RUN_SYMBOLS)
