@@ -119,8 +119,15 @@ double CsvTable::number(const size_t row, const size_t col) const
     return v;
 }
 
-std::string format_csv(const std::vector<std::string>& columns, const std::vector<std::vector<double>>& rows,
-                       const std::vector<std::string>& comments)
+std::string format_csv_number(const double v, const int digits)
+{
+    char buf[40];
+    std::snprintf(buf, sizeof(buf), "%.*g", digits, v);
+    return buf;
+}
+
+std::string format_csv_cells(const std::vector<std::string>& columns, const std::vector<std::vector<std::string>>& rows,
+                             const std::vector<std::string>& comments)
 {
     std::ostringstream out;
     for (const auto& c : comments) {
@@ -130,15 +137,29 @@ std::string format_csv(const std::vector<std::string>& columns, const std::vecto
         out << (i ? "," : "") << columns[i];
     }
     out << "\n";
-    char buf[40];
     for (const auto& r : rows) {
         for (size_t i = 0; i < r.size(); ++i) {
-            std::snprintf(buf, sizeof(buf), "%.10g", r[i]);
-            out << (i ? "," : "") << buf;
+            out << (i ? "," : "") << r[i];
         }
         out << "\n";
     }
     return out.str();
+}
+
+std::string format_csv(const std::vector<std::string>& columns, const std::vector<std::vector<double>>& rows,
+                       const std::vector<std::string>& comments)
+{
+    std::vector<std::vector<std::string>> cells;
+    cells.reserve(rows.size());
+    for (const auto& r : rows) {
+        std::vector<std::string> c;
+        c.reserve(r.size());
+        for (const double v : r) {
+            c.push_back(format_csv_number(v));
+        }
+        cells.push_back(std::move(c));
+    }
+    return format_csv_cells(columns, cells, comments);
 }
 
 }  // namespace rcal

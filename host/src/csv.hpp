@@ -19,6 +19,8 @@ public:
 
     const std::string& file() const { return file_; }
     const std::vector<std::string>& columns() const { return columns_; }
+    /// Source line (1-based) of the header row, for messages about columns.
+    int header_line() const { return header_line_; }
     size_t rows() const { return cells_.size(); }
     bool has(const std::string& column) const { return index_.count(column) != 0; }
     /// Column index; throws InputError "FILE:LINE: missing column 'x'" (header line).
@@ -44,5 +46,14 @@ private:
 /// Writes a numeric table as CSV text with a header; values with 10 significant digits.
 std::string format_csv(const std::vector<std::string>& columns, const std::vector<std::vector<double>>& rows,
                        const std::vector<std::string>& comments = {});
+
+/// Writes a table of ready-made cells (text, or numbers through format_csv_number) as
+/// CSV text with a header; each comment becomes a "# " line before the header.
+std::string format_csv_cells(const std::vector<std::string>& columns,
+                             const std::vector<std::vector<std::string>>& rows,
+                             const std::vector<std::string>& comments = {});
+
+/// A number with the given significant digits (format_csv uses 10).
+std::string format_csv_number(double v, int digits = 10);
 
 }  // namespace rcal
