@@ -6,6 +6,7 @@
 #include "chain.hpp"
 #include "rcal/rcal.h"
 #include "robot.hpp"
+#include "rcal_test_robots.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {
@@ -26,16 +27,7 @@ tool: {xyz: [10, 20, 30], rpy: [40, 50, 60]}
 measure: pose
 )";
 
-const char* const kPlanar = R"(name: planar
-units: {length: m, angle: rad}
-convention: dh
-base: {xyz: [0, 0, 0], rpy: [0, 0, 0]}
-joints:
-  - {type: R, theta: 0, d: 0, a: 0.7, alpha: 0}
-  - {type: R, theta: 0, d: 0, a: 0.4, alpha: 0}
-tool: {xyz: [0, 0, 0], rpy: [0, 0, 0]}
-measure: position
-)";
+const std::string kPlanar = rcal_test::planar_2r_yaml("position");
 
 void test_chain_planar_matches_closed_form(void**)
 {
