@@ -186,6 +186,14 @@ $(B)/bench/$(1)/%: tests/bench/%.c $(B)/firmware/$(1)/librcal.a
 BENCH_$(1) := $$(patsubst tests/bench/%.c,$(B)/bench/$(1)/%,$(BENCH_C_SRCS))
 endef
 $(foreach v,host-double host-float,$(eval $(call bench_c,$(v))))
+# Host benchmarks (tests/bench/bench_*.cpp) link the host library like a program.
+BENCH_CXX_SRCS := $(wildcard tests/bench/bench_*.cpp)
+BENCH_host := $(patsubst tests/bench/%.cpp,$(B)/bench/host/%,$(BENCH_CXX_SRCS))
+$(B)/bench/host/%: tests/bench/%.cpp $(B)/host/rel/librcalhost.a $(B)/firmware/host-double/librcal.a | gen
+	@mkdir -p $(@D)
+	$(call say,LD,$@)$(CXX) $(HOSTV_FLAGS_rel) $(HOST_WARN) $(HOST_INC) -Itests/support -MMD -MP $< \
+	  $(B)/host/rel/librcalhost.a $(B)/firmware/host-double/librcal.a $(HOST_LIBS) -o $@
+-include $(addsuffix .d,$(BENCH_host))
 
 # --- top-level targets ----------------------------------------------------------
 ALL_FW_TESTS := $(FW_TESTS_test-double) $(FW_TESTS_test-float)
@@ -249,7 +257,7 @@ symbols: $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a 
 
 # Build everything in parallel first, then run the checks one after the other so
 # their reports do not interleave.
-TEST_BUILD := $(ALL_FW_TESTS) $(ALL_HOST_TESTS) $(SAN_FW_TESTS) $(SAN_HOST_TESTS) $(BINS) \
+TEST_BUILD := $(ALL_FW_TESTS) $(ALL_HOST_TESTS) $(SAN_FW_TESTS) $(SAN_HOST_TESTS) $(BINS) $(BENCH_host) \
   $(B)/firmware/cortex-m4f/librcal.a $(B)/firmware/cortex-m7/librcal.a \
   $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a $(SYMBOL_PROBES)
 test: $(TEST_BUILD)
@@ -260,8 +268,8 @@ test: $(TEST_BUILD)
 	$(RUN_LINT)
 	@echo "make test: all checks passed"
 
-bench: $(BENCH_host-double) $(BENCH_host-float) $(BINS)
-	@tools/bench $(BENCH_host-double) $(BENCH_host-float)
+bench: $(BENCH_host-double) $(BENCH_host-float) $(BENCH_host) $(BINS)
+	@tools/bench $(BENCH_host-double) $(BENCH_host-float) $(BENCH_host)
 
 install: $(BINS)
 	install -d $(PREFIX)/bin
