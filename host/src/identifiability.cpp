@@ -4,6 +4,7 @@
 #include <cmath>
 #include <string>
 
+#include <Eigen/QR>
 #include <Eigen/SVD>
 
 #include "errors.hpp"
@@ -205,30 +206,25 @@ ColumnElimination eliminate_columns(const ParamFrames& frames, const std::vector
     for (size_t k = 0; k < kept.size(); ++k) {
         Jk.col(static_cast<Eigen::Index>(k)) = J.col(kept[k]);
     }
-    const Eigen::BDCSVD<Eigen::MatrixXd> svd(Jk);
-    out.sigma_max = svd.singularValues()(0);
-    out.sigma_min = svd.singularValues()(svd.singularValues().size() - 1);
+    // The cross-check and the relations from one dense Householder QR of the kept
+    // columns, independent of SPQR: J_k = Q R has the singular values of R.
+    const Eigen::HouseholderQR<Eigen::MatrixXd> hqr(Jk);
+    const Eigen::Index nk = Jk.cols();
+    const Eigen::MatrixXd R = hqr.matrixQR().topRows(nk).triangularView<Eigen::Upper>();
+    const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(R).singularValues();
+    out.sigma_max = sv(0);
+    out.sigma_min = sv(nk - 1);
     if (out.sigma_min < kRankTolerance / 10) {
         throw ComputeError("identifiability: the kept columns' smallest singular value (" +
                            std::to_string(out.sigma_min) + ") contradicts the rank-revealing QR");
     }
-    if (dropped.empty()) {
-        return out;
-    }
-    Eigen::MatrixXd B(rows, static_cast<Eigen::Index>(dropped.size()));
-    for (size_t d = 0; d < dropped.size(); ++d) {
-        B.col(static_cast<Eigen::Index>(d)) = J.col(dropped[d]);
-    }
-    const SparseMatrix Ak = sparse_from_dense(Jk);
-    const LeastSquares ls = qr.solve_basic(Ak, B, kRankTolerance);
-    for (size_t d = 0; d < dropped.size(); ++d) {
-        const Eigen::Index jd = dropped[d];
+    for (const Eigen::Index jd : dropped) {
         const size_t pd = static_cast<size_t>(order[static_cast<size_t>(jd)]);
-        const Eigen::VectorXd x = ls.x.col(static_cast<Eigen::Index>(d));
-        out.residual[pd] = (B.col(static_cast<Eigen::Index>(d)) - Jk * x).norm();
         if (norm[static_cast<size_t>(jd)] == 0.0) {
             continue;
         }
+        const Eigen::VectorXd x = hqr.solve(J.col(jd));
+        out.residual[pd] = (J.col(jd) - Jk * x).norm();
         for (size_t k = 0; k < kept.size(); ++k) {
             const double c = x[static_cast<Eigen::Index>(k)];
             if (std::abs(c) > kRelationThreshold) {

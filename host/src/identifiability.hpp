@@ -100,7 +100,7 @@ struct ColumnElimination {
     std::vector<double> column_norm;  ///< per index: norm of the row-scaled column; 0 = no effect
     int rank = 0;                     ///< kept count
     double sigma_min = 0.0;           ///< smallest and largest singular value of the normalised
-    double sigma_max = 0.0;           ///< kept columns (Eigen SVD, the cross-check)
+    double sigma_max = 0.0;           ///< kept columns (Eigen, the cross-check)
 };
 
 /// Runs the elimination over the parameters listed in order (each index once; indices
@@ -110,12 +110,13 @@ struct ColumnElimination {
 /// fixed ordering and tolerance kRankTolerance. A column whose row-scaled norm is
 /// below kRankTolerance * sqrt(rows) is a parameter without effect on the measured
 /// coordinates (its entries are rounding noise): it is zeroed, and so dropped. For
-/// each dropped column it solves for its combination of the kept ones (least squares,
-/// SPQR) and lists the terms above kRelationThreshold.
+/// each dropped column it solves for its combination of the kept ones (least squares
+/// by a dense Householder QR of the kept columns, which also gives the singular values
+/// that cross-check SPQR) and lists the terms above kRelationThreshold.
 /// Throws ComputeError if SPQR fails, or if the kept columns' smallest singular value
 /// contradicts the QR (below kRankTolerance / 10: the decision would not be
-/// trustworthy). Cost: one FK and identification_rows per configuration, a sparse QR
-/// and an SVD of the (G * configurations) x order.size() matrix; allocates.
+/// trustworthy). Cost: one FK and identification_rows per configuration, a sparse and
+/// a dense QR of the (G * configurations) x order.size() matrix; allocates.
 ColumnElimination eliminate_columns(const ParamFrames& frames, const std::vector<int>& order,
                                     const std::vector<Eigen::VectorXd>& configurations, double length);
 

@@ -160,7 +160,19 @@ LeastSquares SparseQr::solve_min_norm(const SparseMatrix& A, const Eigen::Matrix
 
 SparseMatrix sparse_from_dense(const Eigen::MatrixXd& A)
 {
-    SparseMatrix S = A.sparseView(0.0, 0.0);
+    SparseMatrix S(A.rows(), A.cols());
+    Eigen::Matrix<long, Eigen::Dynamic, 1> per_column(A.cols());
+    for (Eigen::Index c = 0; c < A.cols(); ++c) {
+        per_column[c] = static_cast<long>((A.col(c).array() != 0.0).count());
+    }
+    S.reserve(per_column);
+    for (Eigen::Index c = 0; c < A.cols(); ++c) {
+        for (Eigen::Index r = 0; r < A.rows(); ++r) {
+            if (A(r, c) != 0.0) {
+                S.insert(r, c) = A(r, c);
+            }
+        }
+    }
     S.makeCompressed();
     return S;
 }
