@@ -1,7 +1,7 @@
 /* The LCM message types (shared/lcm/rcalmsg): each fingerprint pinned to a literal
  * and each encoded size, through lcm-gen's own C output. A failure here means a .lcm
  * file changed: that is a wire-format change, so bump the type's version, update
- * these literals and CHANGELOG.md in the same commit (STYLE C9, C11). */
+ * these literals and shared/CHANGELOG.md in the same commit (STYLE C9, C11). */
 #include <string.h>
 
 #include "rcal_test.h"
