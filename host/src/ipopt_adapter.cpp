@@ -59,9 +59,23 @@ public:
         return true;
     }
 
+    // The first trial point of a line search is linearised at once, not only costed:
+    // Ipopt asks for the gradient and the Hessian of nearly every such point (full
+    // Gauss-Newton steps on a least-squares problem are rarely cut back), and one pass
+    // over the blocks that gives cost, gradient and J^T J together costs far less than
+    // a cost pass followed by a linearising pass. Once a trial is rejected (two cost
+    // requests in a row), the backtracking trials that follow are only costed.
     bool eval_f(const Ipopt::Index n, const Ipopt::Number* x, bool /*new_x*/, Ipopt::Number& obj_value) override
     {
         if (same_point(n, x)) {
+            obj_value = lin_cost_;
+            return true;
+        }
+        if (!costed_since_linearize_) {
+            costed_since_linearize_ = true;
+            if (!linearize(n, x)) {
+                return false;
+            }
             obj_value = lin_cost_;
             return true;
         }
@@ -76,6 +90,7 @@ public:
         if (!linearize(n, x)) {
             return false;
         }
+        costed_since_linearize_ = false;
         std::copy(gradient_.begin(), gradient_.end(), grad_f);
         return true;
     }
@@ -122,10 +137,19 @@ public:
             return false;
         }
         const double decrease = previous_cost_ - obj_value;
+        const double previous_decrease = previous_decrease_;
         previous_cost_ = obj_value;
+        previous_decrease_ = iter > 0 ? decrease : -1.0;
         if (iter > 0 && options_.cost_tolerance > 0.0 && inf_du <= options_.acceptable_tolerance &&
             decrease >= 0.0 && decrease <= options_.cost_tolerance * std::abs(obj_value)) {
             cost_converged_ = true;
+            return false;
+        }
+        if (iter > 1 && options_.extrapolated_tolerance > 0.0 && previous_decrease > 0.0 && decrease >= 0.0 &&
+            decrease <= 1e-3 * previous_decrease &&
+            decrease * decrease <= options_.extrapolated_tolerance * std::abs(obj_value) * previous_decrease) {
+            cost_converged_ = true;
+            extrapolated_ = true;
             return false;
         }
         const double elapsed = seconds_since(t0_);
@@ -162,6 +186,7 @@ public:
     int evaluations() const { return evaluations_; }
     bool timed_out() const { return timed_out_; }
     bool cost_converged() const { return cost_converged_; }
+    bool extrapolated() const { return extrapolated_; }
     double evaluation_seconds() const { return evaluation_seconds_; }
     const std::exception_ptr& error() const { return error_; }
 
@@ -215,6 +240,7 @@ private:
     const Clock::time_point t0_;
     std::vector<double> lin_x_;
     bool lin_valid_ = false;
+    bool costed_since_linearize_ = false;  ///< eval_f already linearised a trial point since the last gradient
     double lin_cost_ = 0.0;
     std::vector<double> gradient_;
     std::vector<double> hessian_;
@@ -224,7 +250,9 @@ private:
     int evaluations_ = 0;
     bool timed_out_ = false;
     bool cost_converged_ = false;
+    bool extrapolated_ = false;
     double previous_cost_ = 0.0;
+    double previous_decrease_ = -1.0;  ///< cost decrease of the last iteration (-1: none yet)
     double evaluation_seconds_ = 0.0;
     std::exception_ptr error_;
 };
@@ -258,7 +286,10 @@ void map_status(const Ipopt::ApplicationReturnStatus status, const LeastSquaresT
     case S::User_Requested_Stop:
         if (tnlp.cost_converged()) {
             report.termination = Termination::Converged;
-            report.message = "converged: the last iteration changed the cost by less than the cost tolerance";
+            report.message = tnlp.extrapolated()
+                                 ? "converged: the next step would change the cost by less than the extrapolated "
+                                   "tolerance"
+                                 : "converged: the last iteration changed the cost by less than the cost tolerance";
         } else if (tnlp.timed_out()) {
             report.termination = Termination::MaxTime;
             report.message = "Ipopt: stopped at the time limit";
@@ -343,8 +374,9 @@ bool IpoptOptions::validate(std::string* why) const
     std::string what;
     if (max_iterations < 0) {
         what = "max_iterations must be >= 0";
-    } else if (!(tolerance > 0.0) || !(acceptable_tolerance > 0.0) || !(cost_tolerance >= 0.0)) {
-        what = "tolerances must be > 0 (cost_tolerance >= 0)";
+    } else if (!(tolerance > 0.0) || !(acceptable_tolerance > 0.0) || !(cost_tolerance >= 0.0) ||
+               !(extrapolated_tolerance >= 0.0)) {
+        what = "tolerances must be > 0 (cost_tolerance and extrapolated_tolerance >= 0)";
     } else if (!(max_seconds >= 0.0)) {
         what = "max_seconds must be >= 0";
     } else if (threads < 0) {

@@ -36,6 +36,15 @@ struct IpoptOptions {
     /// that the cost cannot verify a step in double precision (large problems would
     /// otherwise stall in Ipopt's line search). 0 turns this test off.
     double cost_tolerance = 1e-12;
+    /// Converged also when the iteration's cost decrease d_k, extrapolated one
+    /// iteration further at the rate of the last two (d_k^2 / d_k-1), is below
+    /// extrapolated_tolerance times the cost while that rate is below 1e-3 (fast,
+    /// Gauss-Newton-like convergence). The next step would then change the cost by
+    /// less than the evaluation resolves: a residual of a point measured to 50 um on a
+    /// 1 m lever carries 1e-12 of rounding, so the last Gauss-Newton step of a large
+    /// calibration is often below it, and Ipopt's line search would reject it over and
+    /// over. 0 (the default) turns this test off.
+    double extrapolated_tolerance = 0.0;
     double max_seconds = 0.0;             ///< wall-clock limit (0: none); ends with Termination::MaxTime
     int threads = 0;                      ///< threads for assembling J^T J (0: every core)
     bool verbose = false;                 ///< Ipopt's banner and iteration log, on stderr

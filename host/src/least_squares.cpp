@@ -281,6 +281,9 @@ bool GaussNewton::cost(const double* x, double* cost) const
 {
     const LeastSquaresSpec& s = problem_.spec();
     const size_t B = s.block_count();
+    if (!problem_.prepare(x)) {
+        return false;
+    }
     std::vector<double> partial(chunk_count_, 0.0);
     std::atomic<bool> ok{true};
     for_each_chunk([&](const size_t c, Chunk& w) {
@@ -319,6 +322,9 @@ bool GaussNewton::linearize(const double* x, double* cost, double* gradient, dou
     const size_t B = s.block_count();
     const auto N = static_cast<size_t>(s.global_count);
     const size_t ngg = gg_entries_.size();
+    if (!problem_.prepare(x)) {
+        return false;
+    }
     std::vector<double> partial_cost(chunk_count_, 0.0);
     std::vector<double> partial_grad(chunk_count_ * N, 0.0);
     std::vector<double> partial_gg(chunk_count_ * ngg, 0.0);
@@ -459,6 +465,9 @@ bool GaussNewton::jacobian_triplets(const double* x, Eigen::VectorXd& residuals,
                                     std::vector<int>& cols, std::vector<double>& values) const
 {
     const LeastSquaresSpec& s = problem_.spec();
+    if (!problem_.prepare(x)) {
+        return false;
+    }
     size_t nnz = 0;
     int priors = 0;
     for (size_t b = 0; b < s.block_count(); ++b) {

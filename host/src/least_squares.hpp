@@ -76,6 +76,18 @@ public:
 
     virtual const LeastSquaresSpec& spec() const = 0;
 
+    /// Called by GaussNewton once per evaluation at x (cost, linearize,
+    /// jacobian_triplets), from one thread, before any evaluate_block at that x: a
+    /// problem may compute here what every block shares (e.g. the compiled chain of the
+    /// global variables) and keep it in mutable state that evaluate_block then only
+    /// reads. Returns false if the problem cannot be evaluated at x. The default does
+    /// nothing. A caller that evaluates blocks itself calls prepare first.
+    virtual bool prepare(const double* x) const
+    {
+        (void)x;
+        return true;
+    }
+
     /// Evaluates block b at x (spec().variable_count entries): writes residuals[0, rows)
     /// and, when jacobian is not null, the block's dense Jacobian d r_b / d x, row-major,
     /// rows x block_width(b), columns in the order of the block's globals then its

@@ -152,6 +152,25 @@ void test_ipopt_stops_on_a_vanishing_cost_change(void**)
     RCAL_ASSERT_NEAR((r.x - rcal_test::reference_gauss_newton(p)).cwiseAbs().maxCoeff(), 0, 1e-7, 0);
 }
 
+void test_ipopt_stops_when_the_next_step_is_below_the_resolution(void**)
+{
+    // The extrapolated test ends a fast-converging solve one iteration before the cost
+    // test can (which needs to see the vanishing change), at the same minimum.
+    const rcal_test::Arrowhead p(400);
+    rcal::IpoptOptions o;
+    o.tolerance = 1e-18;
+    const rcal::SolveReport plain = rcal::solve_with_ipopt(p, o);
+    o.extrapolated_tolerance = 1e-10;
+    const rcal::SolveReport r = rcal::solve_with_ipopt(p, o);
+    expect_success(r);
+    assert_true(r.termination == rcal::Termination::Converged);
+    assert_true(r.message.find("extrapolated") != std::string::npos);
+    assert_true(r.iterations < plain.iterations);
+    RCAL_ASSERT_NEAR((r.x - rcal_test::reference_gauss_newton(p)).cwiseAbs().maxCoeff(), 0, 1e-7, 0);
+    o.extrapolated_tolerance = -1.0;
+    assert_true(rcal::solve_with_ipopt(p, o).termination == rcal::Termination::Failure);
+}
+
 void test_ipopt_passes_further_options_by_type(void**)
 {
     rcal::IpoptOptions o;
@@ -207,6 +226,7 @@ int main()
         cmocka_unit_test(test_ipopt_is_silent_and_calls_back_every_iteration),
         cmocka_unit_test(test_ipopt_callback_can_stop_and_limits_hold),
         cmocka_unit_test(test_ipopt_stops_on_a_vanishing_cost_change),
+        cmocka_unit_test(test_ipopt_stops_when_the_next_step_is_below_the_resolution),
         cmocka_unit_test(test_ipopt_passes_further_options_by_type),
         cmocka_unit_test(test_ipopt_bad_input_is_a_failure_not_a_crash),
     };
