@@ -240,8 +240,9 @@ void mark_external(ErrorModel& m, const Robot& robot)
 
 }  // namespace
 
-ErrorModel build_error_model(const Robot& robot, const Approach approach)
+ErrorModel build_error_model(const Robot& robot, const Approach approach, const ModelDetail detail)
 {
+    const bool full = detail == ModelDetail::Full;
     ErrorModel m;
     m.approach = approach;
     m.R = robot.revolute_count();
@@ -257,7 +258,7 @@ ErrorModel build_error_model(const Robot& robot, const Approach approach)
                            std::to_string(m.N));
     }
     // What the full pose would show tells redundancy from partial measurement.
-    const ColumnElimination e6 = m.G < 6 ? run(c, robot, 6) : e;
+    const ColumnElimination e6 = m.G < 6 && full ? run(c, robot, 6) : e;
     if (e.rank < m.N) {
         m.deficient = deficient_names(robot, approach, c, e, m.N);
     }
@@ -290,7 +291,7 @@ ErrorModel build_error_model(const Robot& robot, const Approach approach)
         const bool no_effect = e.column_norm[k] == 0.0 || e.relation[k].empty();
         if (lost.count(x.name) != 0) {
             x.reason = "not identifiable in this geometry";
-        } else if (!e6.dead[k] || (no_effect && e6.column_norm[k] > 0.0 && m.G < 6)) {
+        } else if (full && (!e6.dead[k] || (no_effect && e6.column_norm[k] > 0.0 && m.G < 6))) {
             x.reason = "not seen with G = " + std::to_string(m.G);
         } else if (no_effect) {
             x.reason = "no effect on the tool";
@@ -302,7 +303,9 @@ ErrorModel build_error_model(const Robot& robot, const Approach approach)
     m.identifiability.configurations = kAnalysisConfigurations;
     m.identifiability.rank = e.rank;
     m.identifiability.condition = e.sigma_min > 0 ? e.sigma_max / e.sigma_min : 0.0;
-    mark_external(m, robot);
+    if (full) {
+        mark_external(m, robot);
+    }
     return m;
 }
 

@@ -130,12 +130,24 @@ struct ErrorModel {
     int N_internal_eq13() const { return 4 * R + 2 * P - 6; }  ///< Eq. 13's count
 };
 
+/// How much of the analysis build_error_model does.
+enum class ModelDetail : unsigned char {
+    Full,       ///< everything (what `rcal model` prints)
+    /// What a fit needs: the same kept set, chain, identifiability and deficient names
+    /// as Full, without the external/internal split (every `external` false,
+    /// N_internal 0) and without the G = 6 comparison behind the eliminated
+    /// candidates' reasons (a G < 6 model says "redundant" or "no effect on the tool"
+    /// where Full may say "not seen with G = ..."). About a third of Full's time.
+    Parameters
+};
+
 /// Builds the MCPC error model of robot by approach (see the file comment), G from
 /// robot.measure. Deterministic: the same description gives the same model on every
 /// run and machine. Throws ComputeError if the construction meets a geometry it cannot
 /// handle or the numerical analysis fails. Cost: a few rank-revealing QRs of
-/// (G * kAnalysisConfigurations) x (about 5n + 18) matrices, a few milliseconds.
-ErrorModel build_error_model(const Robot& robot, Approach approach);
+/// (G * kAnalysisConfigurations) x (about 5n + 18) matrices, a few milliseconds
+/// (one such QR with ModelDetail::Parameters on a complete geometry).
+ErrorModel build_error_model(const Robot& robot, Approach approach, ModelDetail detail = ModelDetail::Full);
 
 /// The per-parameter frames of model for parameter errors delta (params.size() long,
 /// or empty for zero); run rcal_compute_fk(&frames.model, ...) per pose, then

@@ -387,6 +387,26 @@ void test_model_deficient_geometry_is_reported(void**)
     assert_false(p.deficient.empty());
 }
 
+// What a fit builds (ModelDetail::Parameters) is the same set as `rcal model`.
+void test_model_fit_detail_keeps_the_same_set(void**)
+{
+    for (const char* name : {"seed5", "puma560", "gantry", "scara_on_axis"}) {
+        const rcal::Robot r = robot(name);
+        for (const rcal::Approach a : {rcal::Approach::EDH, rcal::Approach::Inc, rcal::Approach::ModInc}) {
+            const rcal::ErrorModel full = rcal::build_error_model(r, a);
+            const rcal::ErrorModel lean = rcal::build_error_model(r, a, rcal::ModelDetail::Parameters);
+            assert_true(names(full) == names(lean));
+            assert_true(full.deficient == lean.deficient);
+            assert_int_equal(full.chain.factors.size(), lean.chain.factors.size());
+            for (size_t k = 0; k < full.chain.factors.size(); ++k) {
+                assert_int_equal(full.chain.factors[k].param, lean.chain.factors[k].param);
+            }
+            assert_int_equal(full.eliminated.size(), lean.eliminated.size());
+            assert_int_equal(lean.N_internal, 0);
+        }
+    }
+}
+
 void test_model_same_answer_every_run(void**)
 {
     const rcal::Robot r = robot("mdh7");
@@ -441,6 +461,7 @@ int main()
         cmocka_unit_test(test_model_family_every_approach_and_g),
         cmocka_unit_test(test_model_edh_tool_square_to_flange),
         cmocka_unit_test(test_model_deficient_geometry_is_reported),
+        cmocka_unit_test(test_model_fit_detail_keeps_the_same_set),
         cmocka_unit_test(test_model_same_answer_every_run),
         cmocka_unit_test(test_model_bad_description_names_file_and_line),
         cmocka_unit_test(test_model_parse_approach),
