@@ -1,0 +1,163 @@
+// rcal simulate: a synthetic data set with known errors (INTERFACE §3): a true robot
+// (random errors of an error model, or a calibration file), configurations uniform
+// within the joint limits, encoder and measurement noise, deterministic per --seed.
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "calibration_file.hpp"
+#include "chain.hpp"
+#include "cli.hpp"
+#include "command.hpp"
+#include "dataset.hpp"
+#include "error_model.hpp"
+#include "errors.hpp"
+#include "random.hpp"
+#include "robot.hpp"
+#include "simulate.hpp"
+
+namespace rcal {
+namespace {
+
+const char* const kUsage =
+    "rcal simulate ROBOT.yaml -n K [--approach edh|inc|modinc] [--error-length MM] [--error-angle DEG]\n"
+    "              [--truth-in CALIB] [--noise-joint DEG] [--noise-joint-length MM] [--noise-position MM]\n"
+    "              [--noise-angle DEG] [--seed S] -o DATA.csv [--truth-out CALIB.yaml]";
+
+constexpr double kDeg = 0.017453292519943295;
+
+double option(const Args& args, const std::string& name, const double fallback, const double to_si)
+{
+    const double v = args.number(name).value_or(fallback);
+    if (!(v >= 0.0)) {
+        throw UsageError("--" + name + " must be >= 0, not " + std::to_string(v));
+    }
+    return v * to_si;
+}
+
+int run(const std::vector<std::string>& argv)
+{
+    const std::vector<OptionSpec> specs = {
+        {"n", true, "number of poses K (required)"},
+        {"approach", true, "edh | inc | modinc: the error model of the true robot (default modinc)"},
+        {"error-length", true, "std of each translation error of the true robot, mm (default 0.5)"},
+        {"error-angle", true, "std of each rotation error of the true robot, deg (default 0.05)"},
+        {"truth-in", true, "use this calibration file's calibrated chain as the true robot instead"},
+        {"noise-joint", true, "std of the noise on each recorded revolute joint, deg (default 0)"},
+        {"noise-joint-length", true, "std of the noise on each recorded prismatic joint, mm (default 0)"},
+        {"noise-position", true, "std of the noise on each measured coordinate, mm (default 0.05)"},
+        {"noise-angle", true, "std of the noise on the measured axis / orientation per axis, deg (default 0.01)"},
+        {"seed", true, "seed of every random draw (default 1)"},
+        {"o", true, "the data file to write (required)"},
+        {"truth-out", true, "also write the true robot as a calibration file (std 0, solver simulate)"},
+    };
+    const Args args("simulate", specs, argv);
+    if (args.help()) {
+        std::cout << format_help(
+            kUsage,
+            "Writes K simulated measurements of a robot with known errors. The true robot is\n"
+            "the chosen approach's error model with every parameter error drawn from\n"
+            "N(0, --error-length) (translations) or N(0, --error-angle) (rotations), or the\n"
+            "calibrated chain of --truth-in. Per pose: joint values uniform within the\n"
+            "limits, the true pose by the firmware FK, recorded joints = true + N(0,\n"
+            "--noise-joint), measured point = true + N(0, --noise-position) per coordinate,\n"
+            "the measured axis (G = 5) or orientation (G = 6) turned by N(0, --noise-angle)\n"
+            "about each axis perpendicular to it (each world axis). Dime-style pose\n"
+            "matching data (known poses, noisy encoders): --noise-position 0 --noise-angle 0\n"
+            "--noise-joint 0.018. The same seed gives the same file on every machine.\n"
+            "DATA.csv has an id column (1..K) and no set column (fit --control splits it).",
+            specs);
+        return 0;
+    }
+    args.expect_positional(1, 1, kUsage);
+    const auto n = args.integer("n");
+    if (!n || *n < 1 || *n > 100000000) {
+        throw UsageError("-n K (the number of poses, 1 or more) is required");
+    }
+    const auto out = args.value("o");
+    if (!out) {
+        throw UsageError("-o DATA.csv is required");
+    }
+    const long seed_in = args.integer("seed").value_or(1);
+    if (seed_in < 0) {
+        throw UsageError("--seed must be >= 0");
+    }
+    const auto seed = static_cast<std::uint64_t>(seed_in);
+    const Robot robot = load_robot(args.positional()[0]);
+    const Approach approach = parse_approach(args.value_or("approach", "modinc"));
+    const double to_len = robot.units.length_to_si;
+    const double to_ang = robot.units.angle_to_si;
+
+    SimulationOptions so;
+    so.poses = static_cast<int>(*n);
+    so.seed = seed;
+    so.noise_joint = option(args, "noise-joint", 0.0, kDeg);
+    so.noise_joint_length = option(args, "noise-joint-length", 0.0, 1e-3);
+    so.noise_position = option(args, "noise-position", 0.05, 1e-3);
+    so.noise_angle = option(args, "noise-angle", 0.01, kDeg);
+
+    Calibration truth;
+    truth.robot = robot.name;
+    truth.model_hash = model_hash(robot);
+    truth.joints = robot.joint_string();
+    truth.G = robot.G();
+    truth.solver = "simulate";
+    truth.created = utc_now();
+    truth.length_unit = robot.units.length;
+    truth.angle_unit = robot.units.angle;
+    truth.nominal = nominal_chain(robot).compile();
+    std::string what;
+    if (const auto in = args.value("truth-in")) {
+        if (args.value("error-length") || args.value("error-angle") || args.value("approach")) {
+            throw UsageError("--truth-in fixes the true robot: --approach, --error-length and --error-angle do not apply");
+        }
+        const Calibration given = load_calibration(*in);
+        check_calibration_matches(given, robot, *in);
+        truth.approach = given.approach;
+        truth.parameters = given.parameters;
+        truth.calibrated = given.calibrated;
+        what = "true robot from " + *in;
+    } else {
+        const double error_length = option(args, "error-length", 0.5, 1e-3);
+        const double error_angle = option(args, "error-angle", 0.05, kDeg);
+        const ErrorModel model = build_error_model(robot, approach, ModelDetail::Parameters);
+        Rng rng(error_seed(seed));
+        const Eigen::VectorXd delta = random_errors(model, error_length, error_angle, rng);
+        truth.approach = approach_name(approach);
+        for (size_t k = 0; k < model.params.size(); ++k) {
+            const Parameter& p = model.params[k];
+            CalibrationParameter c;
+            c.name = p.name;
+            c.kind = kind_name(p.kind);
+            const bool rotation = p.kind == ParamKind::Rotation;
+            c.value = delta[static_cast<Eigen::Index>(k)] / (rotation ? to_ang : to_len);
+            c.unit = rotation ? robot.units.angle : robot.units.length;
+            truth.parameters.push_back(c);
+        }
+        truth.calibrated = model.chain.compile(delta);
+        char buf[160];
+        std::snprintf(buf, sizeof(buf), "true robot: %s model, errors N(0, %g mm) and N(0, %g deg)", truth.approach.c_str(),
+                      error_length * 1e3, error_angle / kDeg);
+        what = buf;
+    }
+    Dataset data = simulate_poses(robot, truth.calibrated, so);
+    data.file = *out;
+    char noise[200];
+    std::snprintf(noise, sizeof(noise), "noise: joints %g deg / %g mm, position %g mm, angle %g deg (one sigma)",
+                  so.noise_joint / kDeg, so.noise_joint_length * 1e3, so.noise_position * 1e3, so.noise_angle / kDeg);
+    const std::vector<std::string> comments = {
+        "rcal simulate " + robot.source + " -n " + std::to_string(*n) + " --seed " + std::to_string(seed),
+        what, noise};
+    save_dataset(*out, data, robot, comments);
+    if (const auto t = args.value("truth-out")) {
+        save_calibration(*t, truth);
+    }
+    return 0;
+}
+
+const RegisterCommand reg({"simulate", "a synthetic data set of a robot with known errors", 25, run});
+
+}  // namespace
+}  // namespace rcal
