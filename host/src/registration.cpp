@@ -5,7 +5,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 
+#include "chain.hpp"
 #include "errors.hpp"
 #include "geometry.hpp"
 #include "rcal/rcal_kinematics.h"
@@ -83,6 +86,53 @@ rcal_model_t register_base(const rcal_model_t& model, const Dataset& data, const
     rcal_model_t out = model;
     out.link[0] = to_firmware(reg.to_T_from * from_firmware(model.link[0]));
     return out;
+}
+
+Robot register_robot_base(const Robot& robot, const Dataset& data, const std::vector<size_t>& poses,
+                          const double threshold, BaseRegistration* out)
+{
+    BaseRegistration info;
+    const rcal_model_t nominal = nominal_chain(robot).compile();
+    if (robot.base_auto) {
+        info.nominal_mean = std::numeric_limits<double>::quiet_NaN();
+        info.reason = "base: auto";
+    } else {
+        const size_t k = poses.empty() ? data.poses.size() : poses.size();
+        rcal_data_t work;
+        rcal_data_init(&work, &nominal);
+        double sum = 0.0;
+        for (size_t i = 0; i < k; ++i) {
+            const Pose& p = data.poses[poses.empty() ? i : poses[i]];
+            rcal_real_t q[RCAL_MAX_JOINTS];
+            for (Eigen::Index j = 0; j < p.q.size(); ++j) {
+                q[j] = p.q[j];
+            }
+            if (rcal_compute_fk(&nominal, &work, q) != RCAL_OK) {
+                throw ComputeError("registration: forward kinematics failed at line " + std::to_string(p.line));
+            }
+            const Eigen::Vector3d t(work.world_T_tool.p[0], work.world_T_tool.p[1], work.world_T_tool.p[2]);
+            sum += (p.position - t).norm();
+        }
+        info.nominal_mean = sum / static_cast<double>(std::max<size_t>(k, 1));
+        if (!(info.nominal_mean > threshold)) {
+            if (out != nullptr) {
+                *out = info;
+            }
+            return robot;
+        }
+        char buf[96];
+        std::snprintf(buf, sizeof(buf), "nominal mean error %.1f mm > %.0f mm", info.nominal_mean * 1e3, threshold * 1e3);
+        info.reason = buf;
+    }
+    register_base(nominal, data, poses, &info.registration);
+    info.registered = true;
+    Robot r = robot;
+    r.base_auto = false;
+    r.world_T_base = info.registration.to_T_from * robot.world_T_base;
+    if (out != nullptr) {
+        *out = info;
+    }
+    return r;
 }
 
 }  // namespace rcal

@@ -4,6 +4,7 @@
 // measured ones.
 #pragma once
 
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -11,6 +12,7 @@
 
 #include "dataset.hpp"
 #include "rcal/rcal_model.h"
+#include "robot.hpp"
 
 namespace rcal {
 
@@ -34,5 +36,27 @@ RigidRegistration register_points(const Eigen::Matrix3Xd& from, const Eigen::Mat
 /// Throws ComputeError as register_points does.
 rcal_model_t register_base(const rcal_model_t& model, const Dataset& data, const std::vector<size_t>& poses,
                            RigidRegistration* registration = nullptr);
+
+/// Above this mean position error of the nominal chain on the calibration poses [m],
+/// a fit registers the measurement frame first even when the description gives one:
+/// base errors this large are beyond the small-error linearity the error parameters
+/// are meant for (and beyond their default bounds).
+constexpr double kRegisterAboveMeanError = 20e-3;
+
+/// What register_robot_base did.
+struct BaseRegistration {
+    bool registered = false;
+    std::string reason;              ///< "base: auto", or "nominal mean error 153.2 mm > 20 mm"; "" if not registered
+    double nominal_mean = 0.0;       ///< mean position error of the description's nominal chain on the poses [m]; NaN for base: auto
+    RigidRegistration registration;  ///< the closed-form fit (to_T_from: described measurement frame to registered)
+};
+
+/// The robot a fit works with: robot itself, or, when robot.base_auto or the nominal
+/// mean position error over poses (every pose when empty) exceeds threshold [m],
+/// robot with world_T_base replaced by the measurement frame registered on the tool
+/// points (Horn/Kabsch, register_base) and base_auto false. Writes what it did to *out
+/// if not null. Throws ComputeError as register_points does.
+Robot register_robot_base(const Robot& robot, const Dataset& data, const std::vector<size_t>& poses, double threshold,
+                          BaseRegistration* out = nullptr);
 
 }  // namespace rcal

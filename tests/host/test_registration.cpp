@@ -135,6 +135,25 @@ measure: position
     // On a subset too.
     (void)rcal::register_base(chain.compile(), d, {0, 5, 9, 20}, &r);
     RCAL_ASSERT_NEAR(r.rms, 0, 1e-12, 0);
+
+    // The robot a fit works with: registered when its base is auto or far off (beyond
+    // the threshold), as described otherwise.
+    rcal::BaseRegistration info;
+    rcal::Robot far = robot;
+    rcal::Robot fitted = rcal::register_robot_base(far, d, {}, rcal::kRegisterAboveMeanError, &info);
+    assert_true(info.registered);
+    assert_true(info.reason.find("> 20 mm") != std::string::npos);
+    RCAL_ASSERT_NEAR((fitted.world_T_base.translation() - base.translation()).norm(), 0, 1e-12, 0);
+    far.base_auto = true;
+    fitted = rcal::register_robot_base(far, d, {}, rcal::kRegisterAboveMeanError, &info);
+    assert_true(info.registered && info.reason == "base: auto" && !fitted.base_auto);
+    assert_true(std::isnan(info.nominal_mean));
+    rcal::Robot close = robot;
+    close.world_T_base = base * rcal::trans_t(rcal::Axis::X, 0.01);  // 10 mm off
+    fitted = rcal::register_robot_base(close, d, {}, rcal::kRegisterAboveMeanError, &info);
+    assert_false(info.registered);
+    RCAL_ASSERT_NEAR(info.nominal_mean, 0.01, 1e-9, 0);
+    RCAL_ASSERT_NEAR((fitted.world_T_base.translation() - close.world_T_base.translation()).norm(), 0, 0, 0);
 }
 
 }  // namespace
