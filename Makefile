@@ -426,8 +426,9 @@ bench: $(BENCH_host-double) $(BENCH_host-float) $(BENCH_host) $(BINS)
 	@tools/m4-estimate bench $(M4_ELF) $(M4_VECTORS) --lib $(M4_LIB) --su $(B)/firmware/cortex-m4f/obj
 
 install: $(BINS)
-	install -d $(PREFIX)/bin
+	install -d $(PREFIX)/bin $(PREFIX)/share/rcal
 	install -m 755 $(BINS) $(PREFIX)/bin/
+	install -m 644 tools/report.py $(PREFIX)/share/rcal/report.py
 
 clean:
 	rm -rf $(B)

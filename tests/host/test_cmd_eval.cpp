@@ -1,9 +1,6 @@
 // `rcal eval` end to end (INTERFACE §3-5), running build/bin/rcal on files written
 // here: known errors come back as statistics, --json is one object, calibration files
 // are checked against the robot, base: auto is registered, bad input exits 2.
-#include <sys/wait.h>
-#include <unistd.h>
-
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -17,6 +14,7 @@
 #include "io.hpp"
 #include "random.hpp"
 #include "robot.hpp"
+#include "rcal_test_cli.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {
@@ -33,7 +31,10 @@ tool: {xyz: [0, 0, 100], rpy: [0, 0, 0]}
 measure: position
 )";
 
-std::string dir;
+using rcal_test::Run;
+const std::string& dir = rcal_test::scratch_dir();
+
+Run rcal(const std::string& args) { return rcal_test::run_rcal(args); }
 
 std::string robot_text(const std::string& base)
 {
@@ -41,29 +42,7 @@ std::string robot_text(const std::string& base)
     return s.replace(s.find("BASE"), 4, base);
 }
 
-struct Run {
-    int status = -1;
-    std::string out;  ///< stdout
-    std::string err;  ///< stderr
-};
 
-Run rcal(const std::string& args)
-{
-    Run r;
-    const std::string err_file = dir + "/stderr.txt";
-    const std::string cmd = "build/bin/rcal " + args + " 2>" + err_file;
-    std::FILE* p = popen(cmd.c_str(), "r");
-    assert_non_null(p);
-    char buf[4096];
-    size_t n = 0;
-    while ((n = std::fread(buf, 1, sizeof(buf), p)) > 0) {
-        r.out.append(buf, n);
-    }
-    const int st = pclose(p);
-    r.status = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-    r.err = rcal::read_file(err_file);
-    return r;
-}
 
 // 20 poses of arm3 with measured points displaced by 1..20 um times `scale` from the
 // host's own FK (not the firmware's) of the robot with the given base.
@@ -89,21 +68,9 @@ rcal::Dataset displaced_data(const rcal::Robot& robot, const Eigen::Isometry3d& 
     return d;
 }
 
-int setup(void**)
-{
-    char tmpl[] = "/tmp/rcal-test-eval-XXXXXX";
-    if (mkdtemp(tmpl) == nullptr) {
-        return -1;
-    }
-    dir = tmpl;
-    return 0;
-}
+int setup(void**) { return rcal_test::make_scratch_dir("eval"); }
 
-int teardown(void**)
-{
-    const std::string cmd = "rm -rf '" + dir + "'";
-    return std::system(cmd.c_str()) == 0 ? 0 : -1;
-}
+int teardown(void**) { return rcal_test::remove_scratch_dir(); }
 
 void test_cmd_eval_nominal_reports_the_known_errors(void**)
 {

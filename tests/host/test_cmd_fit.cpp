@@ -1,0 +1,276 @@
+// `rcal simulate` and `rcal fit` end to end (INTERFACE §3-5), running build/bin/rcal:
+// simulate is deterministic and writes its truth; fit's --json is one object with the
+// INTERFACE keys, its calibration file is what eval measures; several solvers make a
+// table; bad usage exits 2, a meaningless fit exits 1 naming the reason and writes no
+// file; --report writes report.json and runs the renderer.
+#include <sys/stat.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "calibration_file.hpp"
+#include "dataset.hpp"
+#include "io.hpp"
+#include "robot.hpp"
+#include "rcal_test_cli.hpp"
+#include "rcal_test.h"  // last: see its comment
+
+namespace {
+
+const char* const kSeed5 = "tests/data/robots/seed5.yaml";
+using rcal_test::Run;
+const std::string& dir = rcal_test::scratch_dir();
+
+Run rcal(const std::string& args, const std::string& env = "") { return rcal_test::run_rcal(args, env); }
+
+bool exists(const std::string& path)
+{
+    struct stat st {};
+    return stat(path.c_str(), &st) == 0;
+}
+
+bool contains(const std::string& s, const std::string& part) { return s.find(part) != std::string::npos; }
+
+int setup(void**) { return rcal_test::make_scratch_dir("fit"); }
+
+int teardown(void**) { return rcal_test::remove_scratch_dir(); }
+
+// 120 measured poses of seed5 with known errors, and its truth.
+void seed5_data(const std::string& name, const int poses, const std::string& extra = "")
+{
+    const Run r = rcal("simulate " + std::string(kSeed5) + " -n " + std::to_string(poses) + " --seed 3 -o " + dir + "/" +
+                       name + ".csv --truth-out " + dir + "/" + name + "-truth.yaml " + extra);
+    if (r.status != 0) {
+        fail_msg("simulate: %s", r.err.c_str());
+    }
+}
+
+void test_cmd_simulate_is_deterministic_and_writes_the_truth(void**)
+{
+    seed5_data("a", 30);
+    const std::string a = rcal::read_file(dir + "/a.csv");
+    assert_int_equal(rcal("simulate " + std::string(kSeed5) + " -n 30 --seed 3 -o " + dir + "/b.csv").status, 0);
+    assert_true(a == rcal::read_file(dir + "/b.csv"));
+    assert_int_equal(rcal("simulate " + std::string(kSeed5) + " -n 30 --seed 4 -o " + dir + "/c.csv").status, 0);
+    assert_false(a == rcal::read_file(dir + "/c.csv"));
+    const rcal::Robot robot = rcal::load_robot(kSeed5);
+    const rcal::Dataset d = rcal::load_dataset(dir + "/a.csv", robot);
+    assert_int_equal(d.poses.size(), 30);
+    assert_true(d.has_id && !d.has_set);
+    const rcal::Calibration truth = rcal::load_calibration(dir + "/a-truth.yaml");
+    assert_string_equal(truth.solver.c_str(), "simulate");
+    assert_string_equal(truth.approach.c_str(), "modinc");
+    assert_int_equal(truth.parameters.size(), 25);
+    for (const rcal::CalibrationParameter& p : truth.parameters) {
+        assert_true(p.std == 0.0);
+    }
+    rcal::check_calibration_matches(truth, robot, "truth");
+    // The truth file as truth: the same poses (the seed), the same robot.
+    assert_int_equal(rcal("simulate " + std::string(kSeed5) + " -n 30 --seed 3 --truth-in " + dir +
+                          "/a-truth.yaml -o " + dir + "/d.csv")
+                         .status,
+                     0);
+    const rcal::Dataset e = rcal::load_dataset(dir + "/d.csv", robot);
+    RCAL_ASSERT_NEAR((e.poses[7].position - d.poses[7].position).norm(), 0, 1e-9, 0);
+    // Bad usage: exit 2.
+    Run r = rcal("simulate " + std::string(kSeed5) + " -o " + dir + "/x.csv");
+    assert_int_equal(r.status, 2);
+    assert_true(contains(r.err, "-n K"));
+    r = rcal("simulate " + std::string(kSeed5) + " -n 5 --noise-joint -1 -o " + dir + "/x.csv");
+    assert_int_equal(r.status, 2);
+    assert_false(exists(dir + "/x.csv"));
+}
+
+void check_stats_block(const nlohmann::json& b, const bool with_axis)
+{
+    assert_true(b.contains("poses") && b.contains("position_mm"));
+    for (const char* k : {"mean", "std", "max", "rms"}) {
+        assert_true(b["position_mm"].contains(k));
+    }
+    assert_true(b.contains("axis_deg") == with_axis);
+    assert_false(b.contains("orientation_deg"));
+}
+
+void test_cmd_fit_json_is_the_interface_and_eval_agrees(void**)
+{
+    seed5_data("m", 120);
+    const std::string data = dir + "/m.csv";
+    const std::string calib = dir + "/m-fit.yaml";
+    const Run r = rcal("fit " + std::string(kSeed5) + " " + data + " --control 20 --json -o " + calib);
+    if (r.status != 0) {
+        fail_msg("fit: %s", r.err.c_str());
+    }
+    assert_true(r.err.empty());
+    const nlohmann::json j = nlohmann::json::parse(r.out);  // the whole of stdout is one object
+    assert_string_equal(j.at("solver").get<std::string>().c_str(), "ipopt");
+    assert_string_equal(j.at("approach").get<std::string>().c_str(), "modinc");
+    assert_string_equal(j.at("mode").get<std::string>().c_str(), "measuring");
+    assert_true(j.at("seconds").get<double>() > 0.0);
+    assert_true(j.at("iterations").get<int>() > 0);
+    assert_int_equal(j.at("parameters").size(), 25);
+    for (const auto& p : j["parameters"]) {
+        for (const char* k : {"name", "value", "std", "unit"}) {
+            assert_true(p.contains(k));
+        }
+        assert_true(p["std"].get<double>() > 0.0);
+    }
+    for (const char* when : {"before", "after"}) {
+        for (const char* set : {"calibration", "control", "complete"}) {
+            check_stats_block(j.at(when).at(set), true);
+        }
+    }
+    assert_int_equal(j["after"]["calibration"]["poses"].get<int>(), 100);
+    assert_int_equal(j["after"]["control"]["poses"].get<int>(), 20);
+    assert_true(j.at("selected").is_array() && j["selected"].empty());
+    assert_true(j["after"]["complete"]["position_mm"]["mean"].get<double>() <
+                0.1 * j["before"]["complete"]["position_mm"]["mean"].get<double>());
+    // The calibration file: eval on the same data gives fit's "after".
+    const Run e = rcal("eval " + std::string(kSeed5) + " " + calib + " " + data + " --json");
+    assert_int_equal(e.status, 0);
+    const nlohmann::json ej = nlohmann::json::parse(e.out);
+    RCAL_ASSERT_NEAR(ej["position_mm"]["mean"].get<double>(), j["after"]["complete"]["position_mm"]["mean"].get<double>(),
+                     1e-9, 0);
+    const rcal::Calibration cal = rcal::load_calibration(calib);
+    assert_string_equal(cal.solver.c_str(), "ipopt");
+    assert_int_equal(cal.parameters.size(), 25);
+    // The text form: the chapter's table and the parameters.
+    const Run t = rcal("fit " + std::string(kSeed5) + " " + data + " --control 20 --truth " + dir + "/m-truth.yaml");
+    assert_int_equal(t.status, 0);
+    for (const char* part : {"calibration set", "control set", "complete set", "nominal", "ipopt", "dq1",
+                             "reduced chi-square", "(est-truth)/std"}) {
+        if (!contains(t.out, part)) {
+            fail_msg("the text output has no '%s':\n%s", part, t.out.c_str());
+        }
+    }
+}
+
+void test_cmd_fit_several_solvers_make_a_table(void**)
+{
+    seed5_data("s", 80);
+    const std::string args = "fit " + std::string(kSeed5) + " " + dir + "/s.csv --control 0.25 --solver ipopt,linear,kalman";
+    const Run t = rcal(args);
+    assert_int_equal(t.status, 0);
+    for (const char* part : {"ipopt ", "linear ", "kalman "}) {
+        assert_true(contains(t.out, part));
+    }
+    const Run j = rcal(args + " --json");
+    assert_int_equal(j.status, 0);
+    const nlohmann::json o = nlohmann::json::parse(j.out);
+    assert_string_equal(o["solver"].get<std::string>().c_str(), "ipopt");
+    assert_int_equal(o.at("runs").size(), 2);
+    assert_string_equal(o["runs"][0]["solver"].get<std::string>().c_str(), "linear");
+    assert_string_equal(o["runs"][1]["solver"].get<std::string>().c_str(), "kalman");
+    // Forward selection from the base and the joint offsets.
+    const Run s = rcal("fit " + std::string(kSeed5) + " " + dir +
+                       "/s.csv --params dalpha0,dbeta0,da0,db0,dq1,dq2,dq3,dq4,dq5 --select --json");
+    assert_int_equal(s.status, 0);
+    const nlohmann::json so = nlohmann::json::parse(s.out);
+    assert_false(so.at("selected").empty());
+    assert_int_equal(so["parameters"].size(), 9 + so["selected"].size());
+}
+
+void test_cmd_fit_bad_usage_exits_2(void**)
+{
+    seed5_data("u", 40);
+    const std::string fit = "fit " + std::string(kSeed5) + " " + dir + "/u.csv ";
+    Run r = rcal(fit + "--params dq1,dq9");
+    assert_int_equal(r.status, 2);
+    assert_true(contains(r.err, "rcal: error: --params: unknown parameter 'dq9'"));
+    assert_true(contains(r.err, "dalpha0, dbeta0, da0"));  // the valid names
+    assert_true(r.out.empty());
+    for (const char* bad : {"--solver newton", "--solver ipopt,ipopt", "--mode guessing", "--sigma-position -1",
+                            "--approach dh", "--eiv --no-eiv", "--eiv-form half", "--control 40"}) {
+        r = rcal(fit + bad);
+        if (r.status != 2 || !contains(r.err, "rcal: error: ")) {
+            fail_msg("%s: exit %d, %s", bad, r.status, r.err.c_str());
+        }
+    }
+    r = rcal("fit " + std::string(kSeed5) + " " + dir + "/missing.csv");
+    assert_int_equal(r.status, 2);
+}
+
+void test_cmd_fit_meaningless_exits_1_and_writes_nothing(void**)
+{
+    seed5_data("few", 4);  // 20 residual rows for 25 parameters
+    const std::string calib = dir + "/none.yaml";
+    Run r = rcal("fit " + std::string(kSeed5) + " " + dir + "/few.csv -o " + calib);
+    assert_int_equal(r.status, 1);
+    assert_true(contains(r.err, "rcal: error: the data cannot identify 25 parameters"));
+    assert_true(r.out.empty());
+    assert_false(exists(calib));
+    // Joint 1 locked: parameters named.
+    seed5_data("locked", 60);
+    const rcal::Robot robot = rcal::load_robot(kSeed5);
+    rcal::Dataset d = rcal::load_dataset(dir + "/locked.csv", robot);
+    for (rcal::Pose& p : d.poses) {
+        p.q[0] = 0.0;
+    }
+    rcal::save_dataset(dir + "/locked.csv", d, robot);
+    r = rcal("fit " + std::string(kSeed5) + " " + dir + "/locked.csv -o " + calib);
+    assert_int_equal(r.status, 1);
+    assert_true(contains(r.err, "cannot resolve"));
+    assert_true(contains(r.err, "joint 1 moves over 0"));
+    assert_false(exists(calib));
+    // A smaller set the same data can resolve.
+    r = rcal("fit " + std::string(kSeed5) + " " + dir + "/locked.csv --params dq2,dq3,dq4,dq5,da2,dc5 -o " + calib);
+    assert_int_equal(r.status, 0);
+    assert_true(exists(calib));
+}
+
+void test_cmd_fit_report_writes_json_and_runs_the_renderer(void**)
+{
+    seed5_data("r", 60);
+    const std::string fake = dir + "/fake_report.py";
+    rcal::write_file_atomic(fake,
+                            "import json, os, sys\n"
+                            "d = sys.argv[1]\n"
+                            "r = json.load(open(os.path.join(d, 'report.json')))\n"
+                            "need = ['robot', 'approach', 'mode', 'G', 'primary', 'runs', 'poses', 'parameters', "
+                            "'warnings']\n"
+                            "assert all(k in r for k in need), r.keys()\n"
+                            "p = r['poses'][0]\n"
+                            "assert all(k in p for k in ['id', 'set', 'xyz_mm', 'before_mm', 'after_mm'])\n"
+                            "assert 'truth' in r['parameters'][0]\n"
+                            "open(os.path.join(d, 'index.html'), 'w').write('ok %d' % len(r['poses']))\n"
+                            "print('rendered')\n");
+    const std::string out = dir + "/report";
+    const std::string calib = dir + "/r-fit.yaml";
+    Run r = rcal("fit " + std::string(kSeed5) + " " + dir + "/r.csv --control 10 --json --truth " + dir +
+                     "/r-truth.yaml --report " + out + " -o " + calib,
+                 "RCAL_REPORT_SCRIPT=" + fake);
+    if (r.status != 0) {
+        fail_msg("fit --report: %s", r.err.c_str());
+    }
+    assert_true(nlohmann::json::parse(r.out).is_object());  // the renderer's print went to stderr
+    assert_true(contains(r.err, "rendered"));
+    assert_true(rcal::read_file(out + "/index.html") == "ok 60");
+    const nlohmann::json rep = nlohmann::json::parse(rcal::read_file(out + "/report.json"));
+    assert_int_equal(rep["G"].get<int>(), 5);
+    assert_int_equal(rep["runs"].size(), 1);
+    // No renderer: exit 1 after the calibration is written.
+    rcal::write_file_atomic(calib, "");
+    r = rcal("fit " + std::string(kSeed5) + " " + dir + "/r.csv --report " + out + " -o " + calib,
+             "RCAL_REPORT_SCRIPT=" + dir + "/missing.py");
+    assert_int_equal(r.status, 1);
+    assert_true(contains(r.err, "report.json is written"));
+    assert_int_equal(rcal::load_calibration(calib).parameters.size(), 25);
+}
+
+}  // namespace
+
+int main()
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_cmd_simulate_is_deterministic_and_writes_the_truth),
+        cmocka_unit_test(test_cmd_fit_json_is_the_interface_and_eval_agrees),
+        cmocka_unit_test(test_cmd_fit_several_solvers_make_a_table),
+        cmocka_unit_test(test_cmd_fit_bad_usage_exits_2),
+        cmocka_unit_test(test_cmd_fit_meaningless_exits_1_and_writes_nothing),
+        cmocka_unit_test(test_cmd_fit_report_writes_json_and_runs_the_renderer),
+    };
+    return cmocka_run_group_tests_name("cmd_fit", tests, setup, teardown);
+}
