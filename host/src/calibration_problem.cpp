@@ -1,7 +1,6 @@
 #include "calibration_problem.hpp"
 
 #include <algorithm>
-#include <array>
 #include <cassert>
 #include <cmath>
 #include <limits>
@@ -195,8 +194,10 @@ PoseResiduals::PoseResiduals(const CalibrationProblem& problem) : problem_(probl
         throw ComputeError("calibration problem: " + why);
     }
     unit_.resize(problem.selected.size());
+    all_selected_ = problem.selected.size() == problem.model->params.size();
     for (int j = 0; j < problem.parameters(); ++j) {
         unit_[static_cast<size_t>(j)] = problem.unit(j);
+        all_selected_ = all_selected_ && problem.selected[static_cast<size_t>(j)] == j;
     }
 }
 
@@ -235,8 +236,16 @@ bool PoseResiduals::evaluate(const size_t k, const double* z, double* r, double*
     for (int i = 0; i < n; ++i) {
         q[i] = pm.q[i] + (z != nullptr ? z[i] * p.joint_sigma(i) : 0.0);
     }
-    rcal_data_t data;
-    rcal_data_init(&data, &frames_.model);
+    // One workspace per thread, bound once: rcal_data_init clears 1.6 kB, a tenth of a
+    // pose's evaluation.
+    thread_local rcal_data_t data;
+    thread_local const rcal_model_t* bound = nullptr;
+    thread_local uint32_t bound_joints = 0;
+    if (bound != &frames_.model || bound_joints != frames_.model.joint_count) {
+        rcal_data_init(&data, &frames_.model);
+        bound = &frames_.model;
+        bound_joints = frames_.model.joint_count;
+    }
     const rcal_status_t st =
         J_z != nullptr ? rcal_compute_jacobian(&frames_.model, &data, q) : rcal_compute_fk(&frames_.model, &data, q);
     if (st != RCAL_OK) {
@@ -269,33 +278,47 @@ bool PoseResiduals::evaluate(const size_t k, const double* z, double* r, double*
     if (G > 3) {
         rotation_derivative(G, T, pm.measured, e + 3, D);
     }
-    // One world twist (v at the tool point, omega) into the G residual rows, times scale.
-    const auto map = [&](const double* v, const double* w, const double scale, double* col, const int stride) {
-        for (int i = 0; i < 3; ++i) {
-            col[i * stride] = -v[i] * wp * scale;
-        }
-        for (int i = 0; i < G - 3; ++i) {
-            col[(3 + i) * stride] = (D[3 * i] * w[0] + D[3 * i + 1] * w[1] + D[3 * i + 2] * w[2]) * wa * scale;
-        }
-    };
     if (J_x != nullptr) {
-        const size_t N = frames_.axes.size();
-        std::array<double, 6 * kMaxParams> rows{};
-        identification_rows(frames_, data, rows.data());
-        for (int j = 0; j < m; ++j) {
-            const auto c = static_cast<size_t>(p.selected[static_cast<size_t>(j)]);
-            const double v[3] = {rows[c], rows[N + c], rows[2 * N + c]};
-            const double w[3] = {rows[3 * N + c], rows[4 * N + c], rows[5 * N + c]};
-            map(v, w, unit_[static_cast<size_t>(j)], J_x + j, m);
+        // Rows of the world twists of every parameter (6 x N, row-major), then per
+        // residual row one pass over the selected columns: position rows -v / sigma,
+        // rotation rows D omega / sigma, each times the variable's unit.
+        const auto N = static_cast<Eigen::Index>(frames_.axes.size());
+        double rows[6 * kMaxParams];
+        identification_rows(frames_, data, rows);
+        const Eigen::Map<const Eigen::Matrix<double, 6, Eigen::Dynamic, Eigen::RowMajor>> W(rows, 6, N);
+        Eigen::Map<Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>> Jx(J_x, G, m);
+        const Eigen::Map<const Eigen::RowVectorXd> unit(unit_.data(), m);
+        const Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor>> Dm(D, G - 3, 3);
+        if (all_selected_) {
+            Jx.topRows(3) = ((W.topRows(3).array().rowwise() * unit.array()) * (-wp)).matrix();
+            if (G > 3) {
+                const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor, 3, kMaxParams> rot =
+                    (wa * Dm).lazyProduct(W.bottomRows(3));  // tiny: no blocked GEMM
+                Jx.bottomRows(G - 3) = (rot.array().rowwise() * unit.array()).matrix();
+            }
+        } else {
+            for (int j = 0; j < m; ++j) {
+                const Eigen::Index c = p.selected[static_cast<size_t>(j)];
+                const double u = unit_[static_cast<size_t>(j)];
+                Jx.col(j).head(3) = (-wp * u) * W.col(c).head(3);
+                if (G > 3) {
+                    Jx.col(j).tail(G - 3) = (wa * u) * Dm.lazyProduct(W.col(c).tail(3));
+                }
+            }
         }
     }
     if (J_z != nullptr) {
         const rcal_real_t* J = data.world_J_tool;
         for (int i = 0; i < n; ++i) {
-            const double v[3] = {J[i], J[RCAL_JACOBIAN_STRIDE + i], J[2 * RCAL_JACOBIAN_STRIDE + i]};
+            const double sq = p.joint_sigma(i);
+            for (int row = 0; row < 3; ++row) {
+                J_z[row * n + i] = -J[row * RCAL_JACOBIAN_STRIDE + i] * wp * sq;
+            }
             const double w[3] = {J[3 * RCAL_JACOBIAN_STRIDE + i], J[4 * RCAL_JACOBIAN_STRIDE + i],
                                  J[5 * RCAL_JACOBIAN_STRIDE + i]};
-            map(v, w, p.joint_sigma(i), J_z + i, n);
+            for (int row = 0; row < G - 3; ++row) {
+                J_z[(3 + row) * n + i] = (D[3 * row] * w[0] + D[3 * row + 1] * w[1] + D[3 * row + 2] * w[2]) * wa * sq;
+            }
         }
     }
     return true;

@@ -180,6 +180,25 @@ public:
         final_cost_ = obj_value;
     }
 
+    /// The cost at x: the linearisation's when x is its point, else a cost pass (the
+    /// first call linearises x, so that Ipopt's first requests reuse it).
+    bool cost_at(const Ipopt::Index n, const Ipopt::Number* x, double* cost)
+    {
+        if (!same_point(n, x)) {
+            if (lin_valid_ || evaluations_ > 0) {
+                return guarded([&] {
+                    ++evaluations_;
+                    return gn_.cost(x, cost);
+                });
+            }
+            if (!linearize(n, x)) {
+                return false;
+            }
+        }
+        *cost = lin_cost_;
+        return true;
+    }
+
     const std::vector<double>& x() const { return x_; }
     double final_cost() const { return final_cost_; }
     int iterations() const { return iterations_; }
@@ -402,8 +421,13 @@ SolveReport solve_with_ipopt(const LeastSquaresProblem& problem, const IpoptOpti
         return report;
     }
     const GaussNewton gn(problem, options.threads);
+    // The start is linearised here, once: Ipopt's first evaluations reuse it.
+    Ipopt::SmartPtr<LeastSquaresTnlp> tnlp = new LeastSquaresTnlp(gn, options, t0);
     double initial = 0.0;
-    if (!gn.cost(problem.spec().start.data(), &initial)) {
+    if (!tnlp->cost_at(problem.spec().variable_count, problem.spec().start.data(), &initial)) {
+        if (tnlp->error()) {
+            std::rethrow_exception(tnlp->error());
+        }
         report.termination = Termination::EvaluationError;
         report.message = "the problem cannot be evaluated at the start point";
         report.seconds = seconds_since(t0);
@@ -444,20 +468,19 @@ SolveReport solve_with_ipopt(const LeastSquaresProblem& problem, const IpoptOpti
         report.seconds = seconds_since(t0);
         return report;
     }
-    Ipopt::SmartPtr<LeastSquaresTnlp> tnlp = new LeastSquaresTnlp(gn, options, t0);
     const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(Ipopt::GetRawPtr(tnlp)));
     if (tnlp->error()) {
         std::rethrow_exception(tnlp->error());
     }
     map_status(status, *tnlp, report);
     report.iterations = tnlp->iterations();
-    report.evaluations = tnlp->evaluations() + 1;
+    report.evaluations = tnlp->evaluations();
     report.evaluation_seconds = tnlp->evaluation_seconds();
     if (!tnlp->x().empty()) {
         report.x = Eigen::Map<const Eigen::VectorXd>(tnlp->x().data(), static_cast<Eigen::Index>(tnlp->x().size()));
         // Ipopt's objective belongs to its last iterate before the final projection
         // onto the bounds; the cost of the x we return is what callers compare.
-        if (!gn.cost(report.x.data(), &report.final_cost)) {
+        if (!tnlp->cost_at(static_cast<Ipopt::Index>(report.x.size()), report.x.data(), &report.final_cost)) {
             report.final_cost = tnlp->final_cost();
         }
     }

@@ -129,7 +129,7 @@ struct GaussNewton::Chunk {
     RowMajor J;
     Eigen::MatrixXd H;
     Eigen::VectorXd g;
-    Eigen::MatrixXd stack;      ///< rows of J over every global (zeros elsewhere), stacked over the chunk's blocks
+    RowMajor stack;             ///< rows of J over every global (zeros elsewhere), stacked over the chunk's blocks (row-major: a block's rows copy in whole)
     Eigen::VectorXd stack_r;    ///< their residuals
     Eigen::MatrixXd gg;         ///< global x global sums of the chunk (lower triangle)
     Eigen::VectorXd gg_grad;    ///< global gradient sums of the chunk
@@ -355,11 +355,13 @@ bool GaussNewton::linearize(const double* x, double* cost, double* gradient, dou
                 // once per chunk (a blocked, vectorised rank update) instead of one
                 // small product per block.
                 auto rows = w.stack.middleRows(stacked_rows, m);
-                if (k < s.global_count) {
+                if (k == s.global_count) {
+                    rows = Jg;  // every global, so in order: one block copy
+                } else {
                     rows.setZero();
-                }
-                for (int a = 0; a < k; ++a) {
-                    rows.col(gl[a]) = Jg.col(a);
+                    for (int a = 0; a < k; ++a) {
+                        rows.col(gl[a]) = Jg.col(a);
+                    }
                 }
                 w.stack_r.segment(stacked_rows, m) = r;
                 stacked_rows += m;
