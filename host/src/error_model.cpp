@@ -118,11 +118,11 @@ Candidates candidates(const Robot& robot, const Approach a)
     return a == Approach::EDH ? edh_candidates(robot) : incremental_candidates(robot, a == Approach::ModInc);
 }
 
-ColumnElimination run(const Candidates& c, const Robot& robot, const int G)
+ColumnElimination run(const Candidates& c, const Robot& robot, const int G, const bool relations = true)
 {
     const ParamFrames f = param_frames(c.chain, static_cast<int>(c.params.size()), G, Eigen::VectorXd());
     return eliminate_columns(f, c.order, sample_configurations(robot, kAnalysisConfigurations, kAnalysisSeed),
-                             length_scale(robot));
+                             length_scale(robot), relations);
 }
 
 std::set<std::string> kept_names(const Candidates& c, const ColumnElimination& e)
@@ -251,7 +251,7 @@ ErrorModel build_error_model(const Robot& robot, const Approach approach, const 
     m.N = 4 * m.R + 2 * m.P + m.G;
 
     const Candidates c = candidates(robot, approach);
-    const ColumnElimination e = run(c, robot, m.G);
+    const ColumnElimination e = run(c, robot, m.G, full);
     if (e.rank > m.N) {
         throw ComputeError(std::string(approach_name(approach)) + ": internal: " + std::to_string(e.rank) +
                            " independent parameters found for " + robot.name + ", more than N = " +
@@ -288,7 +288,7 @@ ErrorModel build_error_model(const Robot& robot, const Approach approach, const 
             x.redundant_with.push_back(c.params[static_cast<size_t>(t.param)].name);
             x.coefficients.push_back(t.coefficient);
         }
-        const bool no_effect = e.column_norm[k] == 0.0 || e.relation[k].empty();
+        const bool no_effect = e.column_norm[k] == 0.0 || (full && e.relation[k].empty());
         if (lost.count(x.name) != 0) {
             x.reason = "not identifiable in this geometry";
         } else if (full && (!e6.dead[k] || (no_effect && e6.column_norm[k] > 0.0 && m.G < 6))) {

@@ -135,9 +135,10 @@ enum class ModelDetail : unsigned char {
     Full,       ///< everything (what `rcal model` prints)
     /// What a fit needs: the same kept set, chain, identifiability and deficient names
     /// as Full, without the external/internal split (every `external` false,
-    /// N_internal 0) and without the G = 6 comparison behind the eliminated
-    /// candidates' reasons (a G < 6 model says "redundant" or "no effect on the tool"
-    /// where Full may say "not seen with G = ..."). About a third of Full's time.
+    /// N_internal 0), without the relations of the eliminated candidates (empty
+    /// redundant_with) and without the G = 6 comparison behind their reasons (which
+    /// are "redundant" or "no effect on the tool", or "not identifiable in this
+    /// geometry"). About a quarter of Full's time.
     Parameters
 };
 

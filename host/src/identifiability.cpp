@@ -139,7 +139,8 @@ double length_scale(const Robot& robot)
 }
 
 ColumnElimination eliminate_columns(const ParamFrames& frames, const std::vector<int>& order,
-                                    const std::vector<Eigen::VectorXd>& configurations, const double length)
+                                    const std::vector<Eigen::VectorXd>& configurations, const double length,
+                                    const bool relations)
 {
     const size_t n_all = frames.axes.size();
     const int G = frames.G;
@@ -220,7 +221,7 @@ ColumnElimination eliminate_columns(const ParamFrames& frames, const std::vector
     }
     for (const Eigen::Index jd : dropped) {
         const size_t pd = static_cast<size_t>(order[static_cast<size_t>(jd)]);
-        if (norm[static_cast<size_t>(jd)] == 0.0) {
+        if (!relations || norm[static_cast<size_t>(jd)] == 0.0) {
             continue;
         }
         const Eigen::VectorXd x = hqr.solve(J.col(jd));

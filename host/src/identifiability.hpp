@@ -116,8 +116,11 @@ struct ColumnElimination {
 /// Throws ComputeError if SPQR fails, or if the kept columns' smallest singular value
 /// contradicts the QR (below kRankTolerance / 10: the decision would not be
 /// trustworthy). Cost: one FK and identification_rows per configuration, a sparse and
-/// a dense QR of the (G * configurations) x order.size() matrix; allocates.
+/// a dense QR of the (G * configurations) x order.size() matrix; allocates. With
+/// relations false the relations are not solved (relation stays empty, residual 0):
+/// the same kept set and cross-check, for callers that need only those.
 ColumnElimination eliminate_columns(const ParamFrames& frames, const std::vector<int>& order,
-                                    const std::vector<Eigen::VectorXd>& configurations, double length);
+                                    const std::vector<Eigen::VectorXd>& configurations, double length,
+                                    bool relations = true);
 
 }  // namespace rcal
