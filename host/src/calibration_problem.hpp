@@ -136,6 +136,7 @@ private:
     bool prepared_ = false;
     ParamFrames frames_;           ///< G = 6 frames (full world twists) of every parameter
     std::vector<double> unit_;     ///< per selected parameter
+    bool all_selected_ = false;    ///< selected == 0, 1, ..., every parameter in order
 };
 
 /// Which form a problem with EIV is solved in (see the file comment).
@@ -145,10 +146,11 @@ enum class EivForm : unsigned char {
     Reduced   ///< eliminated inside each evaluation
 };
 
-/// EivForm::Auto switches to the reduced form above this many poses: measured on the
-/// simulated 5-DOF data (bench_fit) where the full space starts to cost more than the
-/// inner solves (MUMPS factors the whole KKT system every iteration).
-constexpr size_t kReducedAbovePoses = 2000;
+/// EivForm::Auto switches to the reduced form above this many poses. Measured on the
+/// simulated 5-DOF dime data (bench_fit): both take a few ms up to about 250 poses,
+/// beyond that MUMPS factoring the whole KKT system every iteration dominates the full
+/// space (3.5 times the reduced form's time at 1000 poses, 4.7 at 100 000).
+constexpr size_t kReducedAbovePoses = 250;
 
 /// "auto", "full", "reduced"; UsageError for anything else.
 EivForm parse_eiv_form(const std::string& text);

@@ -73,7 +73,10 @@ void run_ipopt(const CalibrationProblem& p, const FitOptions& o, FitResult& out)
     // nominal) is their centre: a small fixed barrier parameter makes the interior
     // point steps plain Gauss-Newton steps from the first iteration (one iteration
     // fewer than the adaptive strategy on the calibrations of bench_fit).
-    io.ipopt_options = {{"mu_strategy", "monotone"}, {"mu_init", "1e-6"}};
+    // One iterative-refinement step less per linear solve: MUMPS's fixed cost per call
+    // is most of a small fit's Ipopt time, and Ipopt still refines when the residual of
+    // a solve asks for it (residual_ratio_max).
+    io.ipopt_options = {{"mu_strategy", "monotone"}, {"mu_init", "1e-6"}, {"min_refinement_steps", "0"}};
     io.extrapolated_tolerance = 1e-10;
     io.max_iterations = o.max_iterations;
     io.threads = o.threads;

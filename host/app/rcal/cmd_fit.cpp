@@ -395,6 +395,11 @@ void print_text(const Identification& id, const Robot& robot, const Dataset& dat
         }
         out << (added ? "  (added)" : "") << "\n";
     }
+    if (res.chi2_reduced > 4.0) {
+        out << "the residuals are " << fmt("%.3g", std::sqrt(res.chi2_reduced))
+            << " times the stated noise: errors the model does not describe (compliance, temperature, the "
+               "measurement) or too small sigmas; the std above include that factor\n";
+    }
     if (id.eiv) {
         out << "joint corrections (errors in variables): rms " << fmt("%.4f", rms_joint_correction_deg(id, 0))
             << " deg over the revolute joints, sigma " << fmt("%.4f", id.problem.sigma.joint / kDeg) << " deg\n";
@@ -435,7 +440,7 @@ int run(const std::vector<std::string>& argv)
         {"mode", true, "measuring (default) | matching"},
         {"eiv", false, "errors in variables: also estimate each pose's joint corrections"},
         {"no-eiv", false, "no errors in variables (the default in measuring mode)"},
-        {"eiv-form", true, "auto (default: full up to 2000 poses, reduced above) | full | reduced"},
+        {"eiv-form", true, "auto (default: full up to 250 poses, reduced above) | full | reduced"},
         {"params", true, "all (default) | a comma list of parameter names of the approach"},
         {"select", false, "forward selection from --params (Sec. 11.3)"},
         {"control", true, "N | FRACTION of the poses for control (default 0; not with a set column)"},
@@ -475,7 +480,7 @@ int run(const std::vector<std::string>& argv)
             "variables (EIV, --no-eiv turns it off; --eiv turns it on when measuring): each\n"
             "pose also gets joint corrections dq with the prior N(0, sigma-joint), and the\n"
             "poses are weighted by the tight pose sigmas. With EIV Ipopt solves the full space\n"
-            "(the arrowhead of joint corrections and parameters) up to 2000 poses and the\n"
+            "(the arrowhead of joint corrections and parameters) up to 250 poses and the\n"
             "reduced form above (the corrections eliminated per pose inside each evaluation,\n"
             "the same minimum); --eiv-form chooses.\n"
             "\n"
@@ -568,6 +573,10 @@ int run(const std::vector<std::string>& argv)
     if (truth_file) {
         const Calibration t = load_calibration(*truth_file);
         check_calibration_matches(t, robot, *truth_file);
+        if (t.approach != approach_name(o.approach)) {
+            throw UsageError("--truth " + *truth_file + " holds " + t.approach + " parameters; fit with --approach " +
+                             t.approach + " to compare them");
+        }
         for (const CalibrationParameter& p : t.parameters) {
             truth.names.push_back(p.name);
             truth.values.push_back(p.value);
