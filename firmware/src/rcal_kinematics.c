@@ -21,8 +21,8 @@ void rcal_data_init(rcal_data_t* const data, const rcal_model_t* const model)
 
 /* t = t * M(q): Rz(q) mixes the first two columns (given sin and cos of q), Tz(q)
  * moves the origin along z. */
-static void apply_joint(rcal_transform_t* const t, const uint8_t type, const rcal_real_t q, const rcal_real_t s,
-                        const rcal_real_t c)
+static inline void apply_joint(rcal_transform_t* const t, const uint8_t type, const rcal_real_t q,
+                               const rcal_real_t s, const rcal_real_t c)
 {
     if (type == (uint8_t)RCAL_JOINT_REVOLUTE) {
         for (int r = 0; r < 3; ++r) {
@@ -38,6 +38,67 @@ static void apply_joint(rcal_transform_t* const t, const uint8_t type, const rca
     }
 }
 
+/* Sines and cosines of q[0..n), n >= 1. All of them first: they are independent of
+ * the chain product, so the CPU overlaps them instead of waiting on each link in turn;
+ * and two chains at the same q (a correction's nominal target and its first
+ * calibrated pose) can share them. */
+static void joint_sincos(const rcal_real_t* const q, const uint32_t n, rcal_real_t* const s,
+                                rcal_real_t* const c)
+{
+    real_sincos(q[0], &s[0], &c[0]); /* n >= 1: written out so no compiler sees s[0] unset */
+    for (uint32_t i = 1U; i < n; ++i) {
+        real_sincos(q[i], &s[i], &c[i]);
+    }
+}
+
+/* out = a * b * Rz(q) given s, c of q: the product of a link and a revolute joint's
+ * motion in one pass, so the two turned columns go to memory once (36 + 12 mul,
+ * 27 + 6 add). out aliases neither. */
+static inline void transform_mul_rz(const rcal_transform_t* const restrict a, const rcal_transform_t* const restrict b,
+                                    const rcal_real_t s, const rcal_real_t c, rcal_transform_t* const restrict out)
+{
+    for (int r = 0; r < 3; ++r) {
+        const rcal_real_t a0 = a->R[3 * r + 0];
+        const rcal_real_t a1 = a->R[3 * r + 1];
+        const rcal_real_t a2 = a->R[3 * r + 2];
+        const rcal_real_t x = a0 * b->R[0] + a1 * b->R[3] + a2 * b->R[6];
+        const rcal_real_t y = a0 * b->R[1] + a1 * b->R[4] + a2 * b->R[7];
+        out->R[3 * r + 0] = c * x + s * y;
+        out->R[3 * r + 1] = c * y - s * x;
+        out->R[3 * r + 2] = a0 * b->R[2] + a1 * b->R[5] + a2 * b->R[8];
+        out->p[r] = a0 * b->p[0] + a1 * b->p[1] + a2 * b->p[2] + a->p[r];
+    }
+}
+
+/* Forward kinematics (rcal_compute_fk without its input check) from the sines and
+ * cosines of q. */
+static void fk_from_sincos(const rcal_model_t* const model, rcal_data_t* const data,
+                                  const rcal_real_t* const q, const rcal_real_t* const s, const rcal_real_t* const c)
+{
+    const uint32_t n = model->joint_count;
+    data->world_T_joint[0] = model->link[0];
+    apply_joint(&data->world_T_joint[0], model->joint_type[0], q[0], s[0], c[0]);
+    for (uint32_t i = 1U; i < n; ++i) {
+        if (model->joint_type[i] == (uint8_t)RCAL_JOINT_REVOLUTE) {
+            transform_mul_rz(&data->world_T_joint[i - 1U], &model->link[i], s[i], c[i], &data->world_T_joint[i]);
+        } else {
+            transform_mul(&data->world_T_joint[i - 1U], &model->link[i], &data->world_T_joint[i]);
+            apply_joint(&data->world_T_joint[i], model->joint_type[i], q[i], s[i], c[i]);
+        }
+    }
+    transform_mul(&data->world_T_joint[n - 1U], &model->link[n], &data->world_T_tool);
+    data->fk_valid = true;
+    data->jacobian_valid = false;
+}
+
+/* Remembers q for rcal_compute_fk_near (its sines and cosines are already in data). */
+static void keep_joints(rcal_data_t* const data, const rcal_real_t* const q, const uint32_t n)
+{
+    for (uint32_t i = 0U; i < n; ++i) {
+        data->q[i] = q[i];
+    }
+}
+
 static int joints_finite(const rcal_real_t* const q, const uint32_t n)
 {
     int ok = 1;
@@ -49,24 +110,36 @@ static int joints_finite(const rcal_real_t* const q, const uint32_t n)
 
 static void fk_unchecked(const rcal_model_t* const model, rcal_data_t* const data, const rcal_real_t* const q)
 {
-    const uint32_t n = model->joint_count;
-    /* All sines and cosines first: they are independent of the chain product, so the
-     * CPU overlaps them instead of waiting on each link in turn. */
-    rcal_real_t s[RCAL_MAX_JOINTS];
-    rcal_real_t c[RCAL_MAX_JOINTS];
-    real_sincos(q[0], &s[0], &c[0]); /* n >= 1: written out so no compiler sees s[0] unset */
-    for (uint32_t i = 1U; i < n; ++i) {
-        real_sincos(q[i], &s[i], &c[i]);
-    }
-    data->world_T_joint[0] = model->link[0];
-    apply_joint(&data->world_T_joint[0], model->joint_type[0], q[0], s[0], c[0]);
-    for (uint32_t i = 1U; i < n; ++i) {
-        transform_mul(&data->world_T_joint[i - 1U], &model->link[i], &data->world_T_joint[i]);
-        apply_joint(&data->world_T_joint[i], model->joint_type[i], q[i], s[i], c[i]);
-    }
-    transform_mul(&data->world_T_joint[n - 1U], &model->link[n], &data->world_T_tool);
-    data->fk_valid = true;
-    data->jacobian_valid = false;
+    joint_sincos(q, model->joint_count, data->sin_q, data->cos_q);
+    keep_joints(data, q, model->joint_count);
+    fk_from_sincos(model, data, q, data->sin_q, data->cos_q);
+}
+
+/* sin and cos of a small angle |d| <= RCAL_FK_NEAR_STEP by their Taylor series, which
+ * needs no argument reduction: truncated where the next term is below 1e-19 (double)
+ * or 1e-11 (float) relative at |d| = 0.25. */
+static inline void small_sincos(const rcal_real_t d, rcal_real_t* const s, rcal_real_t* const c)
+{
+    const rcal_real_t z = d * d;
+#if RCAL_SINGLE_PRECISION
+    *s = d + d * z * (RCAL_REAL_C(-1.0 / 6.0) + z * (RCAL_REAL_C(1.0 / 120.0) + z * RCAL_REAL_C(-1.0 / 5040.0)));
+    *c = RCAL_REAL_C(1.0) +
+         z * (RCAL_REAL_C(-0.5) + z * (RCAL_REAL_C(1.0 / 24.0) + z * (RCAL_REAL_C(-1.0 / 720.0) +
+                                                                       z * RCAL_REAL_C(1.0 / 40320.0))));
+#else
+    *s = d + d * z *
+                 (RCAL_REAL_C(-1.0 / 6.0) +
+                  z * (RCAL_REAL_C(1.0 / 120.0) +
+                       z * (RCAL_REAL_C(-1.0 / 5040.0) +
+                            z * (RCAL_REAL_C(1.0 / 362880.0) +
+                                 z * (RCAL_REAL_C(-1.0 / 39916800.0) + z * RCAL_REAL_C(1.0 / 6227020800.0))))));
+    *c = RCAL_REAL_C(1.0) +
+         z * (RCAL_REAL_C(-0.5) +
+              z * (RCAL_REAL_C(1.0 / 24.0) +
+                   z * (RCAL_REAL_C(-1.0 / 720.0) +
+                        z * (RCAL_REAL_C(1.0 / 40320.0) +
+                             z * (RCAL_REAL_C(-1.0 / 3628800.0) + z * RCAL_REAL_C(1.0 / 479001600.0))))));
+#endif
 }
 
 rcal_status_t rcal_compute_fk(const rcal_model_t* const model, rcal_data_t* const data, const rcal_real_t* const q)
@@ -80,15 +153,9 @@ rcal_status_t rcal_compute_fk(const rcal_model_t* const model, rcal_data_t* cons
     return RCAL_OK;
 }
 
-rcal_status_t rcal_compute_jacobian(const rcal_model_t* const model, rcal_data_t* const data,
-                                    const rcal_real_t* const q)
+/* Columns 0..n-1 of the geometric Jacobian from the frames of the last FK. */
+static void jacobian_from_frames(const rcal_model_t* const model, rcal_data_t* const data)
 {
-    RCAL_ASSERT((model != NULL) && (data != NULL) && (q != NULL));
-    RCAL_ASSERT(data->joint_count == model->joint_count);
-    if (!joints_finite(q, model->joint_count)) {
-        return RCAL_E_NONFINITE;
-    }
-    fk_unchecked(model, data, q);
     const rcal_real_t* const tip = data->world_T_tool.p;
     rcal_real_t* const J = data->world_J_tool;
     for (uint32_t i = 0U; i < model->joint_count; ++i) {
@@ -114,7 +181,79 @@ rcal_status_t rcal_compute_jacobian(const rcal_model_t* const model, rcal_data_t
         }
     }
     data->jacobian_valid = true;
+}
+
+rcal_status_t rcal_compute_fk_near(const rcal_model_t* const model, rcal_data_t* const data,
+                                   const rcal_real_t* const q)
+{
+    RCAL_ASSERT((model != NULL) && (data != NULL) && (q != NULL));
+    RCAL_ASSERT(data->joint_count == model->joint_count);
+    const uint32_t n = model->joint_count;
+    if (!joints_finite(q, n)) {
+        return RCAL_E_NONFINITE;
+    }
+    if (!data->fk_valid) {
+        fk_unchecked(model, data, q);
+        return RCAL_OK;
+    }
+    for (uint32_t i = 0U; i < n; ++i) {
+        const rcal_real_t d = q[i] - data->q[i];
+        if (RCAL_FABS(d) <= RCAL_FK_NEAR_STEP) {
+            /* sin(q0 + d) = sin q0 cos d + cos q0 sin d, and so on. */
+            rcal_real_t sd;
+            rcal_real_t cd;
+            small_sincos(d, &sd, &cd);
+            const rcal_real_t s0 = data->sin_q[i];
+            const rcal_real_t c0 = data->cos_q[i];
+            data->sin_q[i] = s0 * cd + c0 * sd;
+            data->cos_q[i] = c0 * cd - s0 * sd;
+        } else {
+            real_sincos(q[i], &data->sin_q[i], &data->cos_q[i]);
+        }
+        data->q[i] = q[i];
+    }
+    fk_from_sincos(model, data, q, data->sin_q, data->cos_q);
     return RCAL_OK;
+}
+
+rcal_status_t rcal_compute_fk_pair(const rcal_model_t* const model, rcal_data_t* const data,
+                                   const rcal_model_t* const other, const rcal_real_t* const q,
+                                   rcal_transform_t* const other_world_T_tool)
+{
+    RCAL_ASSERT((model != NULL) && (data != NULL) && (other != NULL) && (q != NULL) &&
+                (other_world_T_tool != NULL));
+    RCAL_ASSERT((data->joint_count == model->joint_count) && (other->joint_count == model->joint_count));
+    if (!joints_finite(q, model->joint_count)) {
+        return RCAL_E_NONFINITE;
+    }
+    joint_sincos(q, model->joint_count, data->sin_q, data->cos_q);
+    keep_joints(data, q, model->joint_count);
+    /* other through data first (its frames are overwritten next): the same code, no
+     * second set of frames. */
+    fk_from_sincos(other, data, q, data->sin_q, data->cos_q);
+    *other_world_T_tool = data->world_T_tool;
+    fk_from_sincos(model, data, q, data->sin_q, data->cos_q);
+    return RCAL_OK;
+}
+
+rcal_status_t rcal_compute_jacobian(const rcal_model_t* const model, rcal_data_t* const data,
+                                    const rcal_real_t* const q)
+{
+    RCAL_ASSERT((model != NULL) && (data != NULL) && (q != NULL));
+    RCAL_ASSERT(data->joint_count == model->joint_count);
+    if (!joints_finite(q, model->joint_count)) {
+        return RCAL_E_NONFINITE;
+    }
+    fk_unchecked(model, data, q);
+    jacobian_from_frames(model, data);
+    return RCAL_OK;
+}
+
+void rcal_compute_jacobian_from_fk(const rcal_model_t* const model, rcal_data_t* const data)
+{
+    RCAL_ASSERT((model != NULL) && (data != NULL));
+    RCAL_ASSERT((data->joint_count == model->joint_count) && data->fk_valid);
+    jacobian_from_frames(model, data);
 }
 
 const rcal_transform_t* rcal_get_tool_pose(const rcal_data_t* const data)

@@ -302,6 +302,110 @@ static void test_jacobian_times_small_step_predicts_motion(void** state)
     }
 }
 
+/* The second half alone gives exactly what the combined call gives. */
+static void test_jacobian_from_fk_matches_full_jacobian(void** state)
+{
+    (void)state;
+    load(rcal_test_mixed8, 8, NULL, NULL);
+    static rcal_data_t full;
+    rcal_data_init(&full, &fixture.model);
+    uint64_t rng = 14;
+    for (int k = 0; k < 20; ++k) {
+        rcal_real_t q[8];
+        for (int i = 0; i < 8; ++i) {
+            q[i] = (rcal_real_t)rcal_test_uniform(&rng, -PI, PI);
+        }
+        assert_int_equal(rcal_compute_fk(&fixture.model, &fixture.data, q), RCAL_OK);
+        assert_false(fixture.data.jacobian_valid);
+        rcal_compute_jacobian_from_fk(&fixture.model, &fixture.data);
+        assert_true(fixture.data.jacobian_valid);
+        assert_int_equal(rcal_compute_jacobian(&fixture.model, &full, q), RCAL_OK);
+        assert_memory_equal(fixture.data.world_J_tool, full.world_J_tool, sizeof(full.world_J_tool));
+        assert_memory_equal(&fixture.data.world_T_tool, &full.world_T_tool, sizeof(full.world_T_tool));
+    }
+    check_guards();
+}
+
+/* Two chains at one q: each exactly what rcal_compute_fk gives it alone. */
+static void test_fk_pair_equals_two_separate_fks(void** state)
+{
+    (void)state;
+    load(rcal_test_stanford, 6, NULL, NULL);
+    static rcal_model_t other;
+    static rcal_data_t alone;
+    rcal_test_mat4_t base;
+    rcal_test_mat4_t tool;
+    uint64_t rng = 15;
+    random_base_tool(&rng, &base, &tool);
+    rcal_test_model_from_dh(&other, rcal_test_stanford, 6, &base, &tool);
+    rcal_data_init(&alone, &fixture.model);
+    for (int k = 0; k < 20; ++k) {
+        rcal_real_t q[6];
+        for (int i = 0; i < 6; ++i) {
+            q[i] = (rcal_real_t)rcal_test_uniform(&rng, -PI, PI);
+        }
+        struct {
+            rcal_transform_t pose;
+            uint32_t guard;
+        } out;
+        out.guard = RCAL_GUARD_WORD;
+        assert_int_equal(rcal_compute_fk_pair(&fixture.model, &fixture.data, &other, q, &out.pose), RCAL_OK);
+        assert_int_equal(out.guard, RCAL_GUARD_WORD);
+        assert_int_equal(rcal_compute_fk(&other, &alone, q), RCAL_OK);
+        assert_memory_equal(&out.pose, &alone.world_T_tool, sizeof(out.pose));
+        assert_int_equal(rcal_compute_fk(&fixture.model, &alone, q), RCAL_OK);
+        assert_memory_equal(&fixture.data, &alone, sizeof(alone));
+    }
+    const rcal_real_t bad[6] = {0, 0, (rcal_real_t)NAN, 0, 0, 0};
+    static rcal_data_t before;
+    before = fixture.data;
+    rcal_transform_t pose;
+    rcal_transform_identity(&pose);
+    assert_int_equal(rcal_compute_fk_pair(&fixture.model, &fixture.data, &other, bad, &pose), RCAL_E_NONFINITE);
+    assert_memory_equal(&before, &fixture.data, sizeof(before));
+    check_guards();
+}
+
+/* Near the last q: within a few ulp of a fresh FK, for small and large steps, over a
+ * sequence of steps (the error must not grow), and starting from an unset data. */
+static void test_fk_near_matches_fresh_fk(void** state)
+{
+    (void)state;
+    load(rcal_test_mixed8, 8, NULL, NULL);
+    static rcal_data_t fresh;
+    rcal_data_init(&fresh, &fixture.model);
+    uint64_t rng = 16;
+    rcal_real_t q[8];
+    for (int i = 0; i < 8; ++i) {
+        q[i] = (rcal_real_t)rcal_test_uniform(&rng, -PI, PI);
+    }
+    assert_int_equal(rcal_compute_fk_near(&fixture.model, &fixture.data, q), RCAL_OK); /* from unset */
+    for (int k = 0; k < 200; ++k) {
+        const double step = (k % 10 == 9) ? 1.0 : 0.25; /* now and then beyond RCAL_FK_NEAR_STEP */
+        for (int i = 0; i < 8; ++i) {
+            q[i] = (rcal_real_t)(q[i] + rcal_test_uniform(&rng, -step, step));
+        }
+        assert_int_equal(rcal_compute_fk_near(&fixture.model, &fixture.data, q), RCAL_OK);
+        assert_int_equal(rcal_compute_fk(&fixture.model, &fresh, q), RCAL_OK);
+        for (int i = 0; i < 9; ++i) {
+            RCAL_ASSERT_NEAR(fixture.data.world_T_tool.R[i], fresh.world_T_tool.R[i], RCAL_TOL(2e-15, 2e-6), 0.0);
+        }
+        for (int i = 0; i < 3; ++i) {
+            RCAL_ASSERT_NEAR(fixture.data.world_T_tool.p[i], fresh.world_T_tool.p[i], RCAL_TOL(2e-15, 2e-6), RCAL_TOL(2e-15, 2e-6));
+        }
+        for (int i = 0; i < 8; ++i) {
+            RCAL_ASSERT_NEAR(fixture.data.sin_q[i], sin((double)q[i]), RCAL_TOL(2e-15, 2e-6), 0.0);
+            RCAL_ASSERT_NEAR(fixture.data.cos_q[i], cos((double)q[i]), RCAL_TOL(2e-15, 2e-6), 0.0);
+        }
+    }
+    static rcal_data_t before;
+    before = fixture.data;
+    q[3] = (rcal_real_t)INFINITY;
+    assert_int_equal(rcal_compute_fk_near(&fixture.model, &fixture.data, q), RCAL_E_NONFINITE);
+    assert_memory_equal(&before, &fixture.data, sizeof(before));
+    check_guards();
+}
+
 static void test_jacobian_leaves_unused_columns_untouched(void** state)
 {
     (void)state;
@@ -543,6 +647,9 @@ int main(void)
         cmocka_unit_test(test_jacobian_stanford_matches_central_differences),
         cmocka_unit_test(test_jacobian_max_joints_matches_central_differences),
         cmocka_unit_test(test_jacobian_times_small_step_predicts_motion),
+        cmocka_unit_test(test_jacobian_from_fk_matches_full_jacobian),
+        cmocka_unit_test(test_fk_pair_equals_two_separate_fks),
+        cmocka_unit_test(test_fk_near_matches_fresh_fk),
         cmocka_unit_test(test_jacobian_leaves_unused_columns_untouched),
         cmocka_unit_test(test_fk_nonfinite_joint_returns_error_and_leaves_data_unchanged),
         cmocka_unit_test(test_model_validate_rejects_bad_chains),
