@@ -148,8 +148,8 @@ $(B)/tests/host-$(1)/host/%: tests/host/%.cpp $(B)/host/$(1)/librcalhost.a \
     $(B)/firmware/$$(HOSTV_FW_$(1))/librcal.a $$(SUP_OBJS_$$(HOSTV_FW_$(1))) | gen
 	@mkdir -p $$(@D)
 	$$(call say,LD,$$@)$(CXX) $$(HOSTV_FLAGS_$(1)) $$(HOST_WARN) $$(HOST_INC) -Itests/support -MMD -MP $$< \
-	  $(B)/host/$(1)/librcalhost.a $(B)/firmware/$$(HOSTV_FW_$(1))/librcal.a \
-	  $$(SUP_OBJS_$$(HOSTV_FW_$(1))) $$(HOST_LIBS) -lcmocka -o $$@
+	  $$(SUP_OBJS_$$(HOSTV_FW_$(1))) $(B)/host/$(1)/librcalhost.a $(B)/firmware/$$(HOSTV_FW_$(1))/librcal.a \
+	  $$(HOST_LIBS) -lcmocka -o $$@
 HOST_TESTS_$(1) := $$(patsubst tests/host/%.cpp,$(B)/tests/host-$(1)/host/%,$(HOST_TEST_SRCS))
 -include $$(HOST_OBJS_$(1):.o=.d) $$(addsuffix .d,$$(HOST_TESTS_$(1)))
 endef

@@ -18,6 +18,10 @@ const char* rcal_status_str(const rcal_status_t status)
         return "bad message format";
     case RCAL_E_MSG_VERSION:
         return "unsupported message version";
+    case RCAL_E_MISMATCH:
+        return "made for another robot";
+    case RCAL_E_BOUNDS:
+        return "beyond the configured bounds";
     default:
         return "unknown";
     }

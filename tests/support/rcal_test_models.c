@@ -36,6 +36,21 @@ const rcal_test_dh_t rcal_test_mixed8[8] = {
     {RCAL_JOINT_REVOLUTE, 0.4, 0.0, 0.1, PI / 2},   {RCAL_JOINT_REVOLUTE, 0.0, 0.08, 0.0, 0.0},
 };
 
+/* tests/data/robots/seed5.yaml in SI (its tool, z = 161 mm, is passed separately). */
+const rcal_test_dh_t rcal_test_seed5[5] = {
+    {RCAL_JOINT_REVOLUTE, 0.0, 0.252, 0.0, PI / 2},    {RCAL_JOINT_REVOLUTE, PI / 2, 0.0, 0.32, 0.0},
+    {RCAL_JOINT_REVOLUTE, 0.0, 0.0, 0.0, PI / 2},      {RCAL_JOINT_REVOLUTE, 0.0, 0.33, 0.0, -PI / 2},
+    {RCAL_JOINT_REVOLUTE, 0.0, 0.0, 0.0, PI / 2},
+};
+
+/* Standard DH of a KUKA LBR iiwa 14 R820 (flange, no tool). */
+const rcal_test_dh_t rcal_test_iiwa7[7] = {
+    {RCAL_JOINT_REVOLUTE, 0.0, 0.36, 0.0, -PI / 2}, {RCAL_JOINT_REVOLUTE, 0.0, 0.0, 0.0, PI / 2},
+    {RCAL_JOINT_REVOLUTE, 0.0, 0.42, 0.0, PI / 2},  {RCAL_JOINT_REVOLUTE, 0.0, 0.0, 0.0, -PI / 2},
+    {RCAL_JOINT_REVOLUTE, 0.0, 0.4, 0.0, -PI / 2},  {RCAL_JOINT_REVOLUTE, 0.0, 0.0, 0.0, PI / 2},
+    {RCAL_JOINT_REVOLUTE, 0.0, 0.126, 0.0, 0.0},
+};
+
 void rcal_test_mat4_identity(rcal_test_mat4_t* const out)
 {
     memset(out, 0, sizeof(*out));
@@ -133,24 +148,89 @@ void rcal_test_transform_from_mat4(const rcal_test_mat4_t* const m, rcal_transfo
 
 /* Joint i's motion sits at the front of its row: A_i(q) = M(q) * [Rz(theta) Tz(d) Tx(a) Rx(alpha)],
  * since Rz/Tz along the same axis commute. So link[i] = row i's constant part, link[0] = base. */
+void rcal_test_chain_from_dh(rcal_test_chain_t* const chain, const rcal_test_dh_t* const rows, const uint32_t n,
+                             const rcal_test_mat4_t* const base, const rcal_test_mat4_t* const tool)
+{
+    memset(chain, 0, sizeof(*chain));
+    chain->joint_count = n;
+    rcal_test_mat4_identity(&chain->link[0]);
+    if (base != NULL) {
+        chain->link[0] = *base;
+    }
+    for (uint32_t i = 0; i < n; ++i) {
+        chain->joint_type[i] = rows[i].type;
+        dh_row(&rows[i], 0.0, &chain->link[i + 1]);
+        if ((i + 1 == n) && (tool != NULL)) {
+            rcal_test_mat4_mul(&chain->link[i + 1], tool, &chain->link[i + 1]);
+        }
+    }
+}
+
+void rcal_test_model_from_chain(rcal_model_t* const model, const rcal_test_chain_t* const chain)
+{
+    memset(model, 0, sizeof(*model));
+    model->joint_count = chain->joint_count;
+    for (uint32_t i = 0; i < chain->joint_count; ++i) {
+        model->joint_type[i] = chain->joint_type[i];
+    }
+    for (uint32_t i = 0; i <= chain->joint_count; ++i) {
+        rcal_test_transform_from_mat4(&chain->link[i], &model->link[i]);
+    }
+}
+
 void rcal_test_model_from_dh(rcal_model_t* const model, const rcal_test_dh_t* const rows, const uint32_t n,
                              const rcal_test_mat4_t* const base, const rcal_test_mat4_t* const tool)
 {
-    memset(model, 0, sizeof(*model));
-    model->joint_count = n;
-    rcal_test_mat4_t link;
-    rcal_test_mat4_identity(&link);
-    if (base != NULL) {
-        link = *base;
-    }
-    rcal_test_transform_from_mat4(&link, &model->link[0]);
-    for (uint32_t i = 0; i < n; ++i) {
-        model->joint_type[i] = rows[i].type;
-        dh_row(&rows[i], 0.0, &link);
-        if ((i + 1 == n) && (tool != NULL)) {
-            rcal_test_mat4_mul(&link, tool, &link);
+    static rcal_test_chain_t chain; /* static: large, and the tests are single-threaded */
+    rcal_test_chain_from_dh(&chain, rows, n, base, tool);
+    rcal_test_model_from_chain(model, &chain);
+}
+
+void rcal_test_chain_fk(const rcal_test_chain_t* const chain, const double* const q, rcal_test_mat4_t* const out)
+{
+    *out = chain->link[0];
+    for (uint32_t i = 0; i < chain->joint_count; ++i) {
+        rcal_test_mat4_t m;
+        if (chain->joint_type[i] == RCAL_JOINT_REVOLUTE) {
+            rcal_test_mat4_rot('z', q[i], &m);
+        } else {
+            rcal_test_mat4_trans(0.0, 0.0, q[i], &m);
         }
-        rcal_test_transform_from_mat4(&link, &model->link[i + 1]);
+        rcal_test_mat4_mul(out, &m, out);
+        rcal_test_mat4_mul(out, &chain->link[i + 1], out);
+    }
+}
+
+void rcal_test_chain_perturb(const rcal_test_chain_t* const in, uint64_t* const rng, const double max_translation,
+                             const double max_rotation, rcal_test_chain_t* const out)
+{
+    *out = *in;
+    for (uint32_t i = 0; i <= in->joint_count; ++i) {
+        rcal_test_mat4_t d;
+        rcal_test_mat4_t r;
+        rcal_test_mat4_trans(rcal_test_uniform(rng, -max_translation, max_translation),
+                             rcal_test_uniform(rng, -max_translation, max_translation),
+                             rcal_test_uniform(rng, -max_translation, max_translation), &d);
+        const char axes[3] = {'x', 'y', 'z'};
+        for (int k = 0; k < 3; ++k) {
+            rcal_test_mat4_rot(axes[k], rcal_test_uniform(rng, -max_rotation, max_rotation), &r);
+            rcal_test_mat4_mul(&d, &r, &d);
+        }
+        rcal_test_mat4_mul(&in->link[i], &d, &out->link[i]);
+    }
+}
+
+void rcal_test_calibration(rcal_calibration_t* const cal, rcal_model_t* const robot,
+                           const rcal_test_chain_t* const nominal, const rcal_test_chain_t* const truth,
+                           const uint32_t g, const uint32_t model_hash[2])
+{
+    rcal_model_t m;
+    rcal_test_model_from_chain(&m, nominal);
+    rcal_calibration_init(cal, &m, model_hash);
+    rcal_test_model_from_chain(&cal->calibrated, truth);
+    cal->task_dim = g;
+    if (robot != NULL) {
+        *robot = m;
     }
 }
 

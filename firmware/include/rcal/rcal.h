@@ -6,6 +6,7 @@
 #ifndef RCAL_H
 #define RCAL_H
 
+#include "rcal_calibration.h"
 #include "rcal_config.h"
 #include "rcal_kinematics.h"
 #include "rcal_model.h"

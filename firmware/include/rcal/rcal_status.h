@@ -15,7 +15,10 @@ typedef enum {
     RCAL_E_RANGE = -4,       ///< a value outside its tolerance (e.g. a rotation not orthonormal)
     RCAL_E_SINGULAR = -5,    ///< a matrix too ill-conditioned to use
     RCAL_E_MSG_FORMAT = -6,  ///< a message of wrong size or fingerprint
-    RCAL_E_MSG_VERSION = -7  ///< a message of an unsupported version
+    RCAL_E_MSG_VERSION = -7,  ///< a message of an unsupported version
+    /* Calibration validation (rcal_calibration.h): rejected, nothing changed. */
+    RCAL_E_MISMATCH = -8,  ///< made for another robot (joint count/types, nominal chain, model hash)
+    RCAL_E_BOUNDS = -9    ///< calibrated chain or correction bound beyond the configured limits
 } rcal_status_t;
 
 /// Returns a static, human-readable name of status (never NULL; "unknown" for values

@@ -1,0 +1,148 @@
+/* The calibration record: defaults and validation against the controller's robot. */
+#include "rcal/rcal_calibration.h"
+
+#include "rcal_internal.h"
+
+#define PI_REAL RCAL_REAL_C(3.14159265358979323846)
+
+void rcal_calibration_limits_init(rcal_calibration_limits_t* const limits)
+{
+    RCAL_ASSERT(limits != NULL);
+    limits->max_link_translation = RCAL_DEFAULT_MAX_LINK_TRANSLATION;
+    limits->max_link_rotation = RCAL_DEFAULT_MAX_LINK_ROTATION;
+    limits->max_correction_revolute = RCAL_DEFAULT_MAX_CORRECTION_REVOLUTE;
+    limits->max_correction_prismatic = RCAL_DEFAULT_MAX_CORRECTION_PRISMATIC;
+}
+
+static int positive_finite(const rcal_real_t x)
+{
+    return real_is_finite(x) && (x > RCAL_REAL_C(0.0));
+}
+
+rcal_status_t rcal_calibration_limits_validate(const rcal_calibration_limits_t* const limits)
+{
+    RCAL_ASSERT(limits != NULL);
+    if (!positive_finite(limits->max_link_translation) || !positive_finite(limits->max_link_rotation) ||
+        !(limits->max_link_rotation < PI_REAL) || !positive_finite(limits->max_correction_revolute) ||
+        !positive_finite(limits->max_correction_prismatic)) {
+        return RCAL_E_ARG;
+    }
+    return RCAL_OK;
+}
+
+static rcal_real_t default_bound(const uint8_t type)
+{
+    return (type == (uint8_t)RCAL_JOINT_REVOLUTE) ? RCAL_DEFAULT_MAX_CORRECTION_REVOLUTE
+                                                  : RCAL_DEFAULT_MAX_CORRECTION_PRISMATIC;
+}
+
+void rcal_calibration_init(rcal_calibration_t* const cal, const rcal_model_t* const robot,
+                           const uint32_t model_hash[2])
+{
+    RCAL_ASSERT((cal != NULL) && (robot != NULL) && (model_hash != NULL));
+    RCAL_ASSERT((robot->joint_count >= 1U) && (robot->joint_count <= (uint32_t)RCAL_MAX_JOINTS));
+    cal->nominal = *robot;
+    cal->calibrated = *robot;
+    cal->task_dim = 6U;
+    cal->sequence = 0U;
+    cal->model_hash[0] = model_hash[0];
+    cal->model_hash[1] = model_hash[1];
+    for (uint32_t i = 0U; i < (uint32_t)RCAL_MAX_JOINTS; ++i) {
+        cal->max_correction[i] = (i < robot->joint_count) ? default_bound(robot->joint_type[i]) : RCAL_REAL_C(0.0);
+    }
+}
+
+static int same_joints(const rcal_model_t* const a, const rcal_model_t* const b)
+{
+    if (a->joint_count != b->joint_count) {
+        return 0;
+    }
+    for (uint32_t i = 0U; i < a->joint_count; ++i) {
+        if (a->joint_type[i] != b->joint_type[i]) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
+static int same_chain(const rcal_model_t* const a, const rcal_model_t* const b)
+{
+    for (uint32_t i = 0U; i <= a->joint_count; ++i) {
+        for (int k = 0; k < 9; ++k) {
+            if (RCAL_FABS(a->link[i].R[k] - b->link[i].R[k]) > RCAL_CHAIN_MATCH_TOL) {
+                return 0;
+            }
+        }
+        for (int k = 0; k < 3; ++k) {
+            if (RCAL_FABS(a->link[i].p[k] - b->link[i].p[k]) > RCAL_CHAIN_MATCH_TOL) {
+                return 0;
+            }
+        }
+    }
+    return 1;
+}
+
+/* |D.p| = |R_n^T (p_c - p_n)| = |p_c - p_n|, and the angle of D.R = R_n^T R_c has
+ * cos = (trace(R_n^T R_c) - 1) / 2 = (sum of R_n .* R_c - 1) / 2: no product needed. */
+static int link_within(const rcal_transform_t* const n, const rcal_transform_t* const c, const rcal_real_t max_t2,
+                       const rcal_real_t min_cos)
+{
+    const rcal_real_t d[3] = {c->p[0] - n->p[0], c->p[1] - n->p[1], c->p[2] - n->p[2]};
+    rcal_real_t trace = RCAL_REAL_C(0.0);
+    for (int k = 0; k < 9; ++k) {
+        trace += n->R[k] * c->R[k];
+    }
+    return (vec3_dot(d, d) <= max_t2) && (RCAL_REAL_C(0.5) * (trace - RCAL_REAL_C(1.0)) >= min_cos);
+}
+
+rcal_status_t rcal_calibration_validate(const rcal_calibration_t* const cal, const rcal_model_t* const robot,
+                                        const uint32_t model_hash[2], const rcal_calibration_limits_t* const limits)
+{
+    RCAL_ASSERT((cal != NULL) && (robot != NULL) && (model_hash != NULL) && (limits != NULL));
+    RCAL_ASSERT((robot->joint_count >= 1U) && (robot->joint_count <= (uint32_t)RCAL_MAX_JOINTS));
+    if ((cal->model_hash[0] != model_hash[0]) || (cal->model_hash[1] != model_hash[1]) ||
+        !same_joints(&cal->nominal, robot) || !same_joints(&cal->calibrated, robot)) {
+        return RCAL_E_MISMATCH;
+    }
+    const uint32_t n = robot->joint_count;
+    for (uint32_t i = 0U; i < n; ++i) {
+        if (!real_is_finite(cal->max_correction[i])) {
+            return RCAL_E_NONFINITE;
+        }
+    }
+    const rcal_status_t s_nom = rcal_model_validate(&cal->nominal);
+    const rcal_status_t s_cal = rcal_model_validate(&cal->calibrated);
+    if ((s_nom == RCAL_E_NONFINITE) || (s_cal == RCAL_E_NONFINITE)) {
+        return RCAL_E_NONFINITE;
+    }
+    if ((s_nom != RCAL_OK) || (s_cal != RCAL_OK)) {
+        return RCAL_E_RANGE;
+    }
+    if ((cal->task_dim != 3U) && (cal->task_dim != 5U) && (cal->task_dim != 6U)) {
+        return RCAL_E_ARG;
+    }
+    for (uint32_t i = 0U; i < n; ++i) {
+        if (!(cal->max_correction[i] > RCAL_REAL_C(0.0))) {
+            return RCAL_E_ARG;
+        }
+    }
+    if (!same_chain(&cal->nominal, robot)) {
+        return RCAL_E_MISMATCH;
+    }
+    const rcal_real_t max_t2 = limits->max_link_translation * limits->max_link_translation;
+    const rcal_real_t min_cos = RCAL_COS(limits->max_link_rotation);
+    for (uint32_t i = 0U; i <= n; ++i) {
+        if (!link_within(&cal->nominal.link[i], &cal->calibrated.link[i], max_t2, min_cos)) {
+            return RCAL_E_BOUNDS;
+        }
+    }
+    for (uint32_t i = 0U; i < n; ++i) {
+        const rcal_real_t ceiling = (robot->joint_type[i] == (uint8_t)RCAL_JOINT_REVOLUTE)
+                                        ? limits->max_correction_revolute
+                                        : limits->max_correction_prismatic;
+        if (cal->max_correction[i] > ceiling) {
+            return RCAL_E_BOUNDS;
+        }
+    }
+    return RCAL_OK;
+}
