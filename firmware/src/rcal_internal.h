@@ -24,6 +24,14 @@
 #define RCAL_FABS fabs
 #endif
 
+/* The fixed-size kernels of a correction (6 x 6, constant bounds) are written as
+ * loops; this makes gcc/clang unroll them completely. Other compilers ignore it. */
+#if defined(__GNUC__)
+#define RCAL_UNROLL _Pragma("GCC unroll 8")
+#else
+#define RCAL_UNROLL
+#endif
+
 /* isfinite is a compiler builtin on gcc/clang with glibc and newlib: no library call. */
 static inline int real_is_finite(const rcal_real_t x)
 {

@@ -22,6 +22,10 @@ const char* rcal_status_str(const rcal_status_t status)
         return "made for another robot";
     case RCAL_E_BOUNDS:
         return "beyond the configured bounds";
+    case RCAL_E_CLAMPED:
+        return "correction clamped";
+    case RCAL_E_NOT_CONVERGED:
+        return "not converged";
     default:
         return "unknown";
     }

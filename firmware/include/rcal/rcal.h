@@ -8,6 +8,7 @@
 
 #include "rcal_calibration.h"
 #include "rcal_config.h"
+#include "rcal_correction.h"
 #include "rcal_kinematics.h"
 #include "rcal_model.h"
 #include "rcal_status.h"

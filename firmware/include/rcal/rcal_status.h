@@ -18,7 +18,10 @@ typedef enum {
     RCAL_E_MSG_VERSION = -7,  ///< a message of an unsupported version
     /* Calibration validation (rcal_calibration.h): rejected, nothing changed. */
     RCAL_E_MISMATCH = -8,  ///< made for another robot (joint count/types, nominal chain, model hash)
-    RCAL_E_BOUNDS = -9    ///< calibrated chain or correction bound beyond the configured limits
+    RCAL_E_BOUNDS = -9,    ///< calibrated chain or correction bound beyond the configured limits
+    /* Joint correction (rcal_correction.h): the command is still safe, but degraded. */
+    RCAL_E_CLAMPED = -10,        ///< a joint correction hit its per-joint bound
+    RCAL_E_NOT_CONVERGED = -11  ///< an iteration used all its steps without reaching its tolerance
 } rcal_status_t;
 
 /// Returns a static, human-readable name of status (never NULL; "unknown" for values

@@ -1,0 +1,569 @@
+/* Joint correction: damped Newton steps on F_cal(q) = F_nom(q_d) in G task
+ * coordinates, with a fixed-size (<= 6 x 6) Cholesky solve per step. The loops run
+ * over the actual sizes (G, n), never over RCAL_MAX_JOINTS, because this sits in the
+ * servo loop next to FK, which costs about as much as the whole solve. */
+#include "rcal/rcal_correction.h"
+
+#include <string.h>
+
+#include "rcal_internal.h"
+
+/* The normal matrix is min(G, n) x min(G, n) and G <= 6. */
+#define DIM_MAX 6
+
+#if RCAL_SINGLE_PRECISION
+#define DEFAULT_TOLERANCE RCAL_REAL_C(5e-6)
+#define DEFAULT_STEP_TOLERANCE RCAL_REAL_C(1e-5)
+#else
+#define DEFAULT_TOLERANCE RCAL_REAL_C(1e-10)
+#define DEFAULT_STEP_TOLERANCE RCAL_REAL_C(1e-9)
+#endif
+
+void rcal_correction_config_init(rcal_correction_config_t* const config)
+{
+    RCAL_ASSERT(config != NULL);
+    config->max_iterations = 3U;
+    config->position_tolerance = DEFAULT_TOLERANCE;
+    config->rotation_tolerance = DEFAULT_TOLERANCE;
+    config->step_tolerance = DEFAULT_STEP_TOLERANCE;
+    config->rotation_weight = RCAL_REAL_C(1.0);
+    config->singular_threshold = RCAL_REAL_C(0.01);
+    config->max_damping = RCAL_REAL_C(0.01);
+}
+
+static int nonnegative_finite(const rcal_real_t x)
+{
+    return real_is_finite(x) && (x >= RCAL_REAL_C(0.0));
+}
+
+rcal_status_t rcal_correction_config_validate(const rcal_correction_config_t* const config)
+{
+    RCAL_ASSERT(config != NULL);
+    if ((config->max_iterations < 1U) || (config->max_iterations > (uint32_t)RCAL_CORRECTION_MAX_ITERATIONS) ||
+        !nonnegative_finite(config->position_tolerance) || !nonnegative_finite(config->rotation_tolerance) ||
+        !nonnegative_finite(config->step_tolerance) || !real_is_finite(config->rotation_weight) ||
+        !(config->rotation_weight > RCAL_REAL_C(0.0)) || !nonnegative_finite(config->singular_threshold) ||
+        !nonnegative_finite(config->max_damping)) {
+        return RCAL_E_ARG;
+    }
+    return RCAL_OK;
+}
+
+void rcal_correction_data_init(rcal_correction_data_t* const data, const rcal_model_t* const robot)
+{
+    RCAL_ASSERT((data != NULL) && (robot != NULL));
+    (void)memset(data, 0, sizeof(*data));
+    rcal_data_init(&data->kinematics, robot);
+    data->joint_count = robot->joint_count;
+    rcal_transform_identity(&data->world_T_target);
+}
+
+/* The residual of the current pose in task coordinates: et[0..G) (rotation rows
+ * weighted), and the squared position and rotation errors for the convergence test.
+ * The rotation part is sin(angle) * axis rather than the exact rotation vector of
+ * rcal_pose_diff: it vanishes exactly where the rotations agree and has the same first
+ * derivative there, so Newton converges the same, without atan2 and sqrt in the loop.
+ * G = 6: v = vee of the skew part of R_t R_c^T = 1/2 sum_k c_k x t_k (columns of the
+ * current and target rotations). G = 5: v = z_c x z_t, whose components about the
+ * current x and y axes are -y_c . z_t and x_c . z_t. */
+typedef struct {
+    rcal_real_t et[DIM_MAX];
+    rcal_real_t position2;
+    rcal_real_t rotation2;
+} residual_t;
+
+static void residual(const rcal_transform_t* const target, const rcal_transform_t* const current,
+                     const uint32_t g, const rcal_real_t weight, residual_t* const r)
+{
+    const rcal_real_t* const T = target->R;
+    const rcal_real_t* const C = current->R;
+    const rcal_real_t e[3] = {target->p[0] - current->p[0], target->p[1] - current->p[1],
+                              target->p[2] - current->p[2]};
+    r->et[0] = e[0];
+    r->et[1] = e[1];
+    r->et[2] = e[2];
+    r->position2 = vec3_dot(e, e);
+    if (g == 6U) {
+        rcal_real_t v[3] = {RCAL_REAL_C(0.0), RCAL_REAL_C(0.0), RCAL_REAL_C(0.0)};
+        for (int k = 0; k < 3; ++k) {
+            const rcal_real_t c[3] = {C[k], C[3 + k], C[6 + k]};
+            const rcal_real_t t[3] = {T[k], T[3 + k], T[6 + k]};
+            rcal_real_t w[3];
+            vec3_cross(c, t, w);
+            v[0] += w[0];
+            v[1] += w[1];
+            v[2] += w[2];
+        }
+        const rcal_real_t h = RCAL_REAL_C(0.5) * weight;
+        r->et[3] = h * v[0];
+        r->et[4] = h * v[1];
+        r->et[5] = h * v[2];
+        r->rotation2 = RCAL_REAL_C(0.25) * vec3_dot(v, v);
+    } else if (g == 5U) {
+        const rcal_real_t zt[3] = {T[2], T[5], T[8]};
+        const rcal_real_t xc[3] = {C[0], C[3], C[6]};
+        const rcal_real_t yc[3] = {C[1], C[4], C[7]};
+        const rcal_real_t ex = -vec3_dot(yc, zt);
+        const rcal_real_t ey = vec3_dot(xc, zt);
+        r->et[3] = weight * ex;
+        r->et[4] = weight * ey;
+        r->rotation2 = ex * ex + ey * ey;
+    } else {
+        r->rotation2 = RCAL_REAL_C(0.0);
+    }
+}
+
+/* The two 6 x 6 kernels of a step. Every shape goes through them (see dls_step), so
+ * there is one copy of each, unrolled completely by gcc: about 2 KiB of Thumb-2.
+ * restrict: their outputs are workspace scratch that never overlaps the inputs, and
+ * saying so keeps the compiler from reloading inputs after every store. */
+
+/* Lower triangle of A = R R^T for the six rows R[r][0..6). */
+static void gram6(const rcal_real_t* const* const rows, rcal_real_t* const restrict A)
+{
+    RCAL_UNROLL
+    for (uint32_t r = 0U; r < DIM_MAX; ++r) {
+        RCAL_UNROLL
+        for (uint32_t c = 0U; c <= r; ++c) {
+            rcal_real_t s = rows[r][0] * rows[c][0];
+            RCAL_UNROLL
+            for (uint32_t j = 1U; j < DIM_MAX; ++j) {
+                s += rows[r][j] * rows[c][j];
+            }
+            A[DIM_MAX * r + c] = s;
+        }
+    }
+}
+
+/* out[0..6) = R^T x for the six rows R[r][0..6). */
+static void transposed_times6(const rcal_real_t* const* const rows, const rcal_real_t* const restrict x,
+                              rcal_real_t* const restrict out)
+{
+    RCAL_UNROLL
+    for (uint32_t j = 0U; j < DIM_MAX; ++j) {
+        rcal_real_t s = rows[0][j] * x[0];
+        RCAL_UNROLL
+        for (uint32_t r = 1U; r < DIM_MAX; ++r) {
+            s += rows[r][j] * x[r];
+        }
+        out[j] = s;
+    }
+}
+
+/* Cholesky L L^T = A + lambda2 I of the 6 x 6 matrix whose lower triangle (with the
+ * diagonal) is in M (row stride DIM_MAX); smaller systems arrive padded with identity
+ * rows (see dls_step). The factor goes where A is not: L_ij (i > j) into M[j][i], the
+ * strict upper triangle, and 1 / L_ii into inv[i]; so A survives for a second, damped
+ * factorisation, in one array. Returns 0 when a pivot is not positive (or NaN). */
+static int cholesky6(rcal_real_t* const restrict M, const rcal_real_t lambda2, rcal_real_t* const restrict inv)
+{
+    RCAL_UNROLL
+    for (uint32_t i = 0U; i < DIM_MAX; ++i) {
+        RCAL_UNROLL
+        for (uint32_t j = 0U; j < i; ++j) {
+            rcal_real_t s = M[DIM_MAX * i + j];
+            RCAL_UNROLL
+            for (uint32_t k = 0U; k < j; ++k) {
+                s -= M[DIM_MAX * k + i] * M[DIM_MAX * k + j];
+            }
+            M[DIM_MAX * j + i] = s * inv[j];
+        }
+        rcal_real_t d = M[DIM_MAX * i + i] + lambda2;
+        RCAL_UNROLL
+        for (uint32_t k = 0U; k < i; ++k) {
+            d -= M[DIM_MAX * k + i] * M[DIM_MAX * k + i];
+        }
+        if (!(d > RCAL_REAL_C(0.0))) {
+            return 0;
+        }
+        inv[i] = RCAL_REAL_C(1.0) / RCAL_SQRT(d);
+    }
+    return 1;
+}
+
+/* trace(A^-1) = |L^-1|_F^2 = sum of 1 / eigenvalue, for the factor cholesky6 left.
+ * It brackets the smallest eigenvalue: 1 / trace(A^-1) <= lambda_min <= m / trace(A^-1)
+ * (the smallest pivot, another by-product, only bounds it from above and can miss a
+ * singularity by orders of magnitude). Columns of X = L^-1 by forward substitution. */
+static rcal_real_t inverse_trace6(const rcal_real_t* const restrict M, const rcal_real_t* const restrict inv,
+                                  rcal_real_t* const restrict X)
+{
+    rcal_real_t trace = RCAL_REAL_C(0.0);
+    RCAL_UNROLL
+    for (uint32_t j = 0U; j < DIM_MAX; ++j) {
+        X[DIM_MAX * j + j] = inv[j];
+        trace += inv[j] * inv[j];
+        RCAL_UNROLL
+        for (uint32_t i = j + 1U; i < DIM_MAX; ++i) {
+            rcal_real_t s = RCAL_REAL_C(0.0);
+            RCAL_UNROLL
+            for (uint32_t k = j; k < i; ++k) {
+                s += M[DIM_MAX * k + i] * X[DIM_MAX * k + j];
+            }
+            const rcal_real_t x = -s * inv[i];
+            X[DIM_MAX * i + j] = x;
+            trace += x * x;
+        }
+    }
+    return trace;
+}
+
+/* Solves L L^T x = b in place (b becomes x), L as cholesky6 left it. */
+static void cholesky6_solve(const rcal_real_t* const restrict M, const rcal_real_t* const restrict inv,
+                            rcal_real_t* const restrict b)
+{
+    RCAL_UNROLL
+    for (uint32_t i = 0U; i < DIM_MAX; ++i) {
+        rcal_real_t s = b[i];
+        RCAL_UNROLL
+        for (uint32_t k = 0U; k < i; ++k) {
+            s -= M[DIM_MAX * k + i] * b[k];
+        }
+        b[i] = s * inv[i];
+    }
+    RCAL_UNROLL
+    for (uint32_t t = 0U; t < DIM_MAX; ++t) {
+        const uint32_t i = DIM_MAX - 1U - t;
+        rcal_real_t s = b[i];
+        RCAL_UNROLL
+        for (uint32_t k = i + 1U; k < DIM_MAX; ++k) {
+            s -= M[DIM_MAX * i + k] * b[k];
+        }
+        b[i] = s * inv[i];
+    }
+}
+
+/* a[0..k) . b[0..k) */
+static rcal_real_t dot6(const rcal_real_t* const a, const rcal_real_t* const b, const uint32_t k)
+{
+    rcal_real_t s = RCAL_REAL_C(0.0);
+    for (uint32_t i = 0U; i < k; ++i) {
+        s += a[i] * b[i];
+    }
+    return s;
+}
+
+/* sum over r < g of rows[r][j] * x[r] */
+static rcal_real_t dot_column(const rcal_real_t* const rows[DIM_MAX], const uint32_t j, const rcal_real_t* const x,
+                              const uint32_t g)
+{
+    rcal_real_t s = RCAL_REAL_C(0.0);
+    for (uint32_t r = 0U; r < g; ++r) {
+        s += rows[r][j] * x[r];
+    }
+    return s;
+}
+
+static void zero(rcal_real_t* const v, const uint32_t n)
+{
+    for (uint32_t j = 0U; j < n; ++j) {
+        v[j] = RCAL_REAL_C(0.0);
+    }
+}
+
+/* What one Newton step found out about the system, for the diagnostics and status. */
+typedef struct {
+    rcal_real_t sigma2;   /* 1 / trace(A^-1) of the undamped system (0 if singular) */
+    rcal_real_t lambda2;  /* damping used */
+    int damped;
+} step_info_t;
+
+static const rcal_real_t zero_row[DIM_MAX] = {RCAL_REAL_C(0.0)};
+
+/* The damped least-squares step dq[0..n) for the task rows task[0..g) (position rows
+ * of J, then the weighted rotation rows; n entries each) and the residual et[0..g).
+ * The normal matrix is m x m, m = min(G, n) <= 6, always held as 6 x 6 so that the
+ * kernels have constant bounds: J J^T (G <= n) from the task rows, zero rows standing
+ * in for missing ones and columns 6..n-1 (7- and 8-joint arms) added in a short loop;
+ * J^T J (G > n, so n <= 5) as the row Gram of a transposed, zero-padded copy. Unused
+ * rows of the 6 x 6 system become identity rows with zero right-hand sides, so their
+ * unknowns come out 0 and leave the others alone. */
+static void dls_step(const rcal_real_t* const task[DIM_MAX], const uint32_t g, const uint32_t n,
+                     const rcal_real_t* const et, const rcal_correction_config_t* const config,
+                     rcal_correction_data_t* const data, rcal_real_t* const dq, step_info_t* const info)
+{
+    rcal_real_t* const M = data->scratch_normal; /* normal matrix (lower) and its factor (upper) */
+    rcal_real_t* const pad = data->scratch_padded;
+    rcal_real_t inv[DIM_MAX] = {RCAL_REAL_C(0.0)};
+    rcal_real_t x[DIM_MAX] = {RCAL_REAL_C(0.0)};
+    rcal_real_t y[DIM_MAX];
+    const rcal_real_t* padded_rows[DIM_MAX] = {NULL};
+    if ((g > DIM_MAX) || (n > (uint32_t)RCAL_MAX_JOINTS)) {
+        zero(dq, n); /* unreachable; tells the compiler the bounds */
+        return;
+    }
+    const int wide = (g <= n) ? 1 : 0;
+    const uint32_t m = wide ? g : n;
+    const int direct = wide && (n >= DIM_MAX); /* the task rows themselves, no copy */
+    /* G = 6, n >= 6 (the common case) uses task as it is, which lets the compiler see
+     * where the six rows are. */
+    const rcal_real_t* const* rows = ((g == DIM_MAX) && direct) ? task : padded_rows;
+    if ((g < DIM_MAX) && direct) {
+        for (uint32_t r = 0U; r < DIM_MAX; ++r) {
+            padded_rows[r] = (r < g) ? task[r] : zero_row;
+        }
+    } else if (!direct) {
+        /* pad = the task rows (wide) or their transpose, zero-padded to 6 x 6 */
+        for (uint32_t i = 0U; i < DIM_MAX * DIM_MAX; ++i) {
+            pad[i] = RCAL_REAL_C(0.0);
+        }
+        for (uint32_t r = 0U; r < g; ++r) {
+            for (uint32_t j = 0U; j < n; ++j) {
+                pad[wide ? (DIM_MAX * r + j) : (DIM_MAX * j + r)] = task[r][j];
+            }
+        }
+        for (uint32_t r = 0U; r < DIM_MAX; ++r) {
+            padded_rows[r] = &pad[DIM_MAX * r];
+        }
+    } else {
+        /* G = 6, n >= 6: rows is task */
+    }
+    gram6(rows, M);
+    for (uint32_t j = DIM_MAX; j < n; ++j) {
+        for (uint32_t r = 0U; r < g; ++r) {
+            for (uint32_t c = 0U; c <= r; ++c) {
+                M[DIM_MAX * r + c] += task[r][j] * task[c][j];
+            }
+        }
+    }
+    for (uint32_t i = 0U; i < m; ++i) {
+        x[i] = wide ? et[i] : dot6(rows[i], et, g);
+    }
+    for (uint32_t i = m; i < DIM_MAX; ++i) {
+        M[DIM_MAX * i + i] = RCAL_REAL_C(1.0); /* the rest of row and column i is 0 */
+    }
+    int ok = cholesky6(M, RCAL_REAL_C(0.0), inv);
+    /* The identity rows add 1 each to the trace. */
+    const rcal_real_t trace = ok ? (inverse_trace6(M, inv, data->scratch_inverse) - (rcal_real_t)(DIM_MAX - m)) : RCAL_REAL_C(0.0);
+    const rcal_real_t sigma2 = (trace > RCAL_REAL_C(0.0)) ? (RCAL_REAL_C(1.0) / trace) : RCAL_REAL_C(0.0);
+    const rcal_real_t eps2 = config->singular_threshold * config->singular_threshold;
+    info->sigma2 = sigma2;
+    info->lambda2 = RCAL_REAL_C(0.0);
+    info->damped = 0;
+    if (sigma2 < eps2) {
+        /* Damping that grows smoothly from 0 at epsilon to lambda_max at a singularity
+         * (Maciejewski/Chiaverini's sigma rule, with the bracket above for sigma^2). */
+        const rcal_real_t lmax2 = config->max_damping * config->max_damping;
+        info->lambda2 = lmax2 * (RCAL_REAL_C(1.0) - sigma2 / eps2);
+        info->damped = 1;
+        ok = cholesky6(M, info->lambda2, inv);
+    }
+    if (!ok) {
+        zero(dq, n); /* exactly singular and no damping configured: no step at all */
+        return;
+    }
+    cholesky6_solve(M, inv, x);
+    if (!wide) {
+        for (uint32_t j = 0U; j < n; ++j) {
+            dq[j] = x[j];
+        }
+        return;
+    }
+    /* dq = J^T y: the minimum-norm solution when n > G. */
+    if (direct) {
+        transposed_times6(rows, x, dq); /* n >= 6 entries */
+        for (uint32_t j = DIM_MAX; j < n; ++j) {
+            dq[j] = dot_column(task, j, x, g);
+        }
+    } else {
+        transposed_times6(rows, x, y);
+        for (uint32_t j = 0U; j < n; ++j) {
+            dq[j] = y[j];
+        }
+    }
+}
+
+/* The task rows at the current pose: rows[0..2] are J's position rows, rows[3..g) the
+ * weighted rotation rows (G = 6: J's angular rows; G = 5: their components about the
+ * tool x and y axes) written into rot. */
+static void task_rows(const rcal_data_t* const kin, const uint32_t g, const uint32_t n, const rcal_real_t weight,
+                      rcal_real_t rot[3][RCAL_MAX_JOINTS], const rcal_real_t* rows[DIM_MAX])
+{
+    const rcal_real_t* const J = kin->world_J_tool;
+    rows[0] = &J[0 * RCAL_JACOBIAN_STRIDE];
+    rows[1] = &J[1 * RCAL_JACOBIAN_STRIDE];
+    rows[2] = &J[2 * RCAL_JACOBIAN_STRIDE];
+    const rcal_real_t* const wx = &J[3 * RCAL_JACOBIAN_STRIDE];
+    const rcal_real_t* const wy = &J[4 * RCAL_JACOBIAN_STRIDE];
+    const rcal_real_t* const wz = &J[5 * RCAL_JACOBIAN_STRIDE];
+    if (g == 6U) {
+        for (uint32_t j = 0U; j < n; ++j) {
+            rot[0][j] = weight * wx[j];
+            rot[1][j] = weight * wy[j];
+            rot[2][j] = weight * wz[j];
+        }
+    } else if (g == 5U) {
+        const rcal_real_t* const R = kin->world_T_tool.R;
+        const rcal_real_t x[3] = {weight * R[0], weight * R[3], weight * R[6]};
+        const rcal_real_t y[3] = {weight * R[1], weight * R[4], weight * R[7]};
+        for (uint32_t j = 0U; j < n; ++j) {
+            rot[0][j] = x[0] * wx[j] + x[1] * wy[j] + x[2] * wz[j];
+            rot[1][j] = y[0] * wx[j] + y[1] * wy[j] + y[2] * wz[j];
+        }
+    } else {
+        /* G = 3: position rows only. */
+    }
+    rows[3] = rot[0];
+    rows[4] = rot[1];
+    rows[5] = rot[2];
+}
+
+static int within_tolerance(const residual_t* const r, const rcal_correction_config_t* const config,
+                            const uint32_t g)
+{
+    const rcal_real_t tp = config->position_tolerance;
+    const rcal_real_t tr = config->rotation_tolerance;
+    return (r->position2 <= tp * tp) && ((g == 3U) || (r->rotation2 <= tr * tr));
+}
+
+static int all_finite(const rcal_real_t* const q, const uint32_t n)
+{
+    int ok = 1;
+    for (uint32_t i = 0U; i < n; ++i) {
+        ok &= real_is_finite(q[i]);
+    }
+    return ok;
+}
+
+static rcal_status_t count(rcal_correction_counters_t* const counters, const rcal_status_t status)
+{
+    counters->corrections++;
+    switch (status) {
+    case RCAL_OK:
+        counters->converged++;
+        break;
+    case RCAL_E_CLAMPED:
+        counters->clamped++;
+        break;
+    case RCAL_E_SINGULAR:
+        counters->singular++;
+        break;
+    case RCAL_E_NOT_CONVERGED:
+        counters->not_converged++;
+        break;
+    case RCAL_E_ARG:
+    case RCAL_E_NONFINITE:
+    case RCAL_E_RANGE:
+    case RCAL_E_MSG_FORMAT:
+    case RCAL_E_MSG_VERSION:
+    case RCAL_E_MISMATCH:
+    case RCAL_E_BOUNDS:
+    default:
+        counters->invalid++;
+        break;
+    }
+    return status;
+}
+
+rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rcal_correction_config_t* const config,
+                                  rcal_correction_data_t* const data, const rcal_real_t* const q_d,
+                                  rcal_real_t* const q_c)
+{
+    RCAL_ASSERT((cal != NULL) && (config != NULL) && (data != NULL) && (q_d != NULL) && (q_c != NULL));
+    RCAL_ASSERT((data->joint_count == cal->calibrated.joint_count) &&
+                (data->joint_count == cal->nominal.joint_count));
+    RCAL_ASSERT((config->max_iterations >= 1U) && (config->max_iterations <= (uint32_t)RCAL_CORRECTION_MAX_ITERATIONS));
+    const uint32_t n = cal->calibrated.joint_count;
+    const uint32_t g = cal->task_dim;
+    if ((g != 3U) && (g != 5U) && (g != 6U)) {
+        return count(&data->counters, RCAL_E_ARG);
+    }
+    rcal_data_t* const kin = &data->kinematics;
+    /* Both chains at q_d, one set of sines and cosines: the target, and where the
+     * calibrated robot is before any correction. */
+    if (rcal_compute_fk_pair(&cal->calibrated, kin, &cal->nominal, q_d, &data->world_T_target) != RCAL_OK) {
+        return count(&data->counters, RCAL_E_NONFINITE);
+    }
+    rcal_real_t qd[RCAL_MAX_JOINTS]; /* a copy, so q_c may alias q_d */
+    rcal_real_t q[RCAL_MAX_JOINTS];
+    for (uint32_t i = 0U; i < n; ++i) {
+        qd[i] = q_d[i];
+        q[i] = q_d[i];
+    }
+    residual_t r;
+    residual(&data->world_T_target, &kin->world_T_tool, g, config->rotation_weight, &r);
+
+    rcal_real_t rot[3][RCAL_MAX_JOINTS];
+    const rcal_real_t* rows[DIM_MAX];
+    step_info_t info = {RCAL_REAL_C(0.0), RCAL_REAL_C(0.0), 0};
+    int damped = 0; /* any step of this call: the singularity is the cause whatever came after */
+    int clamped = 0;
+    int converged = 0;
+    uint32_t steps = 0U;
+    for (uint32_t k = 0U; k <= (uint32_t)RCAL_CORRECTION_MAX_ITERATIONS; ++k) {
+        if (within_tolerance(&r, config, g)) {
+            converged = 1;
+            break;
+        }
+        if (k >= config->max_iterations) {
+            break;
+        }
+        rcal_compute_jacobian_from_fk(&cal->calibrated, kin);
+        task_rows(kin, g, n, config->rotation_weight, rot, rows);
+        rcal_real_t dq[RCAL_MAX_JOINTS];
+        dls_step(rows, g, n, r.et, config, data, dq, &info);
+        damped |= info.damped;
+        if ((g > n) && !info.damped) {
+            rcal_real_t largest = RCAL_REAL_C(0.0);
+            for (uint32_t i = 0U; i < n; ++i) {
+                const rcal_real_t a = RCAL_FABS(dq[i]);
+                largest = (a > largest) ? a : largest;
+            }
+            if (largest <= config->step_tolerance) {
+                converged = 1;
+                break;
+            }
+        }
+        clamped = 0;
+        for (uint32_t i = 0U; i < n; ++i) {
+            const rcal_real_t bound = cal->max_correction[i];
+            const rcal_real_t next = q[i] + dq[i];
+            const rcal_real_t d = next - qd[i];
+            if (d > bound) {
+                q[i] = qd[i] + bound;
+                clamped = 1;
+            } else if (d < -bound) {
+                q[i] = qd[i] - bound;
+                clamped = 1;
+            } else {
+                q[i] = next;
+            }
+        }
+        steps++;
+        /* q is finite unless an absurd input overflowed. */
+        if (rcal_compute_fk_near(&cal->calibrated, kin, q) != RCAL_OK) {
+            return count(&data->counters, RCAL_E_NONFINITE);
+        }
+        residual(&data->world_T_target, &kin->world_T_tool, g, config->rotation_weight, &r);
+    }
+    /* Only an overflow (prismatic values near the float range) gets here non-finite. */
+    if (!all_finite(q, n) || !real_is_finite(r.position2) || !real_is_finite(r.rotation2)) {
+        return count(&data->counters, RCAL_E_NONFINITE);
+    }
+    rcal_real_t largest = RCAL_REAL_C(0.0);
+    for (uint32_t i = 0U; i < n; ++i) {
+        q_c[i] = q[i];
+        const rcal_real_t a = RCAL_FABS(q[i] - qd[i]);
+        largest = (a > largest) ? a : largest;
+    }
+    data->iterations = steps;
+    data->position_error = RCAL_SQRT(r.position2);
+    data->rotation_error = RCAL_SQRT(r.rotation2);
+    data->sigma_estimate = RCAL_SQRT(info.sigma2);
+    data->damping = RCAL_SQRT(info.lambda2);
+    data->max_correction = largest;
+    if (converged) {
+        return count(&data->counters, RCAL_OK);
+    }
+    if (damped) {
+        return count(&data->counters, RCAL_E_SINGULAR);
+    }
+    return count(&data->counters, clamped ? RCAL_E_CLAMPED : RCAL_E_NOT_CONVERGED);
+}
+
+rcal_status_t rcal_compute_corrected_fk(const rcal_calibration_t* const cal, rcal_data_t* const data,
+                                        const rcal_real_t* const q)
+{
+    RCAL_ASSERT((cal != NULL) && (data != NULL) && (q != NULL));
+    return rcal_compute_fk(&cal->calibrated, data, q);
+}
