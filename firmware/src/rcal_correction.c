@@ -448,6 +448,8 @@ static rcal_status_t count(rcal_correction_counters_t* const counters, const rca
     case RCAL_E_MSG_VERSION:
     case RCAL_E_MISMATCH:
     case RCAL_E_BOUNDS:
+    case RCAL_E_STALE:
+    case RCAL_E_BUSY:
     default:
         counters->invalid++;
         break;

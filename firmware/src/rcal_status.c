@@ -26,6 +26,10 @@ const char* rcal_status_str(const rcal_status_t status)
         return "correction clamped";
     case RCAL_E_NOT_CONVERGED:
         return "not converged";
+    case RCAL_E_STALE:
+        return "not newer than the active calibration";
+    case RCAL_E_BUSY:
+        return "busy (a reader holds the buffer)";
     default:
         return "unknown";
     }

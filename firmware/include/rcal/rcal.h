@@ -11,6 +11,7 @@
 #include "rcal_correction.h"
 #include "rcal_kinematics.h"
 #include "rcal_model.h"
+#include "rcal_slot.h"
 #include "rcal_status.h"
 
 /// Library version, "MAJOR.MINOR.PATCH".

@@ -21,7 +21,10 @@ typedef enum {
     RCAL_E_BOUNDS = -9,    ///< calibrated chain or correction bound beyond the configured limits
     /* Joint correction (rcal_correction.h): the command is still safe, but degraded. */
     RCAL_E_CLAMPED = -10,        ///< a joint correction hit its per-joint bound
-    RCAL_E_NOT_CONVERGED = -11  ///< an iteration used all its steps without reaching its tolerance
+    RCAL_E_NOT_CONVERGED = -11,  ///< an iteration used all its steps without reaching its tolerance
+    /* Calibration slot (rcal_slot.h): not installed, nothing changed. */
+    RCAL_E_STALE = -12,  ///< sequence number not newer than the active calibration's
+    RCAL_E_BUSY = -13    ///< a reader still holds the buffer an install needs; retry later
 } rcal_status_t;
 
 /// Returns a static, human-readable name of status (never NULL; "unknown" for values
