@@ -55,7 +55,7 @@ FW_WARN := -std=c99 -pedantic-errors -Wall -Wextra -Werror \
   -Wcast-qual -Wcast-align -Wstrict-prototypes -Wmissing-prototypes -Wmissing-declarations \
   -Wswitch-enum -Wvla -Wwrite-strings -Wpointer-arith -Wold-style-definition \
   -fno-common -ffunction-sections -fdata-sections -ffp-contract=off
-FW_STACK := -fstack-usage -Wstack-usage=2048
+FW_STACK := -fstack-usage -fcallgraph-info=su -Wstack-usage=2048
 FW_INC := -Ifirmware/include
 
 SAN := -g -O1 -fsanitize=address,undefined,float-divide-by-zero,float-cast-overflow \
@@ -260,8 +260,9 @@ test: $(TEST_BUILD)
 	$(RUN_LINT)
 	@echo "make test: all checks passed"
 
-bench: $(BENCH_host-double) $(BENCH_host-float) $(BINS)
-	@tools/bench $(BENCH_host-double) $(BENCH_host-float)
+bench: $(BENCH_host-double) $(BENCH_host-float) $(BINS) $(B)/firmware/cortex-m4f/librcal.a \
+    $(B)/firmware/cortex-m7/librcal.a
+	@tools/bench --arm $(B)/firmware/cortex-m4f --arm $(B)/firmware/cortex-m7 $(BENCH_host-double) $(BENCH_host-float)
 
 install: $(BINS)
 	install -d $(PREFIX)/bin

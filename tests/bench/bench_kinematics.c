@@ -8,6 +8,7 @@
 #include <string.h>
 #include <time.h>
 
+#include "bench_common.h"
 #include "rcal/rcal.h"
 #include "rcal_test_models.h"
 
@@ -16,20 +17,6 @@
 
 static rcal_real_t configs[CONFIGS][6];
 static volatile rcal_real_t sink;
-
-static double now_ns(void)
-{
-    struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
-    return (double)ts.tv_sec * 1e9 + (double)ts.tv_nsec;
-}
-
-static int cmp(const void* a, const void* b)
-{
-    const double x = *(const double*)a;
-    const double y = *(const double*)b;
-    return (x > y) - (x < y);
-}
 
 /* Flops of this implementation (see rcal_kinematics.c): one 63-flop transform product
  * per joint after the first plus the tool, 18 per revolute joint motion, 3 per
@@ -51,7 +38,7 @@ static double time_calls(const rcal_model_t* model, rcal_data_t* data, const int
 {
     double best[TRIALS];
     for (int t = 0; t < TRIALS; ++t) {
-        const double start = now_ns();
+        const double start = bench_now_ns();
         for (long k = 0; k < calls; ++k) {
             const rcal_real_t* q = configs[k % CONFIGS];
             if (jacobian) {
@@ -62,9 +49,9 @@ static double time_calls(const rcal_model_t* model, rcal_data_t* data, const int
             }
             sink = data->world_T_tool.p[0];
         }
-        best[t] = (now_ns() - start) / (double)calls;
+        best[t] = (bench_now_ns() - start) / (double)calls;
     }
-    qsort(best, TRIALS, sizeof(best[0]), cmp);
+    qsort(best, TRIALS, sizeof(best[0]), bench_cmp_double);
     return best[0];
 }
 
