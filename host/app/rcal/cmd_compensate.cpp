@@ -1,0 +1,110 @@
+// rcal compensate: corrected joint commands for a table of nominal joint targets,
+// computed by the firmware library a controller runs (INTERFACE §3).
+#include <cstdio>
+#include <iostream>
+#include <sstream>
+
+#include "calibration_file.hpp"
+#include "cli.hpp"
+#include "command.hpp"
+#include "compensation.hpp"
+#include "csv.hpp"
+#include "errors.hpp"
+#include "io.hpp"
+#include "robot.hpp"
+
+namespace rcal {
+namespace {
+
+const char* const kUsage = "rcal compensate ROBOT.yaml CALIB.yaml TARGETS.csv -o CORRECTED.csv";
+
+std::string num17(const double v)
+{
+    char buf[40];
+    std::snprintf(buf, sizeof(buf), "%.17g", v);
+    return buf;
+}
+
+int run(const std::vector<std::string>& argv)
+{
+    const std::vector<OptionSpec> specs = {{"o", true, "output CSV of corrected joint commands (required)"}};
+    const Args args("compensate", specs, argv);
+    if (args.help()) {
+        std::cout << format_help(
+            kUsage,
+            "Corrects nominal joint targets (TARGETS.csv: q1..qn in robot units, what the nominal\n"
+            "inverse kinematics gives; an optional id column is echoed) so that the calibrated\n"
+            "robot reaches the pose the nominal model promised, in the calibration's measured\n"
+            "task coordinates G. The correction is the firmware's rcal_correct_joints with its\n"
+            "defaults, bit for bit what a controller computes, after the controller's own check\n"
+            "of the calibration. CORRECTED.csv: id (if given), q1..qn, status (converged,\n"
+            "clamped, singular, not_converged); a summary goes to stderr.",
+            specs);
+        return 0;
+    }
+    args.expect_positional(3, 3, kUsage);
+    const auto out_path = args.value("o");
+    if (!out_path || out_path->empty()) {
+        throw UsageError("rcal compensate needs -o CORRECTED.csv; usage: " + std::string(kUsage));
+    }
+    const std::string& robot_file = args.positional()[0];
+    const std::string& cal_file = args.positional()[1];
+    const std::string& targets_file = args.positional()[2];
+    const Robot robot = load_robot(robot_file);
+    const Calibration cal = load_calibration(cal_file);
+    const rcal_calibration_t record = calibration_record(cal, robot, cal_file);
+    const CsvTable targets = CsvTable::load(targets_file);
+    const int n = robot.joint_count();
+    std::vector<size_t> cols;
+    for (int i = 0; i < n; ++i) {
+        cols.push_back(targets.require("q" + std::to_string(i + 1)));
+    }
+    const auto id_col = targets.find("id");
+
+    static rcal_correction_data_t data;  // large; one per process is plenty
+    rcal_correction_data_init(&data, &record.nominal);
+    std::ostringstream out;
+    out << "# rcal compensate: corrected joint commands for " << robot.name << " (" << robot.joint_string()
+        << "), calibration " << cal_file << ", G = " << cal.G << "; units " << robot.units.length << ", "
+        << robot.units.angle << "\n";
+    out << (id_col ? "id," : "");
+    for (int i = 0; i < n; ++i) {
+        out << "q" << (i + 1) << ",";
+    }
+    out << "status\n";
+    CompensationSummary summary;
+    for (size_t row = 0; row < targets.rows(); ++row) {
+        Eigen::VectorXd q_d(n);
+        for (int i = 0; i < n; ++i) {
+            q_d[i] = targets.number(row, cols[static_cast<size_t>(i)]);
+        }
+        Compensated c;
+        try {
+            c = compensate(record, robot, q_d, data);
+        } catch (const ComputeError& e) {
+            throw InputError(targets.file(), targets.line(row), e.what());
+        }
+        tally(summary, robot, q_d, c);
+        if (id_col) {
+            out << targets.text(row, *id_col) << ",";
+        }
+        for (int i = 0; i < n; ++i) {
+            out << num17(c.q[i]) << ",";
+        }
+        out << status_word(c.status) << "\n";
+    }
+    write_file_atomic(*out_path, out.str());
+    char line[320];
+    std::snprintf(line, sizeof(line),
+                  "rcal compensate: %zu rows: %zu converged, %zu clamped, %zu singular, %zu not converged; "
+                  "max |q_c - q_d| %.6g %s (revolute), %.6g %s (prismatic)\n",
+                  summary.rows, summary.converged, summary.clamped, summary.singular, summary.not_converged,
+                  summary.max_revolute, robot.units.angle.c_str(), summary.max_prismatic, robot.units.length.c_str());
+    std::cerr << line;
+    return 0;
+}
+
+const RegisterCommand reg({"compensate", "corrected joint commands for nominal targets (firmware library)", 50, run});
+
+}  // namespace
+}  // namespace rcal

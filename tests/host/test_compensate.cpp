@@ -1,0 +1,321 @@
+// rcal compensate on a simulated true robot: the seed5 arm with known geometric errors
+// (DH numbers, base and tool moved), a calibration equal to the truth; the corrected
+// commands must put the TRUE robot (the host's own Eigen product of its description,
+// independent of the firmware) where the nominal robot promised. Then the program
+// itself: its output is bit for bit the in-process result, and bad input is an error
+// naming file and line that writes nothing.
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <random>
+
+#include <Eigen/SVD>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "calibration_file.hpp"
+#include "chain.hpp"
+#include "compensation.hpp"
+#include "csv.hpp"
+#include "errors.hpp"
+#include "geometry.hpp"
+#include "io.hpp"
+#include "robot.hpp"
+#include "rcal_test.h"  // last: see its comment
+
+namespace {
+
+// The repository root, from this executable's path
+// (build/tests/host-<variant>/host/test_compensate).
+std::string repo_path(const std::string& relative)
+{
+    char self[4096];
+    const ssize_t len = readlink("/proc/self/exe", self, sizeof(self) - 1);
+    assert_true(len > 0);
+    std::string path(self, static_cast<size_t>(len));
+    for (int up = 0; up < 5; ++up) {
+        path = path.substr(0, path.rfind('/'));
+    }
+    return path + "/" + relative;
+}
+
+// The nominal robot: tests/data/robots/seed5.yaml.
+std::string seed5_text() { return rcal::read_file(repo_path("tests/data/robots/seed5.yaml")); }
+
+// The seed5 arm as built: every DH number, the base and the tool off by up to 0.6 mm
+// and 0.06 deg (a tool error of about 2 mm).
+const char* const kTrue = R"(name: seed5
+units: {length: mm, angle: deg}
+convention: dh
+base: {xyz: [0.5, 0.3, -0.2], rpy: [0.02, -0.01, 0.03]}
+joints:
+  - {type: R, theta: 0.03,  d: 252.4, a: 0.2,   alpha: 90.02,  limits: [-170, 170]}
+  - {type: R, theta: 90.05, d: -0.3,  a: 319.6, alpha: -0.04,  limits: [-90, 90]}
+  - {type: R, theta: -0.02, d: 0.1,   a: 0.3,   alpha: 89.97,  limits: [-120, 120]}
+  - {type: R, theta: 0.04,  d: 330.6, a: -0.2,  alpha: -90.05, limits: [-180, 180]}
+  - {type: R, theta: -0.06, d: 0.2,   a: 0.1,   alpha: 90.03,  limits: [-120, 120]}
+tool: {xyz: [0.2, -0.1, 161.3], rpy: [0.01, 0.02, 0]}
+measure: axis
+)";
+
+struct Setup {
+    rcal::Robot robot;
+    rcal::Robot truth;
+    rcal::Calibration cal;
+};
+
+Setup make_setup()
+{
+    Setup s{rcal::parse_robot(seed5_text(), "seed5.yaml"), rcal::parse_robot(kTrue, "true.yaml"), {}};
+    s.cal.robot = s.robot.name;
+    s.cal.model_hash = rcal::model_hash(s.robot);
+    s.cal.joints = s.robot.joint_string();
+    s.cal.G = s.robot.G();
+    s.cal.approach = "modinc";
+    s.cal.solver = "simulate";
+    s.cal.created = "2026-12-13T09:00:00Z";
+    s.cal.nominal = rcal::nominal_chain(s.robot).compile();
+    s.cal.calibrated = rcal::nominal_chain(s.truth).compile();
+    return s;
+}
+
+// Smallest singular value [m/rad] of the G = 5 task Jacobian (tool point, and the
+// tool axis about the tool x and y axes) of the nominal robot at q (robot units), by
+// Eigen's SVD.
+double sigma_min(const rcal::Robot& robot, const Eigen::VectorXd& q)
+{
+    const rcal_model_t model = rcal::nominal_chain(robot).compile();
+    rcal_data_t data;
+    rcal_data_init(&data, &model);
+    const Eigen::VectorXd q_si = rcal::joints_to_si(robot, q);
+    rcal_real_t qr[RCAL_MAX_JOINTS];
+    for (int i = 0; i < robot.joint_count(); ++i) {
+        qr[i] = q_si[i];
+    }
+    assert_int_equal(rcal_compute_jacobian(&model, &data, qr), RCAL_OK);
+    const int n = robot.joint_count();
+    Eigen::MatrixXd J(6, n);
+    for (int r = 0; r < 6; ++r) {
+        for (int c = 0; c < n; ++c) {
+            J(r, c) = data.world_J_tool[r * RCAL_JACOBIAN_STRIDE + c];
+        }
+    }
+    const Eigen::Isometry3d T = rcal::from_firmware(data.world_T_tool);
+    Eigen::MatrixXd task(5, n);
+    task.topRows(3) = J.topRows(3);
+    task.row(3) = T.linear().col(0).transpose() * J.bottomRows(3);
+    task.row(4) = T.linear().col(1).transpose() * J.bottomRows(3);
+    return Eigen::JacobiSVD<Eigen::MatrixXd>(task).singularValues().minCoeff();
+}
+
+// Random targets inside the joint limits, robot units (deg), away from singularities
+// (sigma_min >= 0.05 m/rad).
+std::vector<Eigen::VectorXd> targets(const rcal::Robot& robot, const int count)
+{
+    std::mt19937_64 rng(5);
+    std::vector<Eigen::VectorXd> out;
+    while (static_cast<int>(out.size()) < count) {
+        Eigen::VectorXd q(robot.joint_count());
+        for (int i = 0; i < robot.joint_count(); ++i) {
+            const rcal::JointDesc& j = robot.joints[static_cast<size_t>(i)];
+            std::uniform_real_distribution<double> u(j.lower / robot.units.angle_to_si,
+                                                     j.upper / robot.units.angle_to_si);
+            q[i] = u(rng);
+        }
+        if (sigma_min(robot, q) >= 0.05) {
+            out.push_back(q);
+        }
+    }
+    return out;
+}
+
+// Position [m] and tool-axis angle [rad] between the nominal promise at q_d and the
+// true robot at q_c, both robot units.
+void truth_error(const Setup& s, const Eigen::VectorXd& q_d, const Eigen::VectorXd& q_c, double* position,
+                 double* axis)
+{
+    const Eigen::Isometry3d promised = rcal::nominal_chain(s.robot).fk(rcal::joints_to_si(s.robot, q_d));
+    const Eigen::Isometry3d reached = rcal::nominal_chain(s.truth).fk(rcal::joints_to_si(s.truth, q_c));
+    *position = (promised.translation() - reached.translation()).norm();
+    const Eigen::Vector3d a = promised.linear().col(2);
+    const Eigen::Vector3d b = reached.linear().col(2);
+    *axis = std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+void test_compensate_puts_true_robot_on_nominal_targets(void**)
+{
+    const Setup s = make_setup();
+    const rcal_calibration_t record = rcal::calibration_record(s.cal, s.robot, "c.yaml");
+    static rcal_correction_data_t data;
+    rcal_correction_data_init(&data, &record.nominal);
+    rcal::CompensationSummary summary;
+    double worst_p = 0.0;
+    double worst_a = 0.0;
+    double before = 0.0;
+    for (const Eigen::VectorXd& q_d : targets(s.robot, 2000)) {
+        const rcal::Compensated c = rcal::compensate(record, s.robot, q_d, data);
+        rcal::tally(summary, s.robot, q_d, c);
+        double p = 0.0;
+        double a = 0.0;
+        truth_error(s, q_d, q_d, &p, &a);
+        before = std::max(before, p);
+        if (c.status != RCAL_OK) {
+            continue;
+        }
+        truth_error(s, q_d, c.q, &p, &a);
+        worst_p = std::max(worst_p, p);
+        worst_a = std::max(worst_a, a);
+    }
+    std::printf("    2000 targets: %zu converged, %zu clamped, %zu singular, %zu not converged; error before "
+                "up to %.3g mm, after %.3g mm / %.3g mrad; corrections up to %.3g deg\n",
+                summary.converged, summary.clamped, summary.singular, summary.not_converged, 1e3 * before,
+                1e3 * worst_p, 1e3 * worst_a, summary.max_revolute);
+    assert_true(before > 1e-3);                  // the errors were real
+    assert_true(summary.converged >= 1980U);     // away from singularities, all but a few
+    RCAL_ASSERT_NEAR(worst_p, 0.0, 1e-9, 0.0);   // 1e-6 mm
+    RCAL_ASSERT_NEAR(worst_a, 0.0, 1e-9, 0.0);
+}
+
+void test_compensate_record_is_what_the_controller_accepts(void**)
+{
+    Setup s = make_setup();
+    const rcal_calibration_t record = rcal::calibration_record(s.cal, s.robot, "c.yaml");
+    assert_int_equal(record.task_dim, 5);
+    assert_true(record.model_hash[0] == static_cast<uint32_t>(s.cal.model_hash >> 32U));
+    assert_true(record.model_hash[1] == static_cast<uint32_t>(s.cal.model_hash));
+    // A calibration that moves a joint axis by 10 cm is refused, naming the file.
+    s.cal.calibrated.link[2].p[0] += 0.1;
+    bool threw = false;
+    try {
+        (void)rcal::calibration_record(s.cal, s.robot, "far.yaml");
+    } catch (const rcal::InputError& e) {
+        threw = std::string(e.what()).find("far.yaml: a controller would reject") == 0;
+    }
+    assert_true(threw);
+}
+
+// --- the program ------------------------------------------------------------------
+
+std::string rcal_binary() { return repo_path("build/bin/rcal"); }
+
+struct Run {
+    int status;
+    std::string err;
+};
+
+Run run_rcal(const std::string& dir, const std::string& args)
+{
+    const std::string err_file = dir + "/stderr.txt";
+    const std::string cmd = rcal_binary() + " compensate " + args + " 2>" + err_file;
+    const int raw = std::system(cmd.c_str());
+    Run r{WIFEXITED(raw) ? WEXITSTATUS(raw) : -1, rcal::read_file(err_file)};
+    return r;
+}
+
+bool exists(const std::string& path) { return access(path.c_str(), F_OK) == 0; }
+
+void test_compensate_program_matches_library_bit_for_bit(void**)
+{
+    const Setup s = make_setup();
+    char tmpl[] = "/tmp/rcal-compensate-XXXXXX";
+    const std::string dir = mkdtemp(tmpl);
+    rcal::write_file_atomic(dir + "/seed5.yaml", seed5_text());
+    rcal::save_calibration(dir + "/cal.yaml", s.cal);
+    const std::vector<Eigen::VectorXd> qs = targets(s.robot, 200);
+    std::ostringstream csv;
+    csv << "# nominal targets\nid,q1,q2,q3,q4,q5\n";
+    for (size_t k = 0; k < qs.size(); ++k) {
+        char row[256];
+        std::snprintf(row, sizeof(row), "p%zu,%.17g,%.17g,%.17g,%.17g,%.17g\n", k, qs[k][0], qs[k][1], qs[k][2],
+                      qs[k][3], qs[k][4]);
+        csv << row;
+    }
+    rcal::write_file_atomic(dir + "/targets.csv", csv.str());
+    const Run r = run_rcal(dir, dir + "/seed5.yaml " + dir + "/cal.yaml " + dir + "/targets.csv -o " + dir +
+                                    "/out.csv");
+    assert_int_equal(r.status, 0);
+    assert_true(r.err.find("rcal compensate: 200 rows: ") == 0);
+    const rcal::CsvTable out = rcal::CsvTable::load(dir + "/out.csv");
+    assert_int_equal(out.rows(), 200);
+    const rcal_calibration_t record = rcal::calibration_record(s.cal, s.robot, "c.yaml");
+    static rcal_correction_data_t data;
+    rcal_correction_data_init(&data, &record.nominal);
+    for (size_t k = 0; k < qs.size(); ++k) {
+        assert_string_equal(out.text(k, out.require("id")).c_str(), ("p" + std::to_string(k)).c_str());
+        const rcal::Compensated c = rcal::compensate(record, s.robot, qs[k], data);
+        for (int i = 0; i < 5; ++i) {
+            const double v = out.number(k, out.require("q" + std::to_string(i + 1)));
+            assert_true(v == c.q[i]);  // %.17g round-trips exactly
+        }
+        assert_string_equal(out.text(k, out.require("status")).c_str(), rcal::status_word(c.status).c_str());
+    }
+    std::printf("    %s", r.err.c_str());
+    assert_int_equal(std::system(("rm -rf " + dir).c_str()), 0);
+}
+
+void test_compensate_program_errors_name_file_and_write_nothing(void**)
+{
+    const Setup s = make_setup();
+    char tmpl[] = "/tmp/rcal-compensate-XXXXXX";
+    const std::string dir = mkdtemp(tmpl);
+    rcal::write_file_atomic(dir + "/seed5.yaml", seed5_text());
+    rcal::save_calibration(dir + "/cal.yaml", s.cal);
+    const std::string base = dir + "/seed5.yaml " + dir + "/cal.yaml ";
+    const std::string out = dir + "/out.csv";
+
+    rcal::write_file_atomic(dir + "/t1.csv", "q1,q2,q4,q5\n1,2,3,4\n");
+    Run r = run_rcal(dir, base + dir + "/t1.csv -o " + out);
+    assert_int_equal(r.status, 2);
+    assert_true(r.err.find("rcal: error: " + dir + "/t1.csv:1: missing column 'q3'") == 0);
+    assert_false(exists(out));
+
+    rcal::write_file_atomic(dir + "/t2.csv", "q1,q2,q3,q4,q5\n1,2,30,4,50\n# fine so far\n1,2,x,4,5\n");
+    r = run_rcal(dir, base + dir + "/t2.csv -o " + out);
+    assert_int_equal(r.status, 2);
+    assert_true(r.err.find("rcal: error: " + dir + "/t2.csv:4: column 'q3'") == 0);
+    assert_false(exists(out));
+
+    r = run_rcal(dir, base + dir + "/t2.csv");
+    assert_int_equal(r.status, 2);
+    assert_true(r.err.find("needs -o") != std::string::npos);
+
+    // A calibration made for another robot, and one a controller would refuse.
+    std::string other = seed5_text();
+    other.replace(other.find("a: 320"), 6, "a: 321");
+    rcal::write_file_atomic(dir + "/other.yaml", other);
+    rcal::write_file_atomic(dir + "/t3.csv", "q1,q2,q3,q4,q5\n1,2,30,4,50\n");
+    r = run_rcal(dir, dir + "/other.yaml " + dir + "/cal.yaml " + dir + "/t3.csv -o " + out);
+    assert_int_equal(r.status, 2);
+    assert_true(r.err.find("model hash") != std::string::npos);
+    rcal::Calibration far = s.cal;
+    far.calibrated.link[3].p[1] += 0.1;
+    rcal::save_calibration(dir + "/far.yaml", far);
+    r = run_rcal(dir, dir + "/seed5.yaml " + dir + "/far.yaml " + dir + "/t3.csv -o " + out);
+    assert_int_equal(r.status, 2);
+    assert_true(r.err.find("would reject") != std::string::npos);
+    assert_false(exists(out));
+
+    // An existing output survives a failed run untouched.
+    rcal::write_file_atomic(out, "keep\n");
+    r = run_rcal(dir, base + dir + "/t1.csv -o " + out);
+    assert_int_equal(r.status, 2);
+    assert_string_equal(rcal::read_file(out).c_str(), "keep\n");
+    assert_int_equal(std::system(("rm -rf " + dir).c_str()), 0);
+}
+
+}  // namespace
+
+int main()
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_compensate_puts_true_robot_on_nominal_targets),
+        cmocka_unit_test(test_compensate_record_is_what_the_controller_accepts),
+        cmocka_unit_test(test_compensate_program_matches_library_bit_for_bit),
+        cmocka_unit_test(test_compensate_program_errors_name_file_and_write_nothing),
+    };
+    return cmocka_run_group_tests_name("compensate", tests, nullptr, nullptr);
+}
