@@ -278,15 +278,21 @@ uint32_t rcal_params_reject_index(const rcal_status_t status)
     case RCAL_E_MSG_AUTH:
         return RCAL_PARAMS_REJECT_AUTH;
     case RCAL_E_MSG_REPLAY:
+    case RCAL_E_STALE: /* the slot's own replay check */
         return RCAL_PARAMS_REJECT_REPLAY;
     case RCAL_E_MSG_ROBOT:
+    case RCAL_E_MISMATCH: /* the slot's robot check */
         return RCAL_PARAMS_REJECT_ROBOT;
     case RCAL_E_ARG:
     case RCAL_E_NONFINITE:
     case RCAL_E_RANGE:
+    case RCAL_E_BOUNDS:
         return RCAL_PARAMS_REJECT_INVALID;
     case RCAL_OK:
     case RCAL_E_SINGULAR:
+    case RCAL_E_CLAMPED:
+    case RCAL_E_NOT_CONVERGED:
+    case RCAL_E_BUSY:
     default:
         return RCAL_PARAMS_REJECT_OTHER;
     }

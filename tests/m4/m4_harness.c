@@ -5,29 +5,7 @@
  * Adding an entry is two steps: write int32_t harness_<name>(a, b, in, out) below,
  * calling the library, and list it in m4_harness_entries (declare it in the header).
  * Its cases are made in m4_vectors.c; tools/m4-estimate then replays them on the
- * M4F and, if its BENCH table lists the entry, estimates its cycles.
- *
- * The joint correction (issue 5) is expected as harness_correction: model a the
- * nominal chain, b the calibrated one, in = q_d, out = q_c (n reals), run with at
- * most 2 iterations and a zero tolerance so both always run (the benchmark case).
- * m4_vectors.c already makes its cases (PUMA 560, nominal and calibrated) as soon
- * as the entry exists, and tools/m4-estimate measures whichever of its
- * CORRECTION_SYMBOLS the library defines. With the API's real names, e.g.:
- *
- *   int32_t harness_correction(const rcal_model_t* const a, const rcal_model_t* const b,
- *                              const rcal_real_t* const in, rcal_real_t* const out)
- *   {
- *       static rcal_correction_t work;                  // its workspace, if any
- *       rcal_correction_options_t options;
- *       rcal_correction_options_init(&options);
- *       options.max_iterations = 2U;
- *       options.tolerance = RCAL_REAL_C(0.0);
- *       return (int32_t)rcal_compute_correction(a, b, &work, &options, in, out);
- *   }
- *
- * and {"correction", harness_correction, 0U, 1U} in m4_harness_entries. If the
- * status is not RCAL_OK but q_c is still written (clamped, singular), write it
- * anyway: the host and the M4F must then agree on it too. */
+ * M4F and, if its BENCH table lists the entry, estimates its cycles. */
 #include "m4_harness.h"
 
 #include <string.h>
@@ -125,10 +103,34 @@ int32_t harness_axis_diff(const rcal_model_t* const a, const rcal_model_t* const
     return run_diff(rcal_axis_diff, in, out);
 }
 
+/* The whole joint correction, the benchmark case: G = 6, exactly 2 Newton steps
+ * (zero tolerances), a bound no step reaches. */
+int32_t harness_correction(const rcal_model_t* const a, const rcal_model_t* const b, const rcal_real_t* const in,
+                           rcal_real_t* const out)
+{
+    static rcal_calibration_t cal;
+    static rcal_correction_data_t work;
+    const uint32_t hash[2] = {0U, 0U};
+    rcal_calibration_init(&cal, a, hash);
+    cal.calibrated = *b;
+    cal.task_dim = 6U;
+    rcal_correction_config_t config;
+    rcal_correction_config_init(&config);
+    config.max_iterations = 2U;
+    config.position_tolerance = RCAL_REAL_C(0.0);
+    config.rotation_tolerance = RCAL_REAL_C(0.0);
+    config.step_tolerance = RCAL_REAL_C(0.0);
+    rcal_correction_data_init(&work, a);
+    const rcal_status_t s = rcal_correct_joints(&cal, &config, &work, in, out);
+    /* With zero tolerances "not converged" is the expected end of both steps. */
+    return (int32_t)((s == RCAL_E_NOT_CONVERGED) ? RCAL_OK : s);
+}
+
 const m4_harness_entry_t m4_harness_entries[] = {
     {"fk", harness_fk, 12U, 12U},
     {"jacobian", harness_jacobian, 12U, 18U},
     {"pose_diff", harness_pose_diff, 6U, 0U},
+    {"correction", harness_correction, 0U, 1U},
     {"axis_diff", harness_axis_diff, 6U, 0U},
     {NULL, NULL, 0U, 0U},
 };

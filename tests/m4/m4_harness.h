@@ -37,6 +37,10 @@ int32_t harness_pose_diff(const rcal_model_t* a, const rcal_model_t* b, const rc
 int32_t harness_axis_diff(const rcal_model_t* a, const rcal_model_t* b, const rcal_real_t* in,
                           rcal_real_t* out);
 
+/* rcal_correct_joints(nominal = a, calibrated = b, G = 6, exactly 2 steps): in = q_d,
+ * out = q_c (joint count of a). */
+int32_t harness_correction(const rcal_model_t* a, const rcal_model_t* b, const rcal_real_t* in, rcal_real_t* out);
+
 /* The entries by name, for the host generator; terminated by a NULL name. */
 typedef struct {
     const char* name;        /* the entry is harness_<name> */
