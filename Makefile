@@ -57,7 +57,7 @@ FW_WARN := -std=c99 -pedantic-errors -Wall -Wextra -Werror \
   -Wcast-qual -Wcast-align -Wstrict-prototypes -Wmissing-prototypes -Wmissing-declarations \
   -Wswitch-enum -Wvla -Wwrite-strings -Wpointer-arith -Wold-style-definition \
   -fno-common -ffunction-sections -fdata-sections -ffp-contract=off
-FW_STACK := -fstack-usage -Wstack-usage=2048
+FW_STACK := -fstack-usage -fcallgraph-info=su -Wstack-usage=2048
 FW_INC := -Ifirmware/include
 
 SAN := -g -O1 -fsanitize=address,undefined,float-divide-by-zero,float-cast-overflow \
@@ -421,8 +421,10 @@ test: $(TEST_BUILD)
 	$(RUN_LINT)
 	@echo "make test: all checks passed"
 
-bench: $(BENCH_host-double) $(BENCH_host-float) $(BENCH_host) $(BINS)
-	@tools/bench $(BENCH_host-double) $(BENCH_host-float) $(BENCH_host)
+bench: $(BENCH_host-double) $(BENCH_host-float) $(BENCH_host) $(BINS) $(B)/firmware/cortex-m4f/librcal.a \
+    $(B)/firmware/cortex-m7/librcal.a
+	@tools/bench --arm $(B)/firmware/cortex-m4f --arm $(B)/firmware/cortex-m7 $(BENCH_host-double) \
+	  $(BENCH_host-float) $(BENCH_host)
 	@tools/m4-estimate bench $(M4_ELF) $(M4_VECTORS) --lib $(M4_LIB) --su $(B)/firmware/cortex-m4f/obj
 
 install: $(BINS)

@@ -24,6 +24,18 @@ const char* rcal_status_str(const rcal_status_t status)
         return "message sequence not newer (replay)";
     case RCAL_E_MSG_ROBOT:
         return "message made for another robot";
+    case RCAL_E_MISMATCH:
+        return "made for another robot";
+    case RCAL_E_BOUNDS:
+        return "beyond the configured bounds";
+    case RCAL_E_CLAMPED:
+        return "correction clamped";
+    case RCAL_E_NOT_CONVERGED:
+        return "not converged";
+    case RCAL_E_STALE:
+        return "not newer than the active calibration";
+    case RCAL_E_BUSY:
+        return "busy (a reader holds the buffer)";
     default:
         return "unknown";
     }

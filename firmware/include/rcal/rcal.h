@@ -6,11 +6,14 @@
 #ifndef RCAL_H
 #define RCAL_H
 
+#include "rcal_calibration.h"
 #include "rcal_config.h"
+#include "rcal_correction.h"
 #include "rcal_kinematics.h"
 #include "rcal_model.h"
 #include "rcal_params.h"
 #include "rcal_sha256.h"
+#include "rcal_slot.h"
 #include "rcal_status.h"
 
 /// Library version, "MAJOR.MINOR.PATCH".

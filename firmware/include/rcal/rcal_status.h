@@ -18,7 +18,16 @@ typedef enum {
     RCAL_E_MSG_VERSION = -7, ///< a message of an unsupported version
     RCAL_E_MSG_AUTH = -8,    ///< a message whose authentication tag does not match (forged, corrupted, wrong key)
     RCAL_E_MSG_REPLAY = -9,  ///< a message whose sequence number is not newer than the one in use
-    RCAL_E_MSG_ROBOT = -10   ///< a message made for another robot (model hash differs)
+    RCAL_E_MSG_ROBOT = -10,  ///< a message made for another robot (model hash differs)
+    /* Calibration validation (rcal_calibration.h): rejected, nothing changed. */
+    RCAL_E_MISMATCH = -11,  ///< made for another robot (joint count/types, nominal chain, model hash)
+    RCAL_E_BOUNDS = -12,    ///< calibrated chain or correction bound beyond the configured limits
+    /* Joint correction (rcal_correction.h): the command is still safe, but degraded. */
+    RCAL_E_CLAMPED = -13,        ///< a joint correction hit its per-joint bound
+    RCAL_E_NOT_CONVERGED = -14,  ///< an iteration used all its steps without reaching its tolerance
+    /* Calibration slot (rcal_slot.h): not installed, nothing changed. */
+    RCAL_E_STALE = -15,  ///< sequence number not newer than the active calibration's
+    RCAL_E_BUSY = -16    ///< a reader still holds the buffer an install needs; retry later
 } rcal_status_t;
 
 /// Returns a static, human-readable name of status (never NULL; "unknown" for values
