@@ -135,10 +135,11 @@ static inline void real_sincos(const rcal_real_t x, rcal_real_t* const s, rcal_r
 }
 
 /* out = a * b for rigid transforms (out aliases neither). Inline: it is the inner
- * step of forward kinematics. 36 mul + 27 add. */
+ * step of forward kinematics. 36 mul + 27 add; unrolled, so b is loaded once. */
 static inline void transform_mul(const rcal_transform_t* const restrict a, const rcal_transform_t* const restrict b,
                                  rcal_transform_t* const restrict out)
 {
+    RCAL_UNROLL
     for (int r = 0; r < 3; ++r) {
         const rcal_real_t a0 = a->R[3 * r + 0];
         const rcal_real_t a1 = a->R[3 * r + 1];

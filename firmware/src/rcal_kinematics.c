@@ -53,10 +53,12 @@ static void joint_sincos(const rcal_real_t* const q, const uint32_t n, rcal_real
 
 /* out = a * b * Rz(q) given s, c of q: the product of a link and a revolute joint's
  * motion in one pass, so the two turned columns go to memory once (36 + 12 mul,
- * 27 + 6 add). out aliases neither. */
+ * 27 + 6 add). out aliases neither. Unrolled, so that b is loaded once, not once a
+ * row (a rolled loop reloads it: the compiler keeps nothing across its iterations). */
 static inline void transform_mul_rz(const rcal_transform_t* const restrict a, const rcal_transform_t* const restrict b,
                                     const rcal_real_t s, const rcal_real_t c, rcal_transform_t* const restrict out)
 {
+    RCAL_UNROLL
     for (int r = 0; r < 3; ++r) {
         const rcal_real_t a0 = a->R[3 * r + 0];
         const rcal_real_t a1 = a->R[3 * r + 1];
@@ -70,23 +72,48 @@ static inline void transform_mul_rz(const rcal_transform_t* const restrict a, co
     }
 }
 
+/* out = link * M(q), the first frame of a chain: apply_joint without first copying
+ * the link. out aliases nothing. */
+static inline void link_times_joint(const rcal_transform_t* const restrict link, const uint8_t type,
+                                    const rcal_real_t q, const rcal_real_t s, const rcal_real_t c,
+                                    rcal_transform_t* const restrict out)
+{
+    const rcal_real_t* const L = link->R;
+    const int revolute = (type == (uint8_t)RCAL_JOINT_REVOLUTE) ? 1 : 0;
+    RCAL_UNROLL
+    for (int r = 0; r < 3; ++r) {
+        const rcal_real_t x = L[3 * r + 0];
+        const rcal_real_t y = L[3 * r + 1];
+        const rcal_real_t z = L[3 * r + 2];
+        out->R[3 * r + 0] = revolute ? (c * x + s * y) : x;
+        out->R[3 * r + 1] = revolute ? (c * y - s * x) : y;
+        out->R[3 * r + 2] = z;
+        out->p[r] = revolute ? link->p[r] : (link->p[r] + q * z);
+    }
+}
+
 /* Forward kinematics (rcal_compute_fk without its input check) from the sines and
- * cosines of q. */
+ * cosines of q. The running frame f is a local, so that it stays in registers from
+ * one link to the next: each link is loaded once and each frame stored once. */
 static void fk_from_sincos(const rcal_model_t* const model, rcal_data_t* const data,
                                   const rcal_real_t* const q, const rcal_real_t* const s, const rcal_real_t* const c)
 {
     const uint32_t n = model->joint_count;
-    data->world_T_joint[0] = model->link[0];
-    apply_joint(&data->world_T_joint[0], model->joint_type[0], q[0], s[0], c[0]);
+    rcal_transform_t f;
+    link_times_joint(&model->link[0], model->joint_type[0], q[0], s[0], c[0], &f);
+    data->world_T_joint[0] = f;
     for (uint32_t i = 1U; i < n; ++i) {
+        rcal_transform_t next;
         if (model->joint_type[i] == (uint8_t)RCAL_JOINT_REVOLUTE) {
-            transform_mul_rz(&data->world_T_joint[i - 1U], &model->link[i], s[i], c[i], &data->world_T_joint[i]);
+            transform_mul_rz(&f, &model->link[i], s[i], c[i], &next);
         } else {
-            transform_mul(&data->world_T_joint[i - 1U], &model->link[i], &data->world_T_joint[i]);
-            apply_joint(&data->world_T_joint[i], model->joint_type[i], q[i], s[i], c[i]);
+            transform_mul(&f, &model->link[i], &next);
+            apply_joint(&next, model->joint_type[i], q[i], s[i], c[i]);
         }
+        data->world_T_joint[i] = next;
+        f = next;
     }
-    transform_mul(&data->world_T_joint[n - 1U], &model->link[n], &data->world_T_tool);
+    transform_mul(&f, &model->link[n], &data->world_T_tool);
     data->fk_valid = true;
     data->jacobian_valid = false;
 }
