@@ -14,9 +14,11 @@
 #if RCAL_SINGLE_PRECISION
 #define DEFAULT_TOLERANCE RCAL_REAL_C(5e-6)
 #define DEFAULT_STEP_TOLERANCE RCAL_REAL_C(1e-5)
+#define DEFAULT_CHORD_STEPS true
 #else
 #define DEFAULT_TOLERANCE RCAL_REAL_C(1e-10)
 #define DEFAULT_STEP_TOLERANCE RCAL_REAL_C(1e-9)
+#define DEFAULT_CHORD_STEPS false
 #endif
 
 void rcal_correction_config_init(rcal_correction_config_t* const config)
@@ -29,6 +31,7 @@ void rcal_correction_config_init(rcal_correction_config_t* const config)
     config->rotation_weight = RCAL_REAL_C(1.0);
     config->singular_threshold = RCAL_REAL_C(0.01);
     config->max_damping = RCAL_REAL_C(0.01);
+    config->chord_steps = DEFAULT_CHORD_STEPS;
 }
 
 static int nonnegative_finite(const rcal_real_t x)
@@ -268,39 +271,52 @@ typedef struct {
     int damped;
 } step_info_t;
 
+/* A factorised 6 x 6 system (see dls_factor): the rows it was built from and the
+ * factor's inverse pivots (the factor itself is in data->scratch_normal). */
+typedef struct {
+    const rcal_real_t* const* rows;
+    const rcal_real_t* padded_rows[DIM_MAX];
+    rcal_real_t inv[DIM_MAX];
+    int wide;
+    int direct;
+    int ok;
+} factor_t;
+
 static const rcal_real_t zero_row[DIM_MAX] = {RCAL_REAL_C(0.0)};
 
-/* The damped least-squares step dq[0..n) for the task rows task[0..g) (position rows
- * of J, then the weighted rotation rows; n entries each) and the residual et[0..g).
+/* Factorises the damped least-squares system for the task rows task[0..g) (position
+ * rows of J, then the weighted rotation rows; n entries each).
  * The normal matrix is m x m, m = min(G, n) <= 6, always held as 6 x 6 so that the
  * kernels have constant bounds: J J^T (G <= n) from the task rows, zero rows standing
  * in for missing ones and columns 6..n-1 (7- and 8-joint arms) added in a short loop;
  * J^T J (G > n, so n <= 5) as the row Gram of a transposed, zero-padded copy. Unused
  * rows of the 6 x 6 system become identity rows with zero right-hand sides, so their
  * unknowns come out 0 and leave the others alone. */
-static void dls_step(const rcal_real_t* const task[DIM_MAX], const uint32_t g, const uint32_t n,
-                     const rcal_real_t* const et, const rcal_correction_config_t* const config,
-                     rcal_correction_data_t* const data, rcal_real_t* const dq, step_info_t* const info)
+static void dls_factor(const rcal_real_t* const task[DIM_MAX], const uint32_t g, const uint32_t n,
+                       const rcal_correction_config_t* const config, rcal_correction_data_t* const data,
+                       factor_t* const f, step_info_t* const info)
 {
     rcal_real_t* const M = data->scratch_normal; /* normal matrix (lower) and its factor (upper) */
     rcal_real_t* const pad = data->scratch_padded;
-    rcal_real_t inv[DIM_MAX] = {RCAL_REAL_C(0.0)};
-    rcal_real_t x[DIM_MAX] = {RCAL_REAL_C(0.0)};
-    rcal_real_t y[DIM_MAX];
-    const rcal_real_t* padded_rows[DIM_MAX] = {NULL};
+    info->sigma2 = RCAL_REAL_C(0.0);
+    info->lambda2 = RCAL_REAL_C(0.0);
+    info->damped = 0;
+    f->ok = 0;
     if ((g > DIM_MAX) || (n > (uint32_t)RCAL_MAX_JOINTS)) {
-        zero(dq, n); /* unreachable; tells the compiler the bounds */
-        return;
+        return; /* unreachable; tells the compiler the bounds */
     }
     const int wide = (g <= n) ? 1 : 0;
     const uint32_t m = wide ? g : n;
     const int direct = wide && (n >= DIM_MAX); /* the task rows themselves, no copy */
+    f->wide = wide;
+    f->direct = direct;
     /* G = 6, n >= 6 (the common case) uses task as it is, which lets the compiler see
      * where the six rows are. */
-    const rcal_real_t* const* rows = ((g == DIM_MAX) && direct) ? task : padded_rows;
+    const rcal_real_t* const* rows = ((g == DIM_MAX) && direct) ? task : f->padded_rows;
+    f->rows = rows;
     if ((g < DIM_MAX) && direct) {
         for (uint32_t r = 0U; r < DIM_MAX; ++r) {
-            padded_rows[r] = (r < g) ? task[r] : zero_row;
+            f->padded_rows[r] = (r < g) ? task[r] : zero_row;
         }
     } else if (!direct) {
         /* pad = the task rows (wide) or their transpose, zero-padded to 6 x 6 */
@@ -313,7 +329,7 @@ static void dls_step(const rcal_real_t* const task[DIM_MAX], const uint32_t g, c
             }
         }
         for (uint32_t r = 0U; r < DIM_MAX; ++r) {
-            padded_rows[r] = &pad[DIM_MAX * r];
+            f->padded_rows[r] = &pad[DIM_MAX * r];
         }
     } else {
         /* G = 6, n >= 6: rows is task */
@@ -326,41 +342,53 @@ static void dls_step(const rcal_real_t* const task[DIM_MAX], const uint32_t g, c
             }
         }
     }
-    for (uint32_t i = 0U; i < m; ++i) {
-        x[i] = wide ? et[i] : dot6(rows[i], et, g);
-    }
     for (uint32_t i = m; i < DIM_MAX; ++i) {
         M[DIM_MAX * i + i] = RCAL_REAL_C(1.0); /* the rest of row and column i is 0 */
     }
-    int ok = cholesky6(M, RCAL_REAL_C(0.0), inv);
+    int ok = cholesky6(M, RCAL_REAL_C(0.0), f->inv);
     /* The identity rows add 1 each to the trace. */
-    const rcal_real_t trace = ok ? (inverse_trace6(M, inv, data->scratch_inverse) - (rcal_real_t)(DIM_MAX - m)) : RCAL_REAL_C(0.0);
+    const rcal_real_t trace =
+        ok ? (inverse_trace6(M, f->inv, data->scratch_inverse) - (rcal_real_t)(DIM_MAX - m)) : RCAL_REAL_C(0.0);
     const rcal_real_t sigma2 = (trace > RCAL_REAL_C(0.0)) ? (RCAL_REAL_C(1.0) / trace) : RCAL_REAL_C(0.0);
     const rcal_real_t eps2 = config->singular_threshold * config->singular_threshold;
     info->sigma2 = sigma2;
-    info->lambda2 = RCAL_REAL_C(0.0);
-    info->damped = 0;
     if (sigma2 < eps2) {
         /* Damping that grows smoothly from 0 at epsilon to lambda_max at a singularity
          * (Maciejewski/Chiaverini's sigma rule, with the bracket above for sigma^2). */
         const rcal_real_t lmax2 = config->max_damping * config->max_damping;
         info->lambda2 = lmax2 * (RCAL_REAL_C(1.0) - sigma2 / eps2);
         info->damped = 1;
-        ok = cholesky6(M, info->lambda2, inv);
+        ok = cholesky6(M, info->lambda2, f->inv);
     }
-    if (!ok) {
+    f->ok = ok;
+}
+
+/* The step dq[0..n) of the factorised system f for the residual et[0..g): zero when
+ * f is exactly singular (no damping configured). */
+static void dls_solve(const factor_t* const f, const rcal_real_t* const task[DIM_MAX], const uint32_t g,
+                      const uint32_t n, const rcal_real_t* const et, const rcal_correction_data_t* const data,
+                      rcal_real_t* const dq)
+{
+    rcal_real_t x[DIM_MAX] = {RCAL_REAL_C(0.0)};
+    rcal_real_t y[DIM_MAX];
+    if (!f->ok || (g > DIM_MAX) || (n > (uint32_t)RCAL_MAX_JOINTS)) {
         zero(dq, n); /* exactly singular and no damping configured: no step at all */
         return;
     }
-    cholesky6_solve(M, inv, x);
-    if (!wide) {
+    const rcal_real_t* const* const rows = f->rows;
+    const uint32_t m = f->wide ? g : n;
+    for (uint32_t i = 0U; i < m; ++i) {
+        x[i] = f->wide ? et[i] : dot6(rows[i], et, g);
+    }
+    cholesky6_solve(data->scratch_normal, f->inv, x);
+    if (!f->wide) {
         for (uint32_t j = 0U; j < n; ++j) {
             dq[j] = x[j];
         }
         return;
     }
     /* dq = J^T y: the minimum-norm solution when n > G. */
-    if (direct) {
+    if (f->direct) {
         transposed_times6(rows, x, dq); /* n >= 6 entries */
         for (uint32_t j = DIM_MAX; j < n; ++j) {
             dq[j] = dot_column(task, j, x, g);
@@ -491,6 +519,8 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
     rcal_real_t rot[3][RCAL_MAX_JOINTS];
     const rcal_real_t* rows[DIM_MAX];
     step_info_t info = {RCAL_REAL_C(0.0), RCAL_REAL_C(0.0), 0};
+    factor_t factor;
+    int reusable = 0; /* the last step factorised afresh, undamped, G <= n */
     int damped = 0; /* any step of this call: the singularity is the cause whatever came after */
     int clamped = 0;
     int converged = 0;
@@ -503,11 +533,23 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
         if (k >= config->max_iterations) {
             break;
         }
-        rcal_compute_jacobian_from_fk(&cal->calibrated, kin);
-        task_rows(kin, g, n, config->rotation_weight, rot, rows);
+        /* A chord step solves the last step's system again with the new residual: J
+         * and its factorisation are still in kin and data. Only after a fresh,
+         * undamped, unclamped step, where the residual left is the small second-order
+         * remainder that a chord step reduces as far as a Newton step would. */
+        const int chord = config->chord_steps && reusable && !clamped;
+        reusable = 0;
+        if (!chord) {
+            rcal_compute_jacobian_from_fk(&cal->calibrated, kin);
+            task_rows(kin, g, n, config->rotation_weight, rot, rows);
+            dls_factor(rows, g, n, config, data, &factor, &info);
+            damped |= info.damped;
+            /* G > n: the chord iteration would settle where J(q_first)^T e = 0, not at
+             * the least-squares optimum J(q)^T e = 0. */
+            reusable = !info.damped && (g <= n);
+        }
         rcal_real_t dq[RCAL_MAX_JOINTS];
-        dls_step(rows, g, n, r.et, config, data, dq, &info);
-        damped |= info.damped;
+        dls_solve(&factor, rows, g, n, r.et, data, dq);
         if ((g > n) && !info.damped) {
             rcal_real_t largest = RCAL_REAL_C(0.0);
             for (uint32_t i = 0U; i < n; ++i) {

@@ -1,5 +1,5 @@
 /* Benchmark of the joint correction on the host: ns per correction of a 6-DOF arm
- * (PUMA 560, G = 6) with exactly 1, 2 and 3 Newton steps and with the defaults, in the
+ * (PUMA 560, G = 6) with exactly 1, 2 and 3 steps and with the defaults, in the
  * build's real type, and the flop count.
  *   bench_correction             timing: best of 7 trials
  *   bench_correction --count N   run N corrections of exactly 2 steps (for callgrind) */
@@ -23,13 +23,16 @@ static volatile rcal_real_t sink;
 /* Flops of one correction with k undamped steps, 6R arm, G = 6 (see
  * rcal_kinematics.c and rcal_correction.c): k + 2 forward kinematics of 486 (the first
  * two share 6 full sin/cos pairs, the later ones advance them, 34 flops per joint);
- * k + 1 residuals of 50; per step the Jacobian 72, weighted rotation rows 18, J J^T
- * 231, Cholesky 91 (+ 6 sqrt, 6 div), trace of the inverse 127, two triangular solves
- * 72, J^T y 66, update and clamp 12. */
-static long flops(const int k)
+ * k + 1 residuals of 50; per step two triangular solves 72, J^T y 66, update and clamp
+ * 12; per Newton step besides the Jacobian 72, weighted rotation rows 18, J J^T 231,
+ * Cholesky 91 (+ 6 sqrt, 6 div) and the trace of the inverse 127. With chord steps
+ * (the default in float) every second step is a chord step. */
+static long flops(const int k, const int chord)
 {
-    const long per_step = 72 + 18 + 231 + 91 + 127 + 72 + 66 + 12;
-    return 486L * (k + 2) + 34L * 6 * k + 50L * (k + 1) + per_step * k;
+    const long per_step = 72 + 66 + 12;
+    const long per_newton = 72 + 18 + 231 + 91 + 127;
+    const int newton = chord ? (k + 1) / 2 : k;
+    return 486L * (k + 2) + 34L * 6 * k + 50L * (k + 1) + per_step * k + per_newton * newton;
 }
 
 static void build(rcal_calibration_t* cal)
@@ -46,8 +49,7 @@ static void build(rcal_calibration_t* cal)
     rcal_calibration_init(cal, &robot, hash);
     rcal_test_model_from_chain(&cal->calibrated, &truth);
     /* Non-singular configurations: those where no step is damped (the library's own
-     * test, so every step is a plain Newton step; a damped step adds one 6 x 6
-     * factorisation, about 200 instructions). */
+     * test; a damped step adds one 6 x 6 factorisation, about 200 instructions). */
     static rcal_correction_data_t probe;
     rcal_correction_data_init(&probe, &robot);
     rcal_correction_config_t config;
@@ -119,9 +121,10 @@ int main(int argc, char** argv)
     for (uint32_t it = 1U; it <= 3U; ++it) {
         fixed.max_iterations = it;
         const double ns = time_calls(&cal, &fixed, &data, calls, &steps);
-        printf(" %u step%s %6.1f ns (%ld flops)%s", it, it == 1U ? "" : "s", ns, flops((int)it), it < 3U ? "," : "");
+        printf(" %u step%s %6.1f ns (%ld flops)%s", it, it == 1U ? "" : "s", ns, flops((int)it, fixed.chord_steps),
+               it < 3U ? "," : "");
     }
-    printf(", plus 6 sin/cos and 6 sqrt per step\n");
+    printf(", plus 6 sin/cos and 6 sqrt per Newton step%s\n", fixed.chord_steps ? " (every second step a chord step)" : "");
     rcal_correction_config_t defaults;
     rcal_correction_config_init(&defaults);
     const double ns = time_calls(&cal, &defaults, &data, calls, &steps);

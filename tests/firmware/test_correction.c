@@ -228,10 +228,16 @@ static void truth_error(const rcal_real_t* q_d, const rcal_real_t* q_c, const ui
  * above the damping threshold), the correction converges and the true robot lands on
  * the nominal target: 1e-6 mm (double), 1e-2 mm (float). The default configuration,
  * except for small arms, whose threshold an integrator scales with the robot. */
-static void check_against_truth_sigma(const arm_t* arm, const uint32_t g, const uint64_t seed, const int configs,
-                                      const double min_sigma, const double error)
+typedef void adjust_fn(rcal_correction_config_t* config);
+
+static void check_against_truth_adjusted(const arm_t* arm, const uint32_t g, const uint64_t seed, const int configs,
+                                         const double min_sigma, const double error, adjust_fn* const adjust)
 {
     load_arm(arm, g, seed, error, error);
+    if (adjust != NULL) {
+        adjust(&fixture.config);
+        assert_int_equal(rcal_correction_config_validate(&fixture.config), RCAL_OK);
+    }
     if (min_sigma / sqrt(6.0) <= (double)fixture.config.singular_threshold) {
         fixture.config.singular_threshold = (rcal_real_t)(min_sigma / 2.5);
     }
@@ -288,6 +294,12 @@ static void check_against_truth_sigma(const arm_t* arm, const uint32_t g, const 
     assert_int_equal(fixture.data.counters.converged, (uint32_t)configs);
 }
 
+static void check_against_truth_sigma(const arm_t* arm, const uint32_t g, const uint64_t seed, const int configs,
+                                      const double min_sigma, const double error)
+{
+    check_against_truth_adjusted(arm, g, seed, configs, min_sigma, error, NULL);
+}
+
 static void check_against_truth(const arm_t* arm, const uint32_t g, const uint64_t seed, const int configs)
 {
     check_against_truth_sigma(arm, g, seed, configs, 0.08, 5e-4);
@@ -324,6 +336,83 @@ static void test_correct_other_task_spaces_put_true_robot_on_target(void** state
     const arm_t mixed8 = {rcal_test_mixed8, 8, 0.05}; /* RCAL_MAX_JOINTS, two prismatic */
     /* A compact arm (links of 5-35 cm): smaller errors, smaller singular values. */
     check_against_truth_sigma(&mixed8, 6U, 109, 1000, 0.01, 1e-4);
+}
+
+/* The step scheme a build does not default to: Newton steps only in float; chord
+ * steps in double, with a fourth step, because the 1e-10 m tolerance needs the
+ * quadratic Newton step that comes every other step. */
+static void other_scheme(rcal_correction_config_t* const config)
+{
+    config->chord_steps = !config->chord_steps;
+    if (config->chord_steps && !RCAL_SINGLE_PRECISION) {
+        config->max_iterations = 4U;
+    }
+}
+
+static void test_correct_other_step_scheme_puts_true_robot_on_target(void** state)
+{
+    (void)state;
+    check_against_truth_adjusted(&puma6, 6U, 141, 10000, 0.08, 5e-4, other_scheme);
+    check_against_truth_adjusted(&iiwa7, 6U, 142, 1000, 0.08, 5e-4, other_scheme);
+    check_against_truth_adjusted(&seed5, 5U, 143, 1000, 0.08, 5e-4, other_scheme);
+    check_against_truth_adjusted(&puma6, 3U, 144, 1000, 0.08, 5e-4, other_scheme);
+}
+
+/* A chord step solves the first step's system again: the same singularity estimate
+ * (bit for bit), and the residual the first step left shrinks by the relative change
+ * of J over that step (or to float's rounding). After a damped step the next one is
+ * a Newton step, as without chord steps. */
+static void test_correct_chord_step_reuses_an_undamped_factorisation(void** state)
+{
+    (void)state;
+    load_arm(&puma6, 6U, 145, 5e-4, 5e-4);
+    fixture.config.chord_steps = true;
+    fixture.config.position_tolerance = RCAL_REAL_C(0.0);
+    fixture.config.rotation_tolerance = RCAL_REAL_C(0.0);
+    uint64_t rng = 146;
+    int checked = 0;
+    for (int k = 0; k < 200; ++k) {
+        rcal_real_t q_d[6];
+        random_q(&rng, q_d);
+        if (sigma_min(q_d, 6U) < 0.08) {
+            continue;
+        }
+        rcal_real_t q_c[6];
+        fixture.config.max_iterations = 1U;
+        (void)rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c);
+        const rcal_real_t sigma_first = fixture.data.sigma_estimate;
+        double first = 0.0;
+        double r = 0.0;
+        truth_error(q_d, q_c, 6U, &first, &r);
+        fixture.config.max_iterations = 2U;
+        assert_int_equal(rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c),
+                         RCAL_E_NOT_CONVERGED);
+        assert_int_equal(fixture.data.iterations, 2);
+        assert_memory_equal(&fixture.data.sigma_estimate, &sigma_first, sizeof(sigma_first));
+        RCAL_ASSERT_NEAR(fixture.data.damping, 0.0, 0.0, 0.0);
+        double second = 0.0;
+        truth_error(q_d, q_c, 6U, &second, &r);
+        assert_true(second <= 0.05 * first + RCAL_TOL(1e-13, 1e-6));
+        ++checked;
+    }
+    assert_true(checked > 50);
+    for (int k = 0; k < 50; ++k) {
+        rcal_real_t q_d[6];
+        random_q(&rng, q_d);
+        q_d[4] = RCAL_REAL_C(0.0); /* wrist singularity: the first step is damped */
+        rcal_real_t q_c[6];
+        rcal_real_t newton[6];
+        fixture.config.max_iterations = 1U;
+        assert_int_equal(rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c),
+                         RCAL_E_SINGULAR);
+        fixture.config.max_iterations = 2U;
+        (void)rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c);
+        assert_int_equal(fixture.data.iterations, 2);
+        fixture.config.chord_steps = false;
+        (void)rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, newton);
+        fixture.config.chord_steps = true;
+        assert_memory_equal(q_c, newton, sizeof(q_c));
+    }
 }
 
 /* n > G: one undamped step is the minimum-norm one, J^T y, orthogonal to J's null
@@ -787,6 +876,7 @@ static void test_correction_config_defaults_and_validation(void** state)
     RCAL_ASSERT_NEAR(c.rotation_weight, 1.0, 0.0, 0.0);
     RCAL_ASSERT_NEAR(c.singular_threshold, 0.01, 0.0, 1e-6);
     RCAL_ASSERT_NEAR(c.max_damping, 0.01, 0.0, 1e-6);
+    assert_int_equal(c.chord_steps, RCAL_SINGLE_PRECISION ? true : false);
     assert_int_equal(rcal_correction_config_validate(&c), RCAL_OK);
     rcal_correction_config_t bad = c;
     bad.max_iterations = 0U;
@@ -846,6 +936,8 @@ int main(void)
         cmocka_unit_test(test_correct_5dof_axis_puts_true_robot_on_target),
         cmocka_unit_test(test_correct_7dof_pose_puts_true_robot_on_target),
         cmocka_unit_test(test_correct_other_task_spaces_put_true_robot_on_target),
+        cmocka_unit_test(test_correct_other_step_scheme_puts_true_robot_on_target),
+        cmocka_unit_test(test_correct_chord_step_reuses_an_undamped_factorisation),
         cmocka_unit_test(test_correct_redundant_step_is_minimum_norm),
         cmocka_unit_test(test_correct_under_actuated_reaches_least_squares_optimum),
         cmocka_unit_test(test_correct_wrist_singularity_is_damped_and_bounded),

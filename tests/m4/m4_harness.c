@@ -103,8 +103,9 @@ int32_t harness_axis_diff(const rcal_model_t* const a, const rcal_model_t* const
     return run_diff(rcal_axis_diff, in, out);
 }
 
-/* The whole joint correction, the benchmark case: G = 6, exactly 2 Newton steps
- * (zero tolerances), a bound no step reaches. */
+/* The whole joint correction, the benchmark case: G = 6, exactly 2 steps (zero
+ * tolerances; the default configuration otherwise, so in float a Newton and a chord
+ * step), a bound no step reaches. */
 int32_t harness_correction(const rcal_model_t* const a, const rcal_model_t* const b, const rcal_real_t* const in,
                            rcal_real_t* const out)
 {

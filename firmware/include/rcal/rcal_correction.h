@@ -15,6 +15,7 @@
 #ifndef RCAL_CORRECTION_H
 #define RCAL_CORRECTION_H
 
+#include <stdbool.h>
 #include <stdint.h>
 
 #include "rcal_calibration.h"
@@ -45,7 +46,7 @@ extern "C" {
 /// least-squares problem is in one unit (m); singular values of the weighted task
 /// Jacobian are in m/rad.
 typedef struct {
-    /// Newton steps at most, 1..RCAL_CORRECTION_MAX_ITERATIONS (default 3).
+    /// Steps (Newton and chord) at most, 1..RCAL_CORRECTION_MAX_ITERATIONS (default 3).
     uint32_t max_iterations;
     /// Converged when |e position| <= position_tolerance [m] ...
     rcal_real_t position_tolerance;
@@ -71,6 +72,18 @@ typedef struct {
     /// Below epsilon lambda^2 = lambda_max^2 (1 - sigma_est^2 / epsilon^2), growing
     /// smoothly from 0; a damped step is never longer than |e| / (2 lambda) [rad].
     rcal_real_t max_damping;
+    /// true: a step that follows a Newton step which was neither damped nor clamped
+    /// is a chord (simplified Newton) step, for G <= joint_count: it solves that
+    /// step's system again, same Jacobian and factorisation, with the new residual,
+    /// at a fraction of the cost (no Jacobian, no factorisation). So at most every
+    /// other step is a chord step and each factorisation serves two (the
+    /// Newton-Shamanskii scheme). A chord step converges linearly, by about the
+    /// relative change of the Jacobian over the step before (1e-3 to 1e-2 after a
+    /// first step of 1-3 mm), where a Newton step squares the error: in float both
+    /// end at its rounding (about 1e-7 m) from where a first step leaves, but a
+    /// double build's 1e-10 m tolerance needs the Newton step. Default true in float
+    /// builds, false in double builds.
+    bool chord_steps;
 } rcal_correction_config_t;
 
 /// Failures a control loop survives, counted by rcal_correct_joints. The library only
@@ -99,15 +112,16 @@ typedef struct {
     rcal_data_t kinematics;
     /// F_nom(q_d) of the last call, the pose the correction matched.
     rcal_transform_t world_T_target;
-    /// Newton steps the last call took, 0..max_iterations.
+    /// Steps (Newton and chord) the last call took, 0..max_iterations.
     uint32_t iterations;
     /// |p_target - p_cal(q_c)| [m] at the q_c the last call returned.
     rcal_real_t position_error;
     /// The rotation left at that q_c [rad]: tool axis angle (G = 5), rotation angle
     /// (G = 6), 0 for G = 3.
     rcal_real_t rotation_error;
-    /// Estimate of the smallest singular value sigma of the weighted task Jacobian at
-    /// the last step [m/rad], from the normal matrix A: 1 / sqrt(trace(A^-1)), which
+    /// Estimate of the smallest singular value sigma of the weighted task Jacobian of
+    /// the last step's system (a chord step's is the Newton step's before it)
+    /// [m/rad], from the normal matrix A: 1 / sqrt(trace(A^-1)), which
     /// always lies in [sigma / sqrt(m), sigma] (m = min(G, n)); 0 when singular or no
     /// step was taken. So every step with sigma < singular_threshold is damped, and
     /// none with sigma >= sqrt(m) * singular_threshold is.
@@ -142,7 +156,10 @@ void rcal_correction_data_init(rcal_correction_data_t* data, const rcal_model_t*
 /// least-squares system with a fixed-size Cholesky factorisation: of J J^T + lambda^2 I
 /// (G x G) when G <= joint_count, which gives the minimum-norm step of a redundant arm
 /// (e.g. 7-DOF and G = 6), or of J^T J + lambda^2 I (n x n) when G > joint_count, the
-/// least-squares step of an under-actuated one (e.g. 5-DOF and G = 6). After each
+/// least-squares step of an under-actuated one (e.g. 5-DOF and G = 6). With
+/// config->chord_steps (the default in float builds) and G <= joint_count, a step
+/// after a Newton step that was neither damped nor clamped is a chord step instead:
+/// that step's Jacobian and factorisation again, with the new residual. After each
 /// step every joint is clamped to |q_c[i] - q_d[i]| <= cal->max_correction[i].
 ///
 /// Returns, with q_c written in every case but the last two:
@@ -165,9 +182,10 @@ void rcal_correction_data_init(rcal_correction_data_t* data, const rcal_model_t*
 /// pass rcal_correction_config_validate and data bound to a robot with cal's joint
 /// count (asserted).
 /// Cost: 1 + (k + 1) forward kinematics (the first two share their sines and
-/// cosines), k Jacobians and k 6 x 6 Cholesky factorisations and solves (a second
-/// factorisation in damped steps) for k <= max_iterations <= RCAL_CORRECTION_MAX_ITERATIONS
-/// steps. A 6-DOF arm, G = 6, 2 steps: about 9 500 instructions and 1 us on a current
+/// cosines) and k pairs of triangular solves for k <= max_iterations <=
+/// RCAL_CORRECTION_MAX_ITERATIONS steps, plus for each Newton step (all k at most; a
+/// chord step has none) one Jacobian and one 6 x 6 Cholesky factorisation (a second
+/// one in damped steps). A 6-DOF arm, G = 6, 2 steps: about 9 500 instructions and 1 us on a current
 /// x86-64 core (firmware/README.md has the measured figures, stack included; under
 /// 1 KiB of stack on a Cortex-M4F). No allocation; reentrant for distinct data.
 rcal_status_t rcal_correct_joints(const rcal_calibration_t* cal, const rcal_correction_config_t* config,
