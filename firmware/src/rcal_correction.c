@@ -444,15 +444,6 @@ static int within_tolerance(const residual_t* const r, const rcal_correction_con
     return (r->position2 <= tp * tp) && ((g == 3U) || (r->rotation2 <= tr * tr));
 }
 
-static int all_finite(const rcal_real_t* const q, const uint32_t n)
-{
-    int ok = 1;
-    for (uint32_t i = 0U; i < n; ++i) {
-        ok &= real_is_finite(q[i]);
-    }
-    return ok;
-}
-
 static rcal_status_t count(rcal_correction_counters_t* const counters, const rcal_status_t status)
 {
     counters->corrections++;
@@ -507,10 +498,10 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
     if (rcal_compute_fk_pair(&cal->calibrated, kin, &cal->nominal, q_d, &data->world_T_target) != RCAL_OK) {
         return count(&data->counters, RCAL_E_NONFINITE);
     }
-    rcal_real_t qd[RCAL_MAX_JOINTS]; /* a copy, so q_c may alias q_d */
+    /* The iterate; q_c (which may be q_d) is written only at the end, so q_d stays
+     * readable until then. */
     rcal_real_t q[RCAL_MAX_JOINTS];
     for (uint32_t i = 0U; i < n; ++i) {
-        qd[i] = q_d[i];
         q[i] = q_d[i];
     }
     residual_t r;
@@ -565,12 +556,12 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
         for (uint32_t i = 0U; i < n; ++i) {
             const rcal_real_t bound = cal->max_correction[i];
             const rcal_real_t next = q[i] + dq[i];
-            const rcal_real_t d = next - qd[i];
+            const rcal_real_t d = next - q_d[i];
             if (d > bound) {
-                q[i] = qd[i] + bound;
+                q[i] = q_d[i] + bound;
                 clamped = 1;
             } else if (d < -bound) {
-                q[i] = qd[i] - bound;
+                q[i] = q_d[i] - bound;
                 clamped = 1;
             } else {
                 q[i] = next;
@@ -583,15 +574,16 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
         }
         residual(&data->world_T_target, &kin->world_T_tool, g, config->rotation_weight, &r);
     }
-    /* Only an overflow (prismatic values near the float range) gets here non-finite. */
-    if (!all_finite(q, n) || !real_is_finite(r.position2) || !real_is_finite(r.rotation2)) {
+    /* q is finite (the forward kinematics checked it); only an overflow (prismatic
+     * values near the float range) makes the residual non-finite. */
+    if (!real_is_finite(r.position2) || !real_is_finite(r.rotation2)) {
         return count(&data->counters, RCAL_E_NONFINITE);
     }
     rcal_real_t largest = RCAL_REAL_C(0.0);
     for (uint32_t i = 0U; i < n; ++i) {
-        q_c[i] = q[i];
-        const rcal_real_t a = RCAL_FABS(q[i] - qd[i]);
+        const rcal_real_t a = RCAL_FABS(q[i] - q_d[i]); /* before q_c[i], which may be q_d[i] */
         largest = (a > largest) ? a : largest;
+        q_c[i] = q[i];
     }
     data->iterations = steps;
     data->position_error = RCAL_SQRT(r.position2);
