@@ -92,16 +92,20 @@ static inline void link_times_joint(const rcal_transform_t* const restrict link,
     }
 }
 
-/* Forward kinematics (rcal_compute_fk without its input check) from the sines and
- * cosines of q. The running frame f is a local, so that it stays in registers from
- * one link to the next: each link is loaded once and each frame stored once. */
-static void fk_from_sincos(const rcal_model_t* const model, rcal_data_t* const data,
-                                  const rcal_real_t* const q, const rcal_real_t* const s, const rcal_real_t* const c)
+/* The frames of model's chain from the sines and cosines of q: joint frames into
+ * frames[0..n) unless frames is NULL, the tool into *tool. The running frame f is a
+ * local, so that it stays in registers from one link to the next: each link is
+ * loaded once and each frame stored once. */
+static void chain_from_sincos(const rcal_model_t* const model, const rcal_real_t* const q, const rcal_real_t* const s,
+                              const rcal_real_t* const c, rcal_transform_t* const restrict frames,
+                              rcal_transform_t* const restrict tool)
 {
     const uint32_t n = model->joint_count;
     rcal_transform_t f;
     link_times_joint(&model->link[0], model->joint_type[0], q[0], s[0], c[0], &f);
-    data->world_T_joint[0] = f;
+    if (frames != NULL) {
+        frames[0] = f;
+    }
     for (uint32_t i = 1U; i < n; ++i) {
         rcal_transform_t next;
         if (model->joint_type[i] == (uint8_t)RCAL_JOINT_REVOLUTE) {
@@ -110,10 +114,20 @@ static void fk_from_sincos(const rcal_model_t* const model, rcal_data_t* const d
             transform_mul(&f, &model->link[i], &next);
             apply_joint(&next, model->joint_type[i], q[i], s[i], c[i]);
         }
-        data->world_T_joint[i] = next;
+        if (frames != NULL) {
+            frames[i] = next;
+        }
         f = next;
     }
-    transform_mul(&f, &model->link[n], &data->world_T_tool);
+    transform_mul(&f, &model->link[n], tool);
+}
+
+/* Forward kinematics (rcal_compute_fk without its input check) from the sines and
+ * cosines of q. */
+static void fk_from_sincos(const rcal_model_t* const model, rcal_data_t* const data, const rcal_real_t* const q,
+                           const rcal_real_t* const s, const rcal_real_t* const c)
+{
+    chain_from_sincos(model, q, s, c, data->world_T_joint, &data->world_T_tool);
     data->fk_valid = true;
     data->jacobian_valid = false;
 }
@@ -255,10 +269,8 @@ rcal_status_t rcal_compute_fk_pair(const rcal_model_t* const model, rcal_data_t*
     }
     joint_sincos(q, model->joint_count, data->sin_q, data->cos_q);
     keep_joints(data, q, model->joint_count);
-    /* other through data first (its frames are overwritten next): the same code, no
-     * second set of frames. */
-    fk_from_sincos(other, data, q, data->sin_q, data->cos_q);
-    *other_world_T_tool = data->world_T_tool;
+    /* other's tool alone: its joint frames are not wanted. */
+    chain_from_sincos(other, q, data->sin_q, data->cos_q, NULL, other_world_T_tool);
     fk_from_sincos(model, data, q, data->sin_q, data->cos_q);
     return RCAL_OK;
 }
