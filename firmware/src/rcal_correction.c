@@ -1,5 +1,5 @@
 /* Joint correction: damped Newton steps on F_cal(q) = F_nom(q_d) in G task
- * coordinates, with a fixed-size (<= 6 x 6) Cholesky solve per step. The loops run
+ * coordinates, with a fixed-size (<= 6 x 6) LDL^T solve per step. The loops run
  * over the actual sizes (G, n), never over RCAL_MAX_JOINTS, because this sits in the
  * servo loop next to FK, which costs about as much as the whole solve. */
 #include "rcal/rcal_correction.h"
@@ -116,7 +116,7 @@ static void residual(const rcal_transform_t* const target, const rcal_transform_
     }
 }
 
-/* The two 6 x 6 kernels of a step. Every shape goes through them (see dls_step), so
+/* The two 6 x 6 kernels of a step. Every shape goes through them (see dls_factor), so
  * there is one copy of each, unrolled completely by gcc: about 2 KiB of Thumb-2.
  * restrict: their outputs are workspace scratch that never overlaps the inputs, and
  * saying so keeps the compiler from reloading inputs after every store. */
@@ -153,86 +153,89 @@ static void transposed_times6(const rcal_real_t* const* const rows, const rcal_r
     }
 }
 
-/* Cholesky L L^T = A + lambda2 I of the 6 x 6 matrix whose lower triangle (with the
- * diagonal) is in M (row stride DIM_MAX); smaller systems arrive padded with identity
- * rows (see dls_step). The factor goes where A is not: L_ij (i > j) into M[j][i], the
- * strict upper triangle, and 1 / L_ii into inv[i]; so A survives for a second, damped
- * factorisation, in one array. Returns 0 when a pivot is not positive (or NaN). */
-static int cholesky6(rcal_real_t* const restrict M, const rcal_real_t lambda2, rcal_real_t* const restrict inv)
+/* L D L^T = A + lambda2 I (L unit lower triangular) for the 6 x 6 matrix whose lower
+ * triangle (with the diagonal) is in M (row stride DIM_MAX); smaller systems arrive
+ * padded with identity rows (see dls_factor). The factor goes where A is not: L_ij
+ * (i > j) into M[j][i], the strict upper triangle, and 1 / D_i into dinv[i]; so A
+ * survives for a second, damped factorisation, in one array. LDL^T rather than
+ * Cholesky: the same flops without the six square roots (14 cycles each on a
+ * Cortex-M4F, as a division). Returns 0 when a pivot is not positive (or NaN). */
+static int ldlt6(rcal_real_t* const restrict M, const rcal_real_t lambda2, rcal_real_t* const restrict dinv)
 {
     RCAL_UNROLL
     for (uint32_t i = 0U; i < DIM_MAX; ++i) {
+        rcal_real_t w[DIM_MAX]; /* row i of L D */
+        rcal_real_t d = M[DIM_MAX * i + i] + lambda2;
         RCAL_UNROLL
         for (uint32_t j = 0U; j < i; ++j) {
             rcal_real_t s = M[DIM_MAX * i + j];
             RCAL_UNROLL
             for (uint32_t k = 0U; k < j; ++k) {
-                s -= M[DIM_MAX * k + i] * M[DIM_MAX * k + j];
+                s -= w[k] * M[DIM_MAX * k + j];
             }
-            M[DIM_MAX * j + i] = s * inv[j];
-        }
-        rcal_real_t d = M[DIM_MAX * i + i] + lambda2;
-        RCAL_UNROLL
-        for (uint32_t k = 0U; k < i; ++k) {
-            d -= M[DIM_MAX * k + i] * M[DIM_MAX * k + i];
+            w[j] = s;
+            const rcal_real_t l = s * dinv[j];
+            M[DIM_MAX * j + i] = l;
+            d -= s * l;
         }
         if (!(d > RCAL_REAL_C(0.0))) {
             return 0;
         }
-        inv[i] = RCAL_REAL_C(1.0) / RCAL_SQRT(d);
+        dinv[i] = RCAL_REAL_C(1.0) / d;
     }
     return 1;
 }
 
-/* trace(A^-1) = |L^-1|_F^2 = sum of 1 / eigenvalue, for the factor cholesky6 left.
- * It brackets the smallest eigenvalue: 1 / trace(A^-1) <= lambda_min <= m / trace(A^-1)
- * (the smallest pivot, another by-product, only bounds it from above and can miss a
- * singularity by orders of magnitude). Columns of X = L^-1 by forward substitution. */
-static rcal_real_t inverse_trace6(const rcal_real_t* const restrict M, const rcal_real_t* const restrict inv,
-                                  rcal_real_t* const restrict X)
+/* trace(A^-1) = sum of 1 / eigenvalue, for the factor ldlt6 left: with Y = L^-1,
+ * A^-1 = Y^T D^-1 Y, so trace(A^-1) = sum_i |row i of Y|^2 / D_i. It brackets the
+ * smallest eigenvalue: 1 / trace(A^-1) <= lambda_min <= m / trace(A^-1) (the smallest
+ * pivot, another by-product, only bounds it from above and can miss a singularity by
+ * orders of magnitude). Rows of Y (unit lower triangular) by forward substitution;
+ * Y is a local the compiler keeps in registers. */
+static rcal_real_t inverse_trace6(const rcal_real_t* const restrict M, const rcal_real_t* const restrict dinv)
 {
-    rcal_real_t trace = RCAL_REAL_C(0.0);
+    rcal_real_t Y[DIM_MAX * DIM_MAX] = {RCAL_REAL_C(0.0)};
+    rcal_real_t trace = dinv[0];
     RCAL_UNROLL
-    for (uint32_t j = 0U; j < DIM_MAX; ++j) {
-        X[DIM_MAX * j + j] = inv[j];
-        trace += inv[j] * inv[j];
+    for (uint32_t i = 1U; i < DIM_MAX; ++i) {
+        rcal_real_t row = RCAL_REAL_C(1.0);
         RCAL_UNROLL
-        for (uint32_t i = j + 1U; i < DIM_MAX; ++i) {
-            rcal_real_t s = RCAL_REAL_C(0.0);
+        for (uint32_t j = 0U; j < i; ++j) {
+            rcal_real_t s = M[DIM_MAX * j + i]; /* L_ij, times Y_jj = 1 */
             RCAL_UNROLL
-            for (uint32_t k = j; k < i; ++k) {
-                s += M[DIM_MAX * k + i] * X[DIM_MAX * k + j];
+            for (uint32_t k = j + 1U; k < i; ++k) {
+                s += M[DIM_MAX * k + i] * Y[DIM_MAX * k + j];
             }
-            const rcal_real_t x = -s * inv[i];
-            X[DIM_MAX * i + j] = x;
-            trace += x * x;
+            Y[DIM_MAX * i + j] = -s;
+            row += s * s;
         }
+        trace += row * dinv[i];
     }
     return trace;
 }
 
-/* Solves L L^T x = b in place (b becomes x), L as cholesky6 left it. */
-static void cholesky6_solve(const rcal_real_t* const restrict M, const rcal_real_t* const restrict inv,
-                            rcal_real_t* const restrict b)
+/* Solves L D L^T x = b in place (b becomes x), L and D as ldlt6 left them. */
+static void ldlt6_solve(const rcal_real_t* const restrict M, const rcal_real_t* const restrict dinv,
+                        rcal_real_t* const restrict b)
 {
     RCAL_UNROLL
-    for (uint32_t i = 0U; i < DIM_MAX; ++i) {
+    for (uint32_t i = 1U; i < DIM_MAX; ++i) {
         rcal_real_t s = b[i];
         RCAL_UNROLL
         for (uint32_t k = 0U; k < i; ++k) {
             s -= M[DIM_MAX * k + i] * b[k];
         }
-        b[i] = s * inv[i];
+        b[i] = s;
     }
     RCAL_UNROLL
     for (uint32_t t = 0U; t < DIM_MAX; ++t) {
         const uint32_t i = DIM_MAX - 1U - t;
-        rcal_real_t s = b[i];
+        rcal_real_t s = b[i] * dinv[i];
         RCAL_UNROLL
         for (uint32_t k = i + 1U; k < DIM_MAX; ++k) {
             s -= M[DIM_MAX * i + k] * b[k];
         }
-        b[i] = s * inv[i];
+        b[i] = s;
     }
 }
 
@@ -272,11 +275,11 @@ typedef struct {
 } step_info_t;
 
 /* A factorised 6 x 6 system (see dls_factor): the rows it was built from and the
- * factor's inverse pivots (the factor itself is in data->scratch_normal). */
+ * inverse pivots 1 / D_i (L itself is in data->scratch_normal). */
 typedef struct {
     const rcal_real_t* const* rows;
     const rcal_real_t* padded_rows[DIM_MAX];
-    rcal_real_t inv[DIM_MAX];
+    rcal_real_t dinv[DIM_MAX];
     int wide;
     int direct;
     int ok;
@@ -345,10 +348,9 @@ static void dls_factor(const rcal_real_t* const task[DIM_MAX], const uint32_t g,
     for (uint32_t i = m; i < DIM_MAX; ++i) {
         M[DIM_MAX * i + i] = RCAL_REAL_C(1.0); /* the rest of row and column i is 0 */
     }
-    int ok = cholesky6(M, RCAL_REAL_C(0.0), f->inv);
+    int ok = ldlt6(M, RCAL_REAL_C(0.0), f->dinv);
     /* The identity rows add 1 each to the trace. */
-    const rcal_real_t trace =
-        ok ? (inverse_trace6(M, f->inv, data->scratch_inverse) - (rcal_real_t)(DIM_MAX - m)) : RCAL_REAL_C(0.0);
+    const rcal_real_t trace = ok ? (inverse_trace6(M, f->dinv) - (rcal_real_t)(DIM_MAX - m)) : RCAL_REAL_C(0.0);
     const rcal_real_t sigma2 = (trace > RCAL_REAL_C(0.0)) ? (RCAL_REAL_C(1.0) / trace) : RCAL_REAL_C(0.0);
     const rcal_real_t eps2 = config->singular_threshold * config->singular_threshold;
     info->sigma2 = sigma2;
@@ -358,7 +360,7 @@ static void dls_factor(const rcal_real_t* const task[DIM_MAX], const uint32_t g,
         const rcal_real_t lmax2 = config->max_damping * config->max_damping;
         info->lambda2 = lmax2 * (RCAL_REAL_C(1.0) - sigma2 / eps2);
         info->damped = 1;
-        ok = cholesky6(M, info->lambda2, f->inv);
+        ok = ldlt6(M, info->lambda2, f->dinv);
     }
     f->ok = ok;
 }
@@ -380,7 +382,7 @@ static void dls_solve(const factor_t* const f, const rcal_real_t* const task[DIM
     for (uint32_t i = 0U; i < m; ++i) {
         x[i] = f->wide ? et[i] : dot6(rows[i], et, g);
     }
-    cholesky6_solve(data->scratch_normal, f->inv, x);
+    ldlt6_solve(data->scratch_normal, f->dinv, x);
     if (!f->wide) {
         for (uint32_t j = 0U; j < n; ++j) {
             dq[j] = x[j];

@@ -23,14 +23,14 @@ static volatile rcal_real_t sink;
 /* Flops of one correction with k undamped steps, 6R arm, G = 6 (see
  * rcal_kinematics.c and rcal_correction.c): k + 2 forward kinematics of 486 (the first
  * two share 6 full sin/cos pairs, the later ones advance them, 34 flops per joint);
- * k + 1 residuals of 50; per step two triangular solves 72, J^T y 66, update and clamp
+ * k + 1 residuals of 50; per step two triangular solves 66, J^T y 66, update and clamp
  * 12; per Newton step besides the Jacobian 72, weighted rotation rows 18, J J^T 231,
- * Cholesky 91 (+ 6 sqrt, 6 div) and the trace of the inverse 127. With chord steps
- * (the default in float) every second step is a chord step. */
+ * LDL^T 91 (+ 6 div) and the trace of the inverse 80. With chord steps (the default
+ * in float) every second step is a chord step. */
 static long flops(const int k, const int chord)
 {
-    const long per_step = 72 + 66 + 12;
-    const long per_newton = 72 + 18 + 231 + 91 + 127;
+    const long per_step = 66 + 66 + 12;
+    const long per_newton = 72 + 18 + 231 + 91 + 80;
     const int newton = chord ? (k + 1) / 2 : k;
     return 486L * (k + 2) + 34L * 6 * k + 50L * (k + 1) + per_step * k + per_newton * newton;
 }
@@ -124,7 +124,7 @@ int main(int argc, char** argv)
         printf(" %u step%s %6.1f ns (%ld flops)%s", it, it == 1U ? "" : "s", ns, flops((int)it, fixed.chord_steps),
                it < 3U ? "," : "");
     }
-    printf(", plus 6 sin/cos and 6 sqrt per Newton step%s\n", fixed.chord_steps ? " (every second step a chord step)" : "");
+    printf(", plus 6 sin/cos, and 6 divisions per Newton step%s\n", fixed.chord_steps ? " (every second step a chord step)" : "");
     rcal_correction_config_t defaults;
     rcal_correction_config_init(&defaults);
     const double ns = time_calls(&cal, &defaults, &data, calls, &steps);

@@ -102,12 +102,11 @@ typedef struct {
     /// Joint count of the robot this data was initialised for.
     uint32_t joint_count;
     /// Solver scratch, meaningless between calls: the 6 x 6 normal matrix and its
-    /// factor, a zero-padded task matrix, and the factor's inverse. Here rather than on
-    /// the stack, so that a correction needs little stack (firmware/README.md);
-    /// first, where Thumb-2 reaches it with short offsets.
+    /// factor, and a zero-padded task matrix. Here rather than on the stack, so that a
+    /// correction needs little stack (firmware/README.md); first, where Thumb-2
+    /// reaches it with short offsets.
     rcal_real_t scratch_normal[36];
     rcal_real_t scratch_padded[36];
-    rcal_real_t scratch_inverse[36];
     /// Forward kinematics / Jacobian scratch, used for both chains of the calibration.
     rcal_data_t kinematics;
     /// F_nom(q_d) of the last call, the pose the correction matched.
@@ -153,7 +152,7 @@ void rcal_correction_data_init(rcal_correction_data_t* data, const rcal_model_t*
 ///   G = 6  full tool pose (6 equations).
 /// q_d and q_c have joint_count entries [rad revolute, m prismatic]; q_c may be q_d
 /// (corrected in place). Starting at q_c = q_d, each Newton step solves the damped
-/// least-squares system with a fixed-size Cholesky factorisation: of J J^T + lambda^2 I
+/// least-squares system with a fixed-size LDL^T factorisation: of J J^T + lambda^2 I
 /// (G x G) when G <= joint_count, which gives the minimum-norm step of a redundant arm
 /// (e.g. 7-DOF and G = 6), or of J^T J + lambda^2 I (n x n) when G > joint_count, the
 /// least-squares step of an under-actuated one (e.g. 5-DOF and G = 6). With
@@ -184,7 +183,7 @@ void rcal_correction_data_init(rcal_correction_data_t* data, const rcal_model_t*
 /// Cost: 1 + (k + 1) forward kinematics (the first two share their sines and
 /// cosines) and k pairs of triangular solves for k <= max_iterations <=
 /// RCAL_CORRECTION_MAX_ITERATIONS steps, plus for each Newton step (all k at most; a
-/// chord step has none) one Jacobian and one 6 x 6 Cholesky factorisation (a second
+/// chord step has none) one Jacobian and one 6 x 6 LDL^T factorisation (a second
 /// one in damped steps). A 6-DOF arm, G = 6, 2 steps: about 9 500 instructions and 1 us on a current
 /// x86-64 core (firmware/README.md has the measured figures, stack included; under
 /// 1 KiB of stack on a Cortex-M4F). No allocation; reentrant for distinct data.
