@@ -570,8 +570,13 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
             }
         }
         steps++;
-        /* q is finite unless an absurd input overflowed. */
-        if (rcal_compute_fk_near(&cal->calibrated, kin, q) != RCAL_OK) {
+        /* The joint frames only if a Newton step may come next (it needs them for its
+         * Jacobian); the residual needs the tool alone. q is finite unless an absurd
+         * input overflowed. */
+        const int newton_next = (steps < config->max_iterations) && !(config->chord_steps && reusable && !clamped);
+        const rcal_status_t fk = newton_next ? rcal_compute_fk_near(&cal->calibrated, kin, q)
+                                             : rcal_compute_tool_near(&cal->calibrated, kin, q);
+        if (fk != RCAL_OK) {
             return count(&data->counters, RCAL_E_NONFINITE);
         }
         residual(&data->world_T_target, &kin->world_T_tool, g, config->rotation_weight, &r);

@@ -16,6 +16,7 @@ void rcal_data_init(rcal_data_t* const data, const rcal_model_t* const model)
     (void)memset(data, 0, sizeof(*data));
     data->joint_count = model->joint_count;
     data->fk_valid = false;
+    data->frames_valid = false;
     data->jacobian_valid = false;
 }
 
@@ -129,6 +130,7 @@ static void fk_from_sincos(const rcal_model_t* const model, rcal_data_t* const d
 {
     chain_from_sincos(model, q, s, c, data->world_T_joint, &data->world_T_tool);
     data->fk_valid = true;
+    data->frames_valid = true;
     data->jacobian_valid = false;
 }
 
@@ -224,18 +226,14 @@ static void jacobian_from_frames(const rcal_model_t* const model, rcal_data_t* c
     data->jacobian_valid = true;
 }
 
-rcal_status_t rcal_compute_fk_near(const rcal_model_t* const model, rcal_data_t* const data,
-                                   const rcal_real_t* const q)
+/* The sines and cosines of q into data (and q itself), advanced from the last ones
+ * where q is near them (see rcal_compute_fk_near), afresh elsewhere. */
+static void near_sincos(rcal_data_t* const data, const rcal_real_t* const q, const uint32_t n)
 {
-    RCAL_ASSERT((model != NULL) && (data != NULL) && (q != NULL));
-    RCAL_ASSERT(data->joint_count == model->joint_count);
-    const uint32_t n = model->joint_count;
-    if (!joints_finite(q, n)) {
-        return RCAL_E_NONFINITE;
-    }
     if (!data->fk_valid) {
-        fk_unchecked(model, data, q);
-        return RCAL_OK;
+        joint_sincos(q, n, data->sin_q, data->cos_q);
+        keep_joints(data, q, n);
+        return;
     }
     for (uint32_t i = 0U; i < n; ++i) {
         const rcal_real_t d = q[i] - data->q[i];
@@ -253,8 +251,35 @@ rcal_status_t rcal_compute_fk_near(const rcal_model_t* const model, rcal_data_t*
         }
         data->q[i] = q[i];
     }
-    fk_from_sincos(model, data, q, data->sin_q, data->cos_q);
+}
+
+/* rcal_compute_fk_near (frames true) and rcal_compute_tool_near (frames false). */
+static rcal_status_t fk_near(const rcal_model_t* const model, rcal_data_t* const data, const rcal_real_t* const q,
+                             const bool frames)
+{
+    RCAL_ASSERT((model != NULL) && (data != NULL) && (q != NULL));
+    RCAL_ASSERT(data->joint_count == model->joint_count);
+    if (!joints_finite(q, model->joint_count)) {
+        return RCAL_E_NONFINITE;
+    }
+    near_sincos(data, q, model->joint_count);
+    chain_from_sincos(model, q, data->sin_q, data->cos_q, frames ? data->world_T_joint : NULL, &data->world_T_tool);
+    data->fk_valid = true;
+    data->frames_valid = frames;
+    data->jacobian_valid = false;
     return RCAL_OK;
+}
+
+rcal_status_t rcal_compute_fk_near(const rcal_model_t* const model, rcal_data_t* const data,
+                                   const rcal_real_t* const q)
+{
+    return fk_near(model, data, q, true);
+}
+
+rcal_status_t rcal_compute_tool_near(const rcal_model_t* const model, rcal_data_t* const data,
+                                     const rcal_real_t* const q)
+{
+    return fk_near(model, data, q, false);
 }
 
 rcal_status_t rcal_compute_fk_pair(const rcal_model_t* const model, rcal_data_t* const data,
@@ -291,7 +316,7 @@ rcal_status_t rcal_compute_jacobian(const rcal_model_t* const model, rcal_data_t
 void rcal_compute_jacobian_from_fk(const rcal_model_t* const model, rcal_data_t* const data)
 {
     RCAL_ASSERT((model != NULL) && (data != NULL));
-    RCAL_ASSERT((data->joint_count == model->joint_count) && data->fk_valid);
+    RCAL_ASSERT((data->joint_count == model->joint_count) && data->frames_valid);
     jacobian_from_frames(model, data);
 }
 

@@ -406,6 +406,53 @@ static void test_fk_near_matches_fresh_fk(void** state)
     check_guards();
 }
 
+/* The tool pose alone: bit for bit what rcal_compute_fk_near gives over the same
+ * sequence of q, the joint frames left as they were and marked stale; a full forward
+ * kinematics makes them valid again. */
+static void test_tool_near_equals_fk_near_without_frames(void** state)
+{
+    (void)state;
+    load(rcal_test_stanford, 6, NULL, NULL); /* a prismatic joint */
+    static rcal_data_t full;
+    rcal_data_init(&full, &fixture.model);
+    uint64_t rng = 17;
+    rcal_real_t q[6];
+    for (int i = 0; i < 6; ++i) {
+        q[i] = (rcal_real_t)rcal_test_uniform(&rng, -PI, PI);
+    }
+    assert_int_equal(rcal_compute_tool_near(&fixture.model, &fixture.data, q), RCAL_OK); /* from unset */
+    assert_int_equal(rcal_compute_fk_near(&fixture.model, &full, q), RCAL_OK);
+    static rcal_transform_t frames[RCAL_MAX_JOINTS];
+    for (int k = 0; k < 100; ++k) {
+        const double step = (k % 10 == 9) ? 1.0 : 0.25;
+        for (int i = 0; i < 6; ++i) {
+            q[i] = (rcal_real_t)(q[i] + rcal_test_uniform(&rng, -step, step));
+        }
+        memcpy(frames, fixture.data.world_T_joint, sizeof(frames));
+        assert_int_equal(rcal_compute_tool_near(&fixture.model, &fixture.data, q), RCAL_OK);
+        assert_int_equal(rcal_compute_fk_near(&fixture.model, &full, q), RCAL_OK);
+        assert_memory_equal(&fixture.data.world_T_tool, &full.world_T_tool, sizeof(full.world_T_tool));
+        assert_memory_equal(fixture.data.sin_q, full.sin_q, sizeof(full.sin_q));
+        assert_memory_equal(fixture.data.cos_q, full.cos_q, sizeof(full.cos_q));
+        assert_memory_equal(fixture.data.q, full.q, sizeof(full.q));
+        assert_memory_equal(fixture.data.world_T_joint, frames, sizeof(frames));
+        assert_true(fixture.data.fk_valid);
+        assert_false(fixture.data.frames_valid);
+        assert_false(fixture.data.jacobian_valid);
+        if (k % 10 == 0) { /* and back to full frames, from where the tool alone left off */
+            assert_int_equal(rcal_compute_fk_near(&fixture.model, &fixture.data, q), RCAL_OK);
+            assert_true(fixture.data.frames_valid);
+            assert_memory_equal(fixture.data.world_T_joint, full.world_T_joint, sizeof(full.world_T_joint));
+        }
+    }
+    static rcal_data_t before;
+    before = fixture.data;
+    q[2] = (rcal_real_t)NAN;
+    assert_int_equal(rcal_compute_tool_near(&fixture.model, &fixture.data, q), RCAL_E_NONFINITE);
+    assert_memory_equal(&before, &fixture.data, sizeof(before));
+    check_guards();
+}
+
 static void test_jacobian_leaves_unused_columns_untouched(void** state)
 {
     (void)state;
@@ -652,6 +699,7 @@ int main(void)
         cmocka_unit_test(test_jacobian_from_fk_matches_full_jacobian),
         cmocka_unit_test(test_fk_pair_equals_two_separate_fks),
         cmocka_unit_test(test_fk_near_matches_fresh_fk),
+        cmocka_unit_test(test_tool_near_equals_fk_near_without_frames),
         cmocka_unit_test(test_jacobian_leaves_unused_columns_untouched),
         cmocka_unit_test(test_fk_nonfinite_joint_returns_error_and_leaves_data_unchanged),
         cmocka_unit_test(test_model_validate_rejects_bad_chains),

@@ -41,7 +41,8 @@ typedef struct {
     rcal_real_t q[RCAL_MAX_JOINTS];
     rcal_real_t sin_q[RCAL_MAX_JOINTS];
     rcal_real_t cos_q[RCAL_MAX_JOINTS];
-    bool fk_valid;        ///< world_T_joint, world_T_tool, q, sin_q, cos_q hold the last q
+    bool fk_valid;        ///< world_T_tool, q, sin_q, cos_q hold the last q
+    bool frames_valid;    ///< world_T_joint holds it too (not after rcal_compute_tool_near)
     bool jacobian_valid;  ///< world_J_tool holds the last q
 } rcal_data_t;
 
@@ -56,7 +57,7 @@ void rcal_data_init(rcal_data_t* data, const rcal_model_t* model);
 /// Computes every joint frame and the tool pose for joint positions q.
 /// q has model->joint_count entries [rad revolute, m prismatic].
 /// Writes data->world_T_joint[0..joint_count), data->world_T_tool, q, sin_q, cos_q,
-/// sets fk_valid and clears jacobian_valid; nothing else.
+/// sets fk_valid and frames_valid and clears jacobian_valid; nothing else.
 /// Requires rcal_data_init(data, model) with this same model.
 /// Returns RCAL_OK, or RCAL_E_NONFINITE if any q[i] is NaN/Inf (data unchanged).
 /// Cost: one sin/cos pair per revolute joint and 63 flops per link transform, about
@@ -76,6 +77,17 @@ rcal_status_t rcal_compute_fk(const rcal_model_t* model, rcal_data_t* data, cons
 /// near joint; no allocation.
 rcal_status_t rcal_compute_fk_near(const rcal_model_t* model, rcal_data_t* data, const rcal_real_t* q);
 
+/// The tool pose alone at a q near the last forward kinematics into data: as
+/// rcal_compute_fk_near (the same world_T_tool, q, sin_q and cos_q, bit for bit), but
+/// the joint frames are not stored: world_T_joint keeps older values and frames_valid
+/// is cleared, so no Jacobian can follow before a full forward kinematics. For a pose
+/// that is only tested (a residual after a last Newton step).
+/// Writes world_T_tool, q, sin_q, cos_q, sets fk_valid, clears frames_valid and
+/// jacobian_valid. Returns RCAL_OK, or RCAL_E_NONFINITE if any q[i] is NaN/Inf (data
+/// unchanged). Cost: rcal_compute_fk_near less the 12 stores of each joint frame; no
+/// allocation.
+rcal_status_t rcal_compute_tool_near(const rcal_model_t* model, rcal_data_t* data, const rcal_real_t* q);
+
 /// Forward kinematics of two chains with the same joints at one configuration q, the
 /// sines and cosines computed once: model into data (exactly as rcal_compute_fk), and
 /// the tool pose of other into *other_world_T_tool. With other the nominal chain and
@@ -93,7 +105,7 @@ rcal_status_t rcal_compute_fk_pair(const rcal_model_t* model, rcal_data_t* data,
 /// Computes forward kinematics (as rcal_compute_fk) and the geometric Jacobian at
 /// the tool point, world frame, for joint positions q (model->joint_count entries).
 /// Writes everything rcal_compute_fk writes plus columns 0..joint_count-1 of
-/// data->world_J_tool; sets fk_valid and jacobian_valid.
+/// data->world_J_tool; sets fk_valid, frames_valid and jacobian_valid.
 /// Returns RCAL_OK, or RCAL_E_NONFINITE if any q[i] is NaN/Inf (data unchanged).
 /// Cost: rcal_compute_fk plus 9 flops per joint; no allocation.
 rcal_status_t rcal_compute_jacobian(const rcal_model_t* model, rcal_data_t* data, const rcal_real_t* q);
@@ -103,8 +115,8 @@ rcal_status_t rcal_compute_jacobian(const rcal_model_t* model, rcal_data_t* data
 /// cheap second half when the caller first needed the pose alone (e.g. to test a
 /// residual before deciding on a Newton step).
 /// Writes columns 0..joint_count-1 of data->world_J_tool and sets jacobian_valid.
-/// Requires data->fk_valid from a call with this same model (fk_valid and the joint
-/// count are asserted). Cannot fail by contract. Cost: 12 flops per revolute joint; no
+/// Requires data->frames_valid from a call with this same model (frames_valid and the
+/// joint count are asserted). Cannot fail by contract. Cost: 12 flops per revolute joint; no
 /// allocation.
 void rcal_compute_jacobian_from_fk(const rcal_model_t* model, rcal_data_t* data);
 
