@@ -70,7 +70,7 @@ void rcal_correction_data_init(rcal_correction_data_t* const data, const rcal_mo
  * current and target rotations). G = 5: v = z_c x z_t, whose components about the
  * current x and y axes are -y_c . z_t and x_c . z_t. */
 typedef struct {
-    rcal_real_t et[DIM_MAX];
+    rcal_real_t et[DIM_MAX]; /* 0 from g on */
     rcal_real_t position2;
     rcal_real_t rotation2;
 } residual_t;
@@ -112,7 +112,12 @@ static void residual(const rcal_transform_t* const target, const rcal_transform_
         r->et[4] = weight * ey;
         r->rotation2 = ex * ex + ey * ey;
     } else {
+        r->et[3] = RCAL_REAL_C(0.0);
+        r->et[4] = RCAL_REAL_C(0.0);
         r->rotation2 = RCAL_REAL_C(0.0);
+    }
+    if (g < 6U) {
+        r->et[5] = RCAL_REAL_C(0.0);
     }
 }
 
@@ -378,9 +383,15 @@ static void dls_solve(const factor_t* const f, const rcal_real_t* const task[DIM
         return;
     }
     const rcal_real_t* const* const rows = f->rows;
-    const uint32_t m = f->wide ? g : n;
-    for (uint32_t i = 0U; i < m; ++i) {
-        x[i] = f->wide ? et[i] : dot6(rows[i], et, g);
+    if (f->wide) {
+        RCAL_UNROLL
+        for (uint32_t i = 0U; i < DIM_MAX; ++i) {
+            x[i] = et[i]; /* 0 from g on, the right-hand sides of the identity rows */
+        }
+    } else {
+        for (uint32_t i = 0U; i < n; ++i) {
+            x[i] = dot6(rows[i], et, g);
+        }
     }
     ldlt6_solve(data->scratch_normal, f->dinv, x);
     if (!f->wide) {
