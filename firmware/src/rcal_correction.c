@@ -1,5 +1,5 @@
 /* Joint correction: damped Newton steps on F_cal(q) = F_nom(q_d) in G task
- * coordinates, with a fixed-size (<= 6 x 6) Cholesky solve per step. The loops run
+ * coordinates, with a fixed-size (<= 6 x 6) LDL^T solve per step. The loops run
  * over the actual sizes (G, n), never over RCAL_MAX_JOINTS, because this sits in the
  * servo loop next to FK, which costs about as much as the whole solve. */
 #include "rcal/rcal_correction.h"
@@ -14,9 +14,11 @@
 #if RCAL_SINGLE_PRECISION
 #define DEFAULT_TOLERANCE RCAL_REAL_C(5e-6)
 #define DEFAULT_STEP_TOLERANCE RCAL_REAL_C(1e-5)
+#define DEFAULT_CHORD_STEPS true
 #else
 #define DEFAULT_TOLERANCE RCAL_REAL_C(1e-10)
 #define DEFAULT_STEP_TOLERANCE RCAL_REAL_C(1e-9)
+#define DEFAULT_CHORD_STEPS false
 #endif
 
 void rcal_correction_config_init(rcal_correction_config_t* const config)
@@ -29,6 +31,7 @@ void rcal_correction_config_init(rcal_correction_config_t* const config)
     config->rotation_weight = RCAL_REAL_C(1.0);
     config->singular_threshold = RCAL_REAL_C(0.01);
     config->max_damping = RCAL_REAL_C(0.01);
+    config->chord_steps = DEFAULT_CHORD_STEPS;
 }
 
 static int nonnegative_finite(const rcal_real_t x)
@@ -67,7 +70,7 @@ void rcal_correction_data_init(rcal_correction_data_t* const data, const rcal_mo
  * current and target rotations). G = 5: v = z_c x z_t, whose components about the
  * current x and y axes are -y_c . z_t and x_c . z_t. */
 typedef struct {
-    rcal_real_t et[DIM_MAX];
+    rcal_real_t et[DIM_MAX]; /* 0 from g on */
     rcal_real_t position2;
     rcal_real_t rotation2;
 } residual_t;
@@ -109,11 +112,16 @@ static void residual(const rcal_transform_t* const target, const rcal_transform_
         r->et[4] = weight * ey;
         r->rotation2 = ex * ex + ey * ey;
     } else {
+        r->et[3] = RCAL_REAL_C(0.0);
+        r->et[4] = RCAL_REAL_C(0.0);
         r->rotation2 = RCAL_REAL_C(0.0);
+    }
+    if (g < 6U) {
+        r->et[5] = RCAL_REAL_C(0.0);
     }
 }
 
-/* The two 6 x 6 kernels of a step. Every shape goes through them (see dls_step), so
+/* The two 6 x 6 kernels of a step. Every shape goes through them (see dls_factor), so
  * there is one copy of each, unrolled completely by gcc: about 2 KiB of Thumb-2.
  * restrict: their outputs are workspace scratch that never overlaps the inputs, and
  * saying so keeps the compiler from reloading inputs after every store. */
@@ -150,86 +158,89 @@ static void transposed_times6(const rcal_real_t* const* const rows, const rcal_r
     }
 }
 
-/* Cholesky L L^T = A + lambda2 I of the 6 x 6 matrix whose lower triangle (with the
- * diagonal) is in M (row stride DIM_MAX); smaller systems arrive padded with identity
- * rows (see dls_step). The factor goes where A is not: L_ij (i > j) into M[j][i], the
- * strict upper triangle, and 1 / L_ii into inv[i]; so A survives for a second, damped
- * factorisation, in one array. Returns 0 when a pivot is not positive (or NaN). */
-static int cholesky6(rcal_real_t* const restrict M, const rcal_real_t lambda2, rcal_real_t* const restrict inv)
+/* L D L^T = A + lambda2 I (L unit lower triangular) for the 6 x 6 matrix whose lower
+ * triangle (with the diagonal) is in M (row stride DIM_MAX); smaller systems arrive
+ * padded with identity rows (see dls_factor). The factor goes where A is not: L_ij
+ * (i > j) into M[j][i], the strict upper triangle, and 1 / D_i into dinv[i]; so A
+ * survives for a second, damped factorisation, in one array. LDL^T rather than
+ * Cholesky: the same flops without the six square roots (14 cycles each on a
+ * Cortex-M4F, as a division). Returns 0 when a pivot is not positive (or NaN). */
+static int ldlt6(rcal_real_t* const restrict M, const rcal_real_t lambda2, rcal_real_t* const restrict dinv)
 {
     RCAL_UNROLL
     for (uint32_t i = 0U; i < DIM_MAX; ++i) {
+        rcal_real_t w[DIM_MAX]; /* row i of L D */
+        rcal_real_t d = M[DIM_MAX * i + i] + lambda2;
         RCAL_UNROLL
         for (uint32_t j = 0U; j < i; ++j) {
             rcal_real_t s = M[DIM_MAX * i + j];
             RCAL_UNROLL
             for (uint32_t k = 0U; k < j; ++k) {
-                s -= M[DIM_MAX * k + i] * M[DIM_MAX * k + j];
+                s -= w[k] * M[DIM_MAX * k + j];
             }
-            M[DIM_MAX * j + i] = s * inv[j];
-        }
-        rcal_real_t d = M[DIM_MAX * i + i] + lambda2;
-        RCAL_UNROLL
-        for (uint32_t k = 0U; k < i; ++k) {
-            d -= M[DIM_MAX * k + i] * M[DIM_MAX * k + i];
+            w[j] = s;
+            const rcal_real_t l = s * dinv[j];
+            M[DIM_MAX * j + i] = l;
+            d -= s * l;
         }
         if (!(d > RCAL_REAL_C(0.0))) {
             return 0;
         }
-        inv[i] = RCAL_REAL_C(1.0) / RCAL_SQRT(d);
+        dinv[i] = RCAL_REAL_C(1.0) / d;
     }
     return 1;
 }
 
-/* trace(A^-1) = |L^-1|_F^2 = sum of 1 / eigenvalue, for the factor cholesky6 left.
- * It brackets the smallest eigenvalue: 1 / trace(A^-1) <= lambda_min <= m / trace(A^-1)
- * (the smallest pivot, another by-product, only bounds it from above and can miss a
- * singularity by orders of magnitude). Columns of X = L^-1 by forward substitution. */
-static rcal_real_t inverse_trace6(const rcal_real_t* const restrict M, const rcal_real_t* const restrict inv,
-                                  rcal_real_t* const restrict X)
+/* trace(A^-1) = sum of 1 / eigenvalue, for the factor ldlt6 left: with Y = L^-1,
+ * A^-1 = Y^T D^-1 Y, so trace(A^-1) = sum_i |row i of Y|^2 / D_i. It brackets the
+ * smallest eigenvalue: 1 / trace(A^-1) <= lambda_min <= m / trace(A^-1) (the smallest
+ * pivot, another by-product, only bounds it from above and can miss a singularity by
+ * orders of magnitude). Rows of Y (unit lower triangular) by forward substitution;
+ * Y is a local the compiler keeps in registers. */
+static rcal_real_t inverse_trace6(const rcal_real_t* const restrict M, const rcal_real_t* const restrict dinv)
 {
-    rcal_real_t trace = RCAL_REAL_C(0.0);
+    rcal_real_t Y[DIM_MAX * DIM_MAX] = {RCAL_REAL_C(0.0)};
+    rcal_real_t trace = dinv[0];
     RCAL_UNROLL
-    for (uint32_t j = 0U; j < DIM_MAX; ++j) {
-        X[DIM_MAX * j + j] = inv[j];
-        trace += inv[j] * inv[j];
+    for (uint32_t i = 1U; i < DIM_MAX; ++i) {
+        rcal_real_t row = RCAL_REAL_C(1.0);
         RCAL_UNROLL
-        for (uint32_t i = j + 1U; i < DIM_MAX; ++i) {
-            rcal_real_t s = RCAL_REAL_C(0.0);
+        for (uint32_t j = 0U; j < i; ++j) {
+            rcal_real_t s = M[DIM_MAX * j + i]; /* L_ij, times Y_jj = 1 */
             RCAL_UNROLL
-            for (uint32_t k = j; k < i; ++k) {
-                s += M[DIM_MAX * k + i] * X[DIM_MAX * k + j];
+            for (uint32_t k = j + 1U; k < i; ++k) {
+                s += M[DIM_MAX * k + i] * Y[DIM_MAX * k + j];
             }
-            const rcal_real_t x = -s * inv[i];
-            X[DIM_MAX * i + j] = x;
-            trace += x * x;
+            Y[DIM_MAX * i + j] = -s;
+            row += s * s;
         }
+        trace += row * dinv[i];
     }
     return trace;
 }
 
-/* Solves L L^T x = b in place (b becomes x), L as cholesky6 left it. */
-static void cholesky6_solve(const rcal_real_t* const restrict M, const rcal_real_t* const restrict inv,
-                            rcal_real_t* const restrict b)
+/* Solves L D L^T x = b in place (b becomes x), L and D as ldlt6 left them. */
+static void ldlt6_solve(const rcal_real_t* const restrict M, const rcal_real_t* const restrict dinv,
+                        rcal_real_t* const restrict b)
 {
     RCAL_UNROLL
-    for (uint32_t i = 0U; i < DIM_MAX; ++i) {
+    for (uint32_t i = 1U; i < DIM_MAX; ++i) {
         rcal_real_t s = b[i];
         RCAL_UNROLL
         for (uint32_t k = 0U; k < i; ++k) {
             s -= M[DIM_MAX * k + i] * b[k];
         }
-        b[i] = s * inv[i];
+        b[i] = s;
     }
     RCAL_UNROLL
     for (uint32_t t = 0U; t < DIM_MAX; ++t) {
         const uint32_t i = DIM_MAX - 1U - t;
-        rcal_real_t s = b[i];
+        rcal_real_t s = b[i] * dinv[i];
         RCAL_UNROLL
         for (uint32_t k = i + 1U; k < DIM_MAX; ++k) {
             s -= M[DIM_MAX * i + k] * b[k];
         }
-        b[i] = s * inv[i];
+        b[i] = s;
     }
 }
 
@@ -268,39 +279,52 @@ typedef struct {
     int damped;
 } step_info_t;
 
+/* A factorised 6 x 6 system (see dls_factor): the rows it was built from and the
+ * inverse pivots 1 / D_i (L itself is in data->scratch_normal). */
+typedef struct {
+    const rcal_real_t* const* rows;
+    const rcal_real_t* padded_rows[DIM_MAX];
+    rcal_real_t dinv[DIM_MAX];
+    int wide;
+    int direct;
+    int ok;
+} factor_t;
+
 static const rcal_real_t zero_row[DIM_MAX] = {RCAL_REAL_C(0.0)};
 
-/* The damped least-squares step dq[0..n) for the task rows task[0..g) (position rows
- * of J, then the weighted rotation rows; n entries each) and the residual et[0..g).
+/* Factorises the damped least-squares system for the task rows task[0..g) (position
+ * rows of J, then the weighted rotation rows; n entries each).
  * The normal matrix is m x m, m = min(G, n) <= 6, always held as 6 x 6 so that the
  * kernels have constant bounds: J J^T (G <= n) from the task rows, zero rows standing
  * in for missing ones and columns 6..n-1 (7- and 8-joint arms) added in a short loop;
  * J^T J (G > n, so n <= 5) as the row Gram of a transposed, zero-padded copy. Unused
  * rows of the 6 x 6 system become identity rows with zero right-hand sides, so their
  * unknowns come out 0 and leave the others alone. */
-static void dls_step(const rcal_real_t* const task[DIM_MAX], const uint32_t g, const uint32_t n,
-                     const rcal_real_t* const et, const rcal_correction_config_t* const config,
-                     rcal_correction_data_t* const data, rcal_real_t* const dq, step_info_t* const info)
+static void dls_factor(const rcal_real_t* const task[DIM_MAX], const uint32_t g, const uint32_t n,
+                       const rcal_correction_config_t* const config, rcal_correction_data_t* const data,
+                       factor_t* const f, step_info_t* const info)
 {
     rcal_real_t* const M = data->scratch_normal; /* normal matrix (lower) and its factor (upper) */
     rcal_real_t* const pad = data->scratch_padded;
-    rcal_real_t inv[DIM_MAX] = {RCAL_REAL_C(0.0)};
-    rcal_real_t x[DIM_MAX] = {RCAL_REAL_C(0.0)};
-    rcal_real_t y[DIM_MAX];
-    const rcal_real_t* padded_rows[DIM_MAX] = {NULL};
+    info->sigma2 = RCAL_REAL_C(0.0);
+    info->lambda2 = RCAL_REAL_C(0.0);
+    info->damped = 0;
+    f->ok = 0;
     if ((g > DIM_MAX) || (n > (uint32_t)RCAL_MAX_JOINTS)) {
-        zero(dq, n); /* unreachable; tells the compiler the bounds */
-        return;
+        return; /* unreachable; tells the compiler the bounds */
     }
     const int wide = (g <= n) ? 1 : 0;
     const uint32_t m = wide ? g : n;
     const int direct = wide && (n >= DIM_MAX); /* the task rows themselves, no copy */
+    f->wide = wide;
+    f->direct = direct;
     /* G = 6, n >= 6 (the common case) uses task as it is, which lets the compiler see
      * where the six rows are. */
-    const rcal_real_t* const* rows = ((g == DIM_MAX) && direct) ? task : padded_rows;
+    const rcal_real_t* const* rows = ((g == DIM_MAX) && direct) ? task : f->padded_rows;
+    f->rows = rows;
     if ((g < DIM_MAX) && direct) {
         for (uint32_t r = 0U; r < DIM_MAX; ++r) {
-            padded_rows[r] = (r < g) ? task[r] : zero_row;
+            f->padded_rows[r] = (r < g) ? task[r] : zero_row;
         }
     } else if (!direct) {
         /* pad = the task rows (wide) or their transpose, zero-padded to 6 x 6 */
@@ -313,7 +337,7 @@ static void dls_step(const rcal_real_t* const task[DIM_MAX], const uint32_t g, c
             }
         }
         for (uint32_t r = 0U; r < DIM_MAX; ++r) {
-            padded_rows[r] = &pad[DIM_MAX * r];
+            f->padded_rows[r] = &pad[DIM_MAX * r];
         }
     } else {
         /* G = 6, n >= 6: rows is task */
@@ -326,41 +350,58 @@ static void dls_step(const rcal_real_t* const task[DIM_MAX], const uint32_t g, c
             }
         }
     }
-    for (uint32_t i = 0U; i < m; ++i) {
-        x[i] = wide ? et[i] : dot6(rows[i], et, g);
-    }
     for (uint32_t i = m; i < DIM_MAX; ++i) {
         M[DIM_MAX * i + i] = RCAL_REAL_C(1.0); /* the rest of row and column i is 0 */
     }
-    int ok = cholesky6(M, RCAL_REAL_C(0.0), inv);
+    int ok = ldlt6(M, RCAL_REAL_C(0.0), f->dinv);
     /* The identity rows add 1 each to the trace. */
-    const rcal_real_t trace = ok ? (inverse_trace6(M, inv, data->scratch_inverse) - (rcal_real_t)(DIM_MAX - m)) : RCAL_REAL_C(0.0);
+    const rcal_real_t trace = ok ? (inverse_trace6(M, f->dinv) - (rcal_real_t)(DIM_MAX - m)) : RCAL_REAL_C(0.0);
     const rcal_real_t sigma2 = (trace > RCAL_REAL_C(0.0)) ? (RCAL_REAL_C(1.0) / trace) : RCAL_REAL_C(0.0);
     const rcal_real_t eps2 = config->singular_threshold * config->singular_threshold;
     info->sigma2 = sigma2;
-    info->lambda2 = RCAL_REAL_C(0.0);
-    info->damped = 0;
     if (sigma2 < eps2) {
         /* Damping that grows smoothly from 0 at epsilon to lambda_max at a singularity
          * (Maciejewski/Chiaverini's sigma rule, with the bracket above for sigma^2). */
         const rcal_real_t lmax2 = config->max_damping * config->max_damping;
         info->lambda2 = lmax2 * (RCAL_REAL_C(1.0) - sigma2 / eps2);
         info->damped = 1;
-        ok = cholesky6(M, info->lambda2, inv);
+        ok = ldlt6(M, info->lambda2, f->dinv);
     }
-    if (!ok) {
+    f->ok = ok;
+}
+
+/* The step dq[0..n) of the factorised system f for the residual et[0..g): zero when
+ * f is exactly singular (no damping configured). */
+static void dls_solve(const factor_t* const f, const rcal_real_t* const task[DIM_MAX], const uint32_t g,
+                      const uint32_t n, const rcal_real_t* const et, const rcal_correction_data_t* const data,
+                      rcal_real_t* const dq)
+{
+    rcal_real_t x[DIM_MAX] = {RCAL_REAL_C(0.0)};
+    rcal_real_t y[DIM_MAX];
+    if (!f->ok || (g > DIM_MAX) || (n > (uint32_t)RCAL_MAX_JOINTS)) {
         zero(dq, n); /* exactly singular and no damping configured: no step at all */
         return;
     }
-    cholesky6_solve(M, inv, x);
-    if (!wide) {
+    const rcal_real_t* const* const rows = f->rows;
+    if (f->wide) {
+        RCAL_UNROLL
+        for (uint32_t i = 0U; i < DIM_MAX; ++i) {
+            x[i] = et[i]; /* 0 from g on, the right-hand sides of the identity rows */
+        }
+    } else {
+        for (uint32_t i = 0U; i < n; ++i) {
+            x[i] = dot6(rows[i], et, g);
+        }
+    }
+    ldlt6_solve(data->scratch_normal, f->dinv, x);
+    if (!f->wide) {
         for (uint32_t j = 0U; j < n; ++j) {
             dq[j] = x[j];
         }
         return;
     }
     /* dq = J^T y: the minimum-norm solution when n > G. */
-    if (direct) {
+    if (f->direct) {
         transposed_times6(rows, x, dq); /* n >= 6 entries */
         for (uint32_t j = DIM_MAX; j < n; ++j) {
             dq[j] = dot_column(task, j, x, g);
@@ -414,15 +455,6 @@ static int within_tolerance(const residual_t* const r, const rcal_correction_con
     const rcal_real_t tp = config->position_tolerance;
     const rcal_real_t tr = config->rotation_tolerance;
     return (r->position2 <= tp * tp) && ((g == 3U) || (r->rotation2 <= tr * tr));
-}
-
-static int all_finite(const rcal_real_t* const q, const uint32_t n)
-{
-    int ok = 1;
-    for (uint32_t i = 0U; i < n; ++i) {
-        ok &= real_is_finite(q[i]);
-    }
-    return ok;
 }
 
 static rcal_status_t count(rcal_correction_counters_t* const counters, const rcal_status_t status)
@@ -479,10 +511,10 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
     if (rcal_compute_fk_pair(&cal->calibrated, kin, &cal->nominal, q_d, &data->world_T_target) != RCAL_OK) {
         return count(&data->counters, RCAL_E_NONFINITE);
     }
-    rcal_real_t qd[RCAL_MAX_JOINTS]; /* a copy, so q_c may alias q_d */
+    /* The iterate; q_c (which may be q_d) is written only at the end, so q_d stays
+     * readable until then. */
     rcal_real_t q[RCAL_MAX_JOINTS];
     for (uint32_t i = 0U; i < n; ++i) {
-        qd[i] = q_d[i];
         q[i] = q_d[i];
     }
     residual_t r;
@@ -491,6 +523,8 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
     rcal_real_t rot[3][RCAL_MAX_JOINTS];
     const rcal_real_t* rows[DIM_MAX];
     step_info_t info = {RCAL_REAL_C(0.0), RCAL_REAL_C(0.0), 0};
+    factor_t factor;
+    int reusable = 0; /* the last step factorised afresh, undamped, G <= n */
     int damped = 0; /* any step of this call: the singularity is the cause whatever came after */
     int clamped = 0;
     int converged = 0;
@@ -503,11 +537,23 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
         if (k >= config->max_iterations) {
             break;
         }
-        rcal_compute_jacobian_from_fk(&cal->calibrated, kin);
-        task_rows(kin, g, n, config->rotation_weight, rot, rows);
+        /* A chord step solves the last step's system again with the new residual: J
+         * and its factorisation are still in kin and data. Only after a fresh,
+         * undamped, unclamped step, where the residual left is the small second-order
+         * remainder that a chord step reduces as far as a Newton step would. */
+        const int chord = config->chord_steps && reusable && !clamped;
+        reusable = 0;
+        if (!chord) {
+            rcal_compute_jacobian_from_fk(&cal->calibrated, kin);
+            task_rows(kin, g, n, config->rotation_weight, rot, rows);
+            dls_factor(rows, g, n, config, data, &factor, &info);
+            damped |= info.damped;
+            /* G > n: the chord iteration would settle where J(q_first)^T e = 0, not at
+             * the least-squares optimum J(q)^T e = 0. */
+            reusable = !info.damped && (g <= n);
+        }
         rcal_real_t dq[RCAL_MAX_JOINTS];
-        dls_step(rows, g, n, r.et, config, data, dq, &info);
-        damped |= info.damped;
+        dls_solve(&factor, rows, g, n, r.et, data, dq);
         if ((g > n) && !info.damped) {
             rcal_real_t largest = RCAL_REAL_C(0.0);
             for (uint32_t i = 0U; i < n; ++i) {
@@ -523,33 +569,39 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
         for (uint32_t i = 0U; i < n; ++i) {
             const rcal_real_t bound = cal->max_correction[i];
             const rcal_real_t next = q[i] + dq[i];
-            const rcal_real_t d = next - qd[i];
+            const rcal_real_t d = next - q_d[i];
             if (d > bound) {
-                q[i] = qd[i] + bound;
+                q[i] = q_d[i] + bound;
                 clamped = 1;
             } else if (d < -bound) {
-                q[i] = qd[i] - bound;
+                q[i] = q_d[i] - bound;
                 clamped = 1;
             } else {
                 q[i] = next;
             }
         }
         steps++;
-        /* q is finite unless an absurd input overflowed. */
-        if (rcal_compute_fk_near(&cal->calibrated, kin, q) != RCAL_OK) {
+        /* The joint frames only if a Newton step may come next (it needs them for its
+         * Jacobian); the residual needs the tool alone. q is finite unless an absurd
+         * input overflowed. */
+        const int newton_next = (steps < config->max_iterations) && !(config->chord_steps && reusable && !clamped);
+        const rcal_status_t fk = newton_next ? rcal_compute_fk_near(&cal->calibrated, kin, q)
+                                             : rcal_compute_tool_near(&cal->calibrated, kin, q);
+        if (fk != RCAL_OK) {
             return count(&data->counters, RCAL_E_NONFINITE);
         }
         residual(&data->world_T_target, &kin->world_T_tool, g, config->rotation_weight, &r);
     }
-    /* Only an overflow (prismatic values near the float range) gets here non-finite. */
-    if (!all_finite(q, n) || !real_is_finite(r.position2) || !real_is_finite(r.rotation2)) {
+    /* q is finite (the forward kinematics checked it); only an overflow (prismatic
+     * values near the float range) makes the residual non-finite. */
+    if (!real_is_finite(r.position2) || !real_is_finite(r.rotation2)) {
         return count(&data->counters, RCAL_E_NONFINITE);
     }
     rcal_real_t largest = RCAL_REAL_C(0.0);
     for (uint32_t i = 0U; i < n; ++i) {
-        q_c[i] = q[i];
-        const rcal_real_t a = RCAL_FABS(q[i] - qd[i]);
+        const rcal_real_t a = RCAL_FABS(q[i] - q_d[i]); /* before q_c[i], which may be q_d[i] */
         largest = (a > largest) ? a : largest;
+        q_c[i] = q[i];
     }
     data->iterations = steps;
     data->position_error = RCAL_SQRT(r.position2);

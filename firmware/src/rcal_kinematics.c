@@ -16,6 +16,7 @@ void rcal_data_init(rcal_data_t* const data, const rcal_model_t* const model)
     (void)memset(data, 0, sizeof(*data));
     data->joint_count = model->joint_count;
     data->fk_valid = false;
+    data->frames_valid = false;
     data->jacobian_valid = false;
 }
 
@@ -53,10 +54,12 @@ static void joint_sincos(const rcal_real_t* const q, const uint32_t n, rcal_real
 
 /* out = a * b * Rz(q) given s, c of q: the product of a link and a revolute joint's
  * motion in one pass, so the two turned columns go to memory once (36 + 12 mul,
- * 27 + 6 add). out aliases neither. */
+ * 27 + 6 add). out aliases neither. Unrolled, so that b is loaded once, not once a
+ * row (a rolled loop reloads it: the compiler keeps nothing across its iterations). */
 static inline void transform_mul_rz(const rcal_transform_t* const restrict a, const rcal_transform_t* const restrict b,
                                     const rcal_real_t s, const rcal_real_t c, rcal_transform_t* const restrict out)
 {
+    RCAL_UNROLL
     for (int r = 0; r < 3; ++r) {
         const rcal_real_t a0 = a->R[3 * r + 0];
         const rcal_real_t a1 = a->R[3 * r + 1];
@@ -70,24 +73,64 @@ static inline void transform_mul_rz(const rcal_transform_t* const restrict a, co
     }
 }
 
-/* Forward kinematics (rcal_compute_fk without its input check) from the sines and
- * cosines of q. */
-static void fk_from_sincos(const rcal_model_t* const model, rcal_data_t* const data,
-                                  const rcal_real_t* const q, const rcal_real_t* const s, const rcal_real_t* const c)
+/* out = link * M(q), the first frame of a chain: apply_joint without first copying
+ * the link. out aliases nothing. */
+static inline void link_times_joint(const rcal_transform_t* const restrict link, const uint8_t type,
+                                    const rcal_real_t q, const rcal_real_t s, const rcal_real_t c,
+                                    rcal_transform_t* const restrict out)
+{
+    const rcal_real_t* const L = link->R;
+    const int revolute = (type == (uint8_t)RCAL_JOINT_REVOLUTE) ? 1 : 0;
+    RCAL_UNROLL
+    for (int r = 0; r < 3; ++r) {
+        const rcal_real_t x = L[3 * r + 0];
+        const rcal_real_t y = L[3 * r + 1];
+        const rcal_real_t z = L[3 * r + 2];
+        out->R[3 * r + 0] = revolute ? (c * x + s * y) : x;
+        out->R[3 * r + 1] = revolute ? (c * y - s * x) : y;
+        out->R[3 * r + 2] = z;
+        out->p[r] = revolute ? link->p[r] : (link->p[r] + q * z);
+    }
+}
+
+/* The frames of model's chain from the sines and cosines of q: joint frames into
+ * frames[0..n) unless frames is NULL, the tool into *tool. The running frame f is a
+ * local, so that it stays in registers from one link to the next: each link is
+ * loaded once and each frame stored once. */
+static void chain_from_sincos(const rcal_model_t* const model, const rcal_real_t* const q, const rcal_real_t* const s,
+                              const rcal_real_t* const c, rcal_transform_t* const restrict frames,
+                              rcal_transform_t* const restrict tool)
 {
     const uint32_t n = model->joint_count;
-    data->world_T_joint[0] = model->link[0];
-    apply_joint(&data->world_T_joint[0], model->joint_type[0], q[0], s[0], c[0]);
-    for (uint32_t i = 1U; i < n; ++i) {
-        if (model->joint_type[i] == (uint8_t)RCAL_JOINT_REVOLUTE) {
-            transform_mul_rz(&data->world_T_joint[i - 1U], &model->link[i], s[i], c[i], &data->world_T_joint[i]);
-        } else {
-            transform_mul(&data->world_T_joint[i - 1U], &model->link[i], &data->world_T_joint[i]);
-            apply_joint(&data->world_T_joint[i], model->joint_type[i], q[i], s[i], c[i]);
-        }
+    rcal_transform_t f;
+    link_times_joint(&model->link[0], model->joint_type[0], q[0], s[0], c[0], &f);
+    if (frames != NULL) {
+        frames[0] = f;
     }
-    transform_mul(&data->world_T_joint[n - 1U], &model->link[n], &data->world_T_tool);
+    for (uint32_t i = 1U; i < n; ++i) {
+        rcal_transform_t next;
+        if (model->joint_type[i] == (uint8_t)RCAL_JOINT_REVOLUTE) {
+            transform_mul_rz(&f, &model->link[i], s[i], c[i], &next);
+        } else {
+            transform_mul(&f, &model->link[i], &next);
+            apply_joint(&next, model->joint_type[i], q[i], s[i], c[i]);
+        }
+        if (frames != NULL) {
+            frames[i] = next;
+        }
+        f = next;
+    }
+    transform_mul(&f, &model->link[n], tool);
+}
+
+/* Forward kinematics (rcal_compute_fk without its input check) from the sines and
+ * cosines of q. */
+static void fk_from_sincos(const rcal_model_t* const model, rcal_data_t* const data, const rcal_real_t* const q,
+                           const rcal_real_t* const s, const rcal_real_t* const c)
+{
+    chain_from_sincos(model, q, s, c, data->world_T_joint, &data->world_T_tool);
     data->fk_valid = true;
+    data->frames_valid = true;
     data->jacobian_valid = false;
 }
 
@@ -183,18 +226,14 @@ static void jacobian_from_frames(const rcal_model_t* const model, rcal_data_t* c
     data->jacobian_valid = true;
 }
 
-rcal_status_t rcal_compute_fk_near(const rcal_model_t* const model, rcal_data_t* const data,
-                                   const rcal_real_t* const q)
+/* The sines and cosines of q into data (and q itself), advanced from the last ones
+ * where q is near them (see rcal_compute_fk_near), afresh elsewhere. */
+static void near_sincos(rcal_data_t* const data, const rcal_real_t* const q, const uint32_t n)
 {
-    RCAL_ASSERT((model != NULL) && (data != NULL) && (q != NULL));
-    RCAL_ASSERT(data->joint_count == model->joint_count);
-    const uint32_t n = model->joint_count;
-    if (!joints_finite(q, n)) {
-        return RCAL_E_NONFINITE;
-    }
     if (!data->fk_valid) {
-        fk_unchecked(model, data, q);
-        return RCAL_OK;
+        joint_sincos(q, n, data->sin_q, data->cos_q);
+        keep_joints(data, q, n);
+        return;
     }
     for (uint32_t i = 0U; i < n; ++i) {
         const rcal_real_t d = q[i] - data->q[i];
@@ -212,8 +251,35 @@ rcal_status_t rcal_compute_fk_near(const rcal_model_t* const model, rcal_data_t*
         }
         data->q[i] = q[i];
     }
-    fk_from_sincos(model, data, q, data->sin_q, data->cos_q);
+}
+
+/* rcal_compute_fk_near (frames true) and rcal_compute_tool_near (frames false). */
+static rcal_status_t fk_near(const rcal_model_t* const model, rcal_data_t* const data, const rcal_real_t* const q,
+                             const bool frames)
+{
+    RCAL_ASSERT((model != NULL) && (data != NULL) && (q != NULL));
+    RCAL_ASSERT(data->joint_count == model->joint_count);
+    if (!joints_finite(q, model->joint_count)) {
+        return RCAL_E_NONFINITE;
+    }
+    near_sincos(data, q, model->joint_count);
+    chain_from_sincos(model, q, data->sin_q, data->cos_q, frames ? data->world_T_joint : NULL, &data->world_T_tool);
+    data->fk_valid = true;
+    data->frames_valid = frames;
+    data->jacobian_valid = false;
     return RCAL_OK;
+}
+
+rcal_status_t rcal_compute_fk_near(const rcal_model_t* const model, rcal_data_t* const data,
+                                   const rcal_real_t* const q)
+{
+    return fk_near(model, data, q, true);
+}
+
+rcal_status_t rcal_compute_tool_near(const rcal_model_t* const model, rcal_data_t* const data,
+                                     const rcal_real_t* const q)
+{
+    return fk_near(model, data, q, false);
 }
 
 rcal_status_t rcal_compute_fk_pair(const rcal_model_t* const model, rcal_data_t* const data,
@@ -228,10 +294,8 @@ rcal_status_t rcal_compute_fk_pair(const rcal_model_t* const model, rcal_data_t*
     }
     joint_sincos(q, model->joint_count, data->sin_q, data->cos_q);
     keep_joints(data, q, model->joint_count);
-    /* other through data first (its frames are overwritten next): the same code, no
-     * second set of frames. */
-    fk_from_sincos(other, data, q, data->sin_q, data->cos_q);
-    *other_world_T_tool = data->world_T_tool;
+    /* other's tool alone: its joint frames are not wanted. */
+    chain_from_sincos(other, q, data->sin_q, data->cos_q, NULL, other_world_T_tool);
     fk_from_sincos(model, data, q, data->sin_q, data->cos_q);
     return RCAL_OK;
 }
@@ -252,7 +316,7 @@ rcal_status_t rcal_compute_jacobian(const rcal_model_t* const model, rcal_data_t
 void rcal_compute_jacobian_from_fk(const rcal_model_t* const model, rcal_data_t* const data)
 {
     RCAL_ASSERT((model != NULL) && (data != NULL));
-    RCAL_ASSERT((data->joint_count == model->joint_count) && data->fk_valid);
+    RCAL_ASSERT((data->joint_count == model->joint_count) && data->frames_valid);
     jacobian_from_frames(model, data);
 }
 
