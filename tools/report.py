@@ -121,7 +121,7 @@ def fig_workspace(rep, directory):
     xyz = np.array([p["xyz_mm"] for p in poses])
     err = np.array([p["after_mm"] for p in poses])
     marker = ["o" if p["set"] == "cal" else "^" for p in poses]
-    fig, axes = plt.subplots(1, 3, figsize=(13, 4.2))
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.4), layout="constrained")
     vmax = max(err.max(), 1e-9)
     sc = None
     for ax, (i, j, name) in zip(axes, ((0, 1, "x-y"), (0, 2, "x-z"), (1, 2, "y-z"))):
