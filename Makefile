@@ -3,6 +3,7 @@
 #   make                build the firmware library, the host tools and every test
 #   make test           every check CI runs (unit tests, sanitizers, ARM build and
 #                       symbol checks, static analysis); what .ci/run calls
+#   make demo           the main job on built-in examples (tools/demo), about a minute
 #   make bench          benchmarks: print figures, never fail on time
 #   make fuzz           libFuzzer on the calibration decoder, FUZZ_SECONDS (60) in all
 #   make firmware-arm   the Cortex-M4F (float) and Cortex-M7 (double) libraries
@@ -342,7 +343,7 @@ SAN_FW_TESTS := $(FW_TESTS_san-double) $(FW_TESTS_san-float)
 ALL_HOST_TESTS := $(HOST_TESTS_rel)
 SAN_HOST_TESTS := $(HOST_TESTS_san)
 
-.PHONY: all firmware host tests unit sanitize lint lcm-check cross firmware-arm symbols fuzz test bench install clean
+.PHONY: all firmware host tests unit sanitize lint lcm-check cross firmware-arm symbols fuzz test bench demo install clean
 all: firmware host tests
 firmware: $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a
 host: $(BINS)
@@ -426,6 +427,11 @@ bench: $(BENCH_host-double) $(BENCH_host-float) $(BENCH_host) $(BINS) $(B)/firmw
 	@tools/bench --arm $(B)/firmware/cortex-m4f --arm $(B)/firmware/cortex-m7 $(BENCH_host-double) \
 	  $(BENCH_host-float) $(BENCH_host)
 	@tools/m4-estimate bench $(M4_ELF) $(M4_VECTORS) --lib $(M4_LIB) --su $(B)/firmware/cortex-m4f/obj
+
+# The main job on built-in examples (tools/demo): seed5's dime experiment, the four
+# solvers, the report, the live LCM link to rcal-controller, the real UR10 data set.
+demo: $(BINS)
+	@tools/demo
 
 install: $(BINS)
 	install -d $(PREFIX)/bin $(PREFIX)/share/rcal
