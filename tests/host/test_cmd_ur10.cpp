@@ -16,6 +16,7 @@
 
 #include "io.hpp"
 #include "rcal_test_cli.hpp"
+#include "rcal_test_ur10.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {
@@ -24,28 +25,11 @@ using rcal_test::Run;
 const std::string& dir = rcal_test::scratch_dir();
 std::string ur10;  // the data set's directory
 
-bool exists(const std::string& path) { return std::ifstream(path).good(); }
-
 int setup(void**)
 {
-    std::vector<std::string> candidates;
-    if (const char* env = std::getenv("RCAL_UR10_DIR")) {
-        candidates.push_back(env);
-    }
-    candidates.push_back("../shared/datasets/ur10-leica");
-    candidates.push_back("../../shared/datasets/ur10-leica");
-    for (const std::string& c : candidates) {
-        if (exists(c + "/robot.yaml") && exists(c + "/cal.csv") && exists(c + "/ctl.csv")) {
-            ur10 = c;
-            break;
-        }
-    }
+    ur10 = rcal_test::ur10_dir();
     if (ur10.empty()) {
-        std::fprintf(stderr,
-                     "test_cmd_ur10: the UR10 data set is absent: looked in $RCAL_UR10_DIR, "
-                     "../shared/datasets/ur10-leica and ../../shared/datasets/ur10-leica (from %s); "
-                     "set RCAL_UR10_DIR to the directory holding robot.yaml, cal.csv and ctl.csv\n",
-                     std::getenv("PWD") != nullptr ? std::getenv("PWD") : ".");
+        std::fprintf(stderr, "test_cmd_ur10: %s\n", rcal_test::ur10_absent_message().c_str());
         return -1;
     }
     return rcal_test::make_scratch_dir("ur10");
