@@ -108,13 +108,13 @@ double CsvTable::number(const size_t row, const size_t col) const
     if (s.empty()) {
         throw InputError(file_, lines_[row], where + " is empty");
     }
-    char* end = nullptr;
-    const double v = std::strtod(s.c_str(), &end);
-    if (end == nullptr || *end != '\0') {
-        throw InputError(file_, lines_[row], where + ": '" + s + "' is not a number");
-    }
-    if (!std::isfinite(v)) {
-        throw InputError(file_, lines_[row], where + ": '" + s + "' is not finite");
+    double v = 0.0;
+    if (!parse_decimal(s, &v)) {
+        // A plain decimal that overflows is a number, but not a finite one.
+        const bool infinite = is_decimal_number(s) || spells_non_finite(s);
+        throw InputError(file_, lines_[row],
+                         where + ": '" + s + "' is " +
+                             (infinite ? "not finite" : "not a number (plain decimal digits, optionally an exponent)"));
     }
     return v;
 }

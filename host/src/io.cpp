@@ -4,7 +4,10 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <cctype>
 #include <cerrno>
+#include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -58,6 +61,67 @@ std::string read_file(const std::string& path)
     std::ostringstream ss;
     ss << in.rdbuf();
     return ss.str();
+}
+
+bool is_decimal_number(const std::string& text)
+{
+    const auto digit = [&text](const size_t k) {
+        return k < text.size() && std::isdigit(static_cast<unsigned char>(text[k])) != 0;
+    };
+    size_t k = 0;
+    if (k < text.size() && (text[k] == '+' || text[k] == '-')) {
+        ++k;
+    }
+    size_t digits = 0;
+    for (; digit(k); ++k) {
+        ++digits;
+    }
+    if (k < text.size() && text[k] == '.') {
+        ++k;
+        for (; digit(k); ++k) {
+            ++digits;
+        }
+    }
+    if (digits == 0) {
+        return false;
+    }
+    if (k < text.size() && (text[k] == 'e' || text[k] == 'E')) {
+        ++k;
+        if (k < text.size() && (text[k] == '+' || text[k] == '-')) {
+            ++k;
+        }
+        if (!digit(k)) {
+            return false;
+        }
+        for (; digit(k); ++k) {
+        }
+    }
+    return k == text.size();
+}
+
+bool spells_non_finite(const std::string& text)
+{
+    std::string t;
+    for (const char c : text) {
+        t += static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    }
+    size_t k = (!t.empty() && (t[0] == '+' || t[0] == '-')) ? 1U : 0U;
+    k += (k < t.size() && t[k] == '.') ? 1U : 0U;
+    const std::string rest = t.substr(k);
+    return rest == "inf" || rest == "infinity" || rest == "nan" || (rest.rfind("nan(", 0) == 0 && rest.back() == ')');
+}
+
+bool parse_decimal(const std::string& text, double* const value)
+{
+    if (!is_decimal_number(text)) {
+        return false;
+    }
+    const double v = std::strtod(text.c_str(), nullptr);
+    if (!std::isfinite(v)) {
+        return false;
+    }
+    *value = v;
+    return true;
 }
 
 }  // namespace rcal

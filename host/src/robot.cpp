@@ -105,13 +105,10 @@ public:
         }
         const std::string& s = node.Scalar();
         double v = 0.0;
-        try {
-            v = node.as<double>();
-        } catch (const YAML::Exception&) {
-            fail(node, field + " must be a number, not '" + s + "'");
-        }
-        if (!std::isfinite(v)) {
-            fail(node, field + " must be finite, not '" + s + "'");
+        if (!parse_decimal(s, &v)) {
+            fail(node, is_decimal_number(s) || spells_non_finite(s)
+                           ? field + " must be finite, not '" + s + "'"
+                           : field + " must be a number (plain decimal), not '" + s + "'");
         }
         return v;
     }

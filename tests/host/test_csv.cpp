@@ -45,6 +45,29 @@ void test_csv_bad_files_name_line_and_column(void**)
     expect_error("# only\n", "no header row", "x");
     expect_error("x,y\n1,2\n", "d.csv:1: missing column 'z'", "z");
     expect_error("x,y\n1,2x\n", "'2x' is not a number", "y");
+    // Plain decimals only: no strtod hexadecimal, no infinity or NaN spellings, no junk
+    // before or after the digits (blanks around a separator are not part of a cell).
+    expect_error("x,y\n1,0x10\n", "d.csv:2: column 'y': '0x10' is not a number", "y");
+    expect_error("x,y\n1,0X1p3\n", "'0X1p3' is not a number", "y");
+    expect_error("x,y\n1,-Infinity\n", "'-Infinity' is not finite", "y");
+    expect_error("x,y\n1,NaN\n", "'NaN' is not finite", "y");
+    expect_error("x,y\n1,1e400\n", "'1e400' is not finite", "y");
+    expect_error("x,y\n1,1.5.2\n", "'1.5.2' is not a number", "y");
+    expect_error("x,y\n1,1e\n", "'1e' is not a number", "y");
+    expect_error("x,y\n1,.\n", "'.' is not a number", "y");
+    expect_error("x,y\n1,+-1\n", "'+-1' is not a number", "y");
+    expect_error("x,y\n1,1 2\n", "'1 2' is not a number", "y");
+    expect_error("x,y\n1,1_000\n", "'1_000' is not a number", "y");
+}
+
+void test_csv_plain_decimals_in_every_spelling(void**)
+{
+    const rcal::CsvTable t =
+        rcal::CsvTable::parse("a,b,c,d,e,f,g\n-2.5e-3, .5 ,7.,+3,1E2,-0,0012.50\n", "d.csv");
+    const double want[] = {-2.5e-3, 0.5, 7.0, 3.0, 100.0, 0.0, 12.5};
+    for (size_t c = 0; c < 7; ++c) {
+        RCAL_ASSERT_NEAR(t.number(0, c), want[c], 0, 0);
+    }
 }
 
 }  // namespace
@@ -54,6 +77,7 @@ int main()
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_csv_reads_named_columns_in_any_order),
         cmocka_unit_test(test_csv_bad_files_name_line_and_column),
+        cmocka_unit_test(test_csv_plain_decimals_in_every_spelling),
     };
     return cmocka_run_group_tests_name("csv", tests, nullptr, nullptr);
 }

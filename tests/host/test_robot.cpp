@@ -104,6 +104,9 @@ void test_robot_bad_descriptions_name_line_and_field(void**)
     expect_error(edit("d: 252", "d: abc"), 6, "joints[0].d must be a number");
     expect_error(edit("d: 252", "d: .nan"), 6, "must be finite");
     expect_error(edit("a: 320", "a: .inf"), 7, "must be finite");
+    expect_error(edit("d: 252", "d: 0x10"), 6, "joints[0].d must be a number (plain decimal), not '0x10'");
+    expect_error(edit("d: 252", "d: 252mm"), 6, "joints[0].d must be a number");
+    expect_error(edit("d: 252", "d: 1e999"), 6, "must be finite");
     expect_error(edit("length: mm", "length: inch"), 2, "units.length must be mm or m");
     expect_error(edit("type: R, theta: 90", "type: Q, theta: 90"), 7, "type must be R or P");
     expect_error(edit("limits: [-90, 90]", "limits: [90, -90]"), 7, "lower must be below upper");
