@@ -4,11 +4,14 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
+#include <limits>
 #include <set>
 #include <sstream>
 
 #include "errors.hpp"
+#include "geometry.hpp"
 #include "io.hpp"
 
 namespace rcal {
@@ -29,18 +32,24 @@ std::string short_num(const double v)
     return buf;
 }
 
+std::string transform_text(const rcal_transform_t& t)
+{
+    std::string s = "{R: [";
+    for (int k = 0; k < 9; ++k) {
+        s += (k ? ", " : "") + num(t.R[k]);
+    }
+    return s + "], p: [" + num(t.p[0]) + ", " + num(t.p[1]) + ", " + num(t.p[2]) + "]}";
+}
+
 void put_chain(std::ostringstream& out, const char* key, const rcal_model_t& m)
 {
     out << "  " << key << ":\n";
     for (uint32_t i = 0; i <= m.joint_count; ++i) {
-        const rcal_transform_t& t = m.link[i];
-        out << "    - {R: [";
-        for (int k = 0; k < 9; ++k) {
-            out << (k ? ", " : "") << num(t.R[k]);
-        }
-        out << "], p: [" << num(t.p[0]) << ", " << num(t.p[1]) << ", " << num(t.p[2]) << "]}\n";
+        out << "    - " << transform_text(m.link[i]) << "\n";
     }
 }
+
+std::string std_text(const double v) { return std::isnan(v) ? ".nan" : short_num(v); }
 
 [[noreturn]] void fail(const std::string& file, const YAML::Node& n, const std::string& what)
 {
@@ -48,7 +57,7 @@ void put_chain(std::ostringstream& out, const char* key, const rcal_model_t& m)
 }
 
 void check_keys(const std::string& file, const YAML::Node& map, const std::string& where,
-                const std::vector<std::string>& keys)
+                const std::vector<std::string>& keys, const std::vector<std::string>& optional = {})
 {
     if (!map.IsMap()) {
         fail(file, map, where + " must be a mapping");
@@ -59,6 +68,9 @@ void check_keys(const std::string& file, const YAML::Node& map, const std::strin
         bool known = false;
         for (const auto& want : keys) {
             known = known || want == k;
+        }
+        for (const auto& may : optional) {
+            known = known || may == k;
         }
         if (!known) {
             fail(file, kv.first, "unknown key '" + k + "' in " + where);
@@ -88,15 +100,47 @@ double number(const std::string& file, const YAML::Node& n, const std::string& f
         fail(file, n, field + " must be a number");
     }
     double v = 0;
-    try {
-        v = n.as<double>();
-    } catch (const YAML::Exception&) {
-        fail(file, n, field + " must be a number, not '" + n.Scalar() + "'");
-    }
-    if (!std::isfinite(v)) {
-        fail(file, n, field + " must be finite");
+    if (!parse_decimal(n.Scalar(), &v)) {
+        fail(file, n,
+             is_decimal_number(n.Scalar()) || spells_non_finite(n.Scalar())
+                 ? field + " must be finite"
+                 : field + " must be a number (plain decimal), not '" + n.Scalar() + "'");
     }
     return v;
+}
+
+// A standard deviation: a number >= 0, or .nan for one the data could not give.
+double deviation(const std::string& file, const YAML::Node& n, const std::string& field)
+{
+    if (n.IsScalar() && (n.Scalar() == ".nan" || n.Scalar() == ".NaN" || n.Scalar() == ".NAN")) {
+        return std::numeric_limits<double>::quiet_NaN();
+    }
+    const double v = number(file, n, field);
+    if (v < 0) {
+        fail(file, n, field + " must be >= 0 (or .nan: unknown)");
+    }
+    return v;
+}
+
+rcal_transform_t read_transform(const std::string& file, const YAML::Node& node, const std::string& where)
+{
+    check_keys(file, node, where, {"R", "p"});
+    const YAML::Node R = node["R"];
+    const YAML::Node p = node["p"];
+    if (!R.IsSequence() || R.size() != 9) {
+        fail(file, R, where + ".R must be 9 numbers (row-major rotation)");
+    }
+    if (!p.IsSequence() || p.size() != 3) {
+        fail(file, p, where + ".p must be 3 numbers [m]");
+    }
+    rcal_transform_t t{};
+    for (size_t k = 0; k < 9; ++k) {
+        t.R[k] = number(file, R[k], where + ".R");
+    }
+    for (size_t k = 0; k < 3; ++k) {
+        t.p[k] = number(file, p[k], where + ".p");
+    }
+    return t;
 }
 
 rcal_model_t read_chain(const std::string& file, const YAML::Node& seq, const std::string& field,
@@ -116,22 +160,7 @@ rcal_model_t read_chain(const std::string& file, const YAML::Node& seq, const st
         m.joint_type[j] = joints[j] == 'R' ? RCAL_JOINT_REVOLUTE : RCAL_JOINT_PRISMATIC;
     }
     for (size_t i = 0; i < seq.size(); ++i) {
-        const std::string where = field + "[" + std::to_string(i) + "]";
-        check_keys(file, seq[i], where, {"R", "p"});
-        const YAML::Node R = seq[i]["R"];
-        const YAML::Node p = seq[i]["p"];
-        if (!R.IsSequence() || R.size() != 9) {
-            fail(file, R, where + ".R must be 9 numbers (row-major rotation)");
-        }
-        if (!p.IsSequence() || p.size() != 3) {
-            fail(file, p, where + ".p must be 3 numbers [m]");
-        }
-        for (size_t k = 0; k < 9; ++k) {
-            m.link[i].R[k] = number(file, R[k], where + ".R");
-        }
-        for (size_t k = 0; k < 3; ++k) {
-            m.link[i].p[k] = number(file, p[k], where + ".p");
-        }
+        m.link[i] = read_transform(file, seq[i], field + "[" + std::to_string(i) + "]");
     }
     const rcal_status_t s = rcal_model_validate(&m);
     if (s != RCAL_OK) {
@@ -162,11 +191,16 @@ std::string format_calibration(const Calibration& cal)
     out << "parameters:" << (cal.parameters.empty() ? " []" : "") << "\n";
     for (const auto& p : cal.parameters) {
         out << "  - {name: " << p.name << ", kind: " << p.kind << ", value: " << short_num(p.value)
-            << ", std: " << short_num(p.std) << ", unit: " << p.unit << "}\n";
+            << ", std: " << std_text(p.std) << ", unit: " << p.unit << "}\n";
     }
     out << "chain:\n";
     put_chain(out, "nominal", cal.nominal);
     put_chain(out, "calibrated", cal.calibrated);
+    if (cal.robot_link0) {
+        out << "  # link[0] of the robot description's own nominal chain: the chains above are in\n"
+               "  # the measurement frame registered by the fit; a controller works in this one.\n";
+        out << "  robot_link0: " << transform_text(*cal.robot_link0) << "\n";
+    }
     return out.str();
 }
 
@@ -231,14 +265,23 @@ Calibration parse_calibration(const std::string& text_in, const std::string& fil
             fail(file, params[i]["kind"], where + ".kind must be rotation or translation");
         }
         p.value = number(file, params[i]["value"], where + ".value");
-        p.std = number(file, params[i]["std"], where + ".std");
+        p.std = deviation(file, params[i]["std"], where + ".std");
         p.unit = text(file, params[i]["unit"], where + ".unit");
         cal.parameters.push_back(p);
     }
     const YAML::Node chain = root["chain"];
-    check_keys(file, chain, "chain", {"nominal", "calibrated"});
+    check_keys(file, chain, "chain", {"nominal", "calibrated"}, {"robot_link0"});
     cal.nominal = read_chain(file, chain["nominal"], "chain.nominal", cal.joints);
     cal.calibrated = read_chain(file, chain["calibrated"], "chain.calibrated", cal.joints);
+    if (chain["robot_link0"]) {
+        const rcal_transform_t t = read_transform(file, chain["robot_link0"], "chain.robot_link0");
+        rcal_model_t probe = cal.nominal;
+        probe.link[0] = t;
+        if (rcal_model_validate(&probe) != RCAL_OK) {
+            fail(file, chain["robot_link0"], "chain.robot_link0 is not a valid transform (rotation not orthonormal)");
+        }
+        cal.robot_link0 = t;
+    }
     return cal;
 }
 
@@ -255,6 +298,32 @@ void check_calibration_matches(const Calibration& cal, const Robot& robot, const
         throw InputError(cal_file + ": made for robot '" + cal.robot + "' (model hash " + model_hash_text(cal.model_hash) +
                          "), not for " + robot.source + " ('" + robot.name + "', " + model_hash_text(want) + ")");
     }
+}
+
+Calibration in_robot_frame(const Calibration& cal, const rcal_transform_t& robot_link0)
+{
+    if (std::memcmp(&robot_link0, &cal.nominal.link[0], sizeof(robot_link0)) == 0) {
+        Calibration same = cal;
+        same.robot_link0.reset();
+        return same;
+    }
+    // Everything in link 0 (base, and whatever the error model put before joint 1) is
+    // a rigid motion of the whole arm, which a fit in a registered frame cannot tell
+    // from that frame: in the robot's own frame, the calibrated frame 0 is taken where
+    // the nominal one is. (Left-multiplying by robot_link0 * inv(registered nominal
+    // link 0) instead would keep the registration's bias: the Kabsch fit of the
+    // nominal points absorbs part of the arm's errors, a rigid offset that depends on
+    // the calibration poses.)
+    Calibration out = cal;
+    out.nominal.link[0] = robot_link0;
+    out.calibrated.link[0] = robot_link0;
+    out.robot_link0.reset();
+    return out;
+}
+
+Calibration in_robot_frame(const Calibration& cal)
+{
+    return cal.robot_link0 ? in_robot_frame(cal, *cal.robot_link0) : cal;
 }
 
 std::string utc_now()

@@ -8,10 +8,14 @@
 
 namespace rcal {
 
-rcal_calibration_t calibration_record(const Calibration& cal, const Robot& robot, const std::string& cal_file)
+rcal_calibration_t calibration_record(const Calibration& cal_file_content, const Robot& robot,
+                                      const std::string& cal_file)
 {
-    check_calibration_matches(cal, robot, cal_file);
+    check_calibration_matches(cal_file_content, robot, cal_file);
     const rcal_model_t controller = nominal_chain(robot).compile();
+    // A fit that registered the measurement frame wrote both chains in that frame; the
+    // controller's targets are in the robot's own (its nominal chain's) frame.
+    const Calibration cal = in_robot_frame(cal_file_content, controller.link[0]);
     const uint32_t hash[2] = {static_cast<uint32_t>(cal.model_hash >> 32U),
                               static_cast<uint32_t>(cal.model_hash & 0xFFFFFFFFU)};
     rcal_calibration_t record;

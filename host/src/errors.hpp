@@ -4,6 +4,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
 
 namespace rcal {
 
@@ -24,9 +25,19 @@ public:
 };
 
 /// The computation failed (no convergence, unidentifiable parameters): exit 1.
+/// context: what is known about the failed computation, as the text of a JSON object
+/// ("" if nothing), which main() merges into the {"error": what} object it prints on
+/// stdout when the command was given --json (INTERFACE §4: one object on stdout).
 class ComputeError : public std::runtime_error {
 public:
-    explicit ComputeError(const std::string& what) : std::runtime_error(what) {}
+    explicit ComputeError(const std::string& what, std::string context = "")
+        : std::runtime_error(what), context_(std::move(context))
+    {
+    }
+    const std::string& context() const { return context_; }
+
+private:
+    std::string context_;
 };
 
 }  // namespace rcal

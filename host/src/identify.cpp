@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 
 #include "chain.hpp"
 #include "errors.hpp"
@@ -136,12 +137,22 @@ Identification identify(const Robot& robot, const Dataset& data, const IdentifyO
     }
     const int G = id.model.G;
     const size_t rows = static_cast<size_t>(G) * id.split.calibration.size();
-    if (rows < id.initial.size()) {
-        throw ComputeError("the data cannot identify " + std::to_string(id.initial.size()) + " parameters: " +
-                           std::to_string(id.split.calibration.size()) + " calibration poses give only " +
-                           std::to_string(rows) + " residual rows (G = " + std::to_string(G) + " each); give at least " +
-                           std::to_string((id.initial.size() + static_cast<size_t>(G) - 1) / static_cast<size_t>(G)) +
-                           " poses, or fewer parameters with --params");
+    if (rows <= id.initial.size()) {
+        // With no more rows than parameters the residual vanishes whatever the errors
+        // are: nothing is left to estimate the noise, so neither the values nor their
+        // std mean anything (and with fewer rows the values are not even determined).
+        std::vector<std::string> names;
+        for (const int k : id.initial) {
+            names.push_back(id.model.params[static_cast<size_t>(k)].name);
+        }
+        throw ComputeError("the data cannot identify the chosen parameters: " +
+                           std::to_string(id.split.calibration.size()) + " calibration poses give " +
+                           std::to_string(rows) + " residual rows (G = " + std::to_string(G) + " each) for " +
+                           std::to_string(id.initial.size()) + " parameters (" + joined(names) + "), " +
+                           (rows == id.initial.size() ? "no redundancy to estimate them and their std"
+                                                      : "too few to determine them") +
+                           "; give at least " + std::to_string(id.initial.size() / static_cast<size_t>(G) + 1) +
+                           " calibration poses, or fewer parameters with --params");
     }
 
     id.narrow_joints = joint_spread(id.robot, data, id.split.calibration);
@@ -212,10 +223,19 @@ std::string meaningless(const Identification& id, const size_t r)
     if (!f.report.success()) {
         return std::string(solver_name(f.solver)) + " did not converge: " + f.report.message;
     }
+    const CalibrationProblem p = id.problem_of(r);
+    if (f.resolution.dof <= 0) {
+        std::vector<std::string> names;
+        for (size_t j = 0; j < run.selected.size(); ++j) {
+            names.push_back(selected_name(p, static_cast<int>(j)));
+        }
+        return "the data cannot identify the chosen parameters: " + std::to_string(f.resolution.rows) +
+               " residual rows for " + std::to_string(run.selected.size()) + " parameters (" + joined(names) +
+               "), no redundancy to estimate them and their std; add poses or estimate fewer parameters (--params)";
+    }
     if (f.resolution.unresolved.empty()) {
         return "";
     }
-    const CalibrationProblem p = id.problem_of(r);
     std::string s = "the data cannot resolve ";
     for (size_t i = 0; i < f.resolution.unresolved.size(); ++i) {
         const int j = f.resolution.unresolved[i];
@@ -274,7 +294,7 @@ Calibration calibration_of(const Identification& id, const Robot& described, con
         const double sd = run.fit.resolution.std.size() > static_cast<Eigen::Index>(j)
                               ? run.fit.resolution.std[static_cast<Eigen::Index>(j)]
                               : 0.0;
-        c.std = std::isfinite(sd) ? sd * to_file : 0.0;
+        c.std = std::isfinite(sd) ? sd * to_file : std::numeric_limits<double>::quiet_NaN();
         c.unit = rotation ? described.units.angle : described.units.length;
         cal.parameters.push_back(c);
     }
@@ -282,6 +302,11 @@ Calibration calibration_of(const Identification& id, const Robot& described, con
     // both chains carry the frame as fitted.
     cal.nominal = nominal_chain(id.robot).compile();
     cal.calibrated = id.model.chain.compile(run.fit.delta);
+    if (id.registration.registered) {
+        // What a controller of the described robot needs to re-express both chains in
+        // its own frame (in_robot_frame).
+        cal.robot_link0 = nominal_chain(described).compile().link[0];
+    }
     return cal;
 }
 

@@ -199,9 +199,26 @@ void test_cmd_fit_meaningless_exits_1_and_writes_nothing(void**)
     const std::string calib = dir + "/none.yaml";
     Run r = rcal("fit " + std::string(kSeed5) + " " + dir + "/few.csv -o " + calib);
     assert_int_equal(r.status, 1);
-    assert_true(contains(r.err, "rcal: error: the data cannot identify 25 parameters"));
+    assert_true(contains(r.err, "rcal: error: the data cannot identify the chosen parameters: 4 calibration poses "
+                                "give 20 residual rows (G = 5 each) for 25 parameters (dalpha0, "));
     assert_true(r.out.empty());
     assert_false(exists(calib));
+    // As many rows as parameters: no redundancy, so no std (which a file would claim
+    // as exact zeros): exit 1, nothing written.
+    seed5_data("exact", 5);
+    r = rcal("fit " + std::string(kSeed5) + " " + dir + "/exact.csv -o " + calib);
+    assert_int_equal(r.status, 1);
+    assert_true(contains(r.err, "give 25 residual rows (G = 5 each) for 25 parameters"));
+    assert_true(contains(r.err, "no redundancy"));
+    assert_false(exists(calib));
+    // --json: still one object on stdout, with the error and what is known.
+    r = rcal("fit " + std::string(kSeed5) + " " + dir + "/exact.csv --json --solver linear");
+    assert_int_equal(r.status, 1);
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    assert_true(j.is_object());
+    assert_true(j["error"].get<std::string>().find("no redundancy") != std::string::npos);
+    assert_string_equal(j["solver"].get<std::string>().c_str(), "linear");
+    assert_string_equal(j["approach"].get<std::string>().c_str(), "modinc");
     // Joint 1 locked: parameters named.
     seed5_data("locked", 60);
     const rcal::Robot robot = rcal::load_robot(kSeed5);
@@ -215,6 +232,13 @@ void test_cmd_fit_meaningless_exits_1_and_writes_nothing(void**)
     assert_true(contains(r.err, "cannot resolve"));
     assert_true(contains(r.err, "joint 1 moves over 0"));
     assert_false(exists(calib));
+    r = rcal("fit " + std::string(kSeed5) + " " + dir + "/locked.csv --json");
+    assert_int_equal(r.status, 1);
+    const nlohmann::json k = nlohmann::json::parse(r.out);
+    assert_true(k["error"].get<std::string>().find("cannot resolve") != std::string::npos);
+    assert_string_equal(k["termination"].get<std::string>().c_str(), "converged");
+    assert_int_equal(k["poses"]["calibration"].get<int>(), 60);
+    assert_true(k["before"]["calibration"]["position_mm"]["mean"].get<double>() > 0.1);
     // A smaller set the same data can resolve.
     r = rcal("fit " + std::string(kSeed5) + " " + dir + "/locked.csv --params dq2,dq3,dq4,dq5,da2,dc5 -o " + calib);
     assert_int_equal(r.status, 0);

@@ -12,6 +12,8 @@
 #include <fstream>
 #include <random>
 
+#include <Eigen/Geometry>
+
 #include <Eigen/SVD>
 #include <sstream>
 #include <string>
@@ -23,7 +25,12 @@
 #include "csv.hpp"
 #include "errors.hpp"
 #include "geometry.hpp"
+#include "identify.hpp"
 #include "io.hpp"
+#include "key_file.hpp"
+#include "publish.hpp"
+#include "rcal/rcal.h"
+#include "simulate.hpp"
 #include "robot.hpp"
 #include "rcal_test.h"  // last: see its comment
 
@@ -198,6 +205,113 @@ void test_compensate_record_is_what_the_controller_accepts(void**)
     assert_true(threw);
 }
 
+// A fit that had to register the measurement frame (base: auto; the truth stands
+// 1.8 m and 120 deg away from the robot's own frame, as a laser tracker would) writes
+// its chains in that frame. Compensation and the published message must re-express
+// them in the robot's own frame, where the controller's nominal inverse kinematics
+// and its targets live: the controller's check accepts them, and the TRUE robot
+// (kTrue in its own frame, the host's Eigen product) reaches the nominal targets far
+// better than without the correction.
+void test_compensate_registered_fit_works_in_the_robot_frame(void**)
+{
+    std::string text = seed5_text();
+    const std::string from = "base: {xyz: [0, 0, 0], rpy: [0, 0, 0]}";
+    assert_true(text.find(from) != std::string::npos);
+    text.replace(text.find(from), from.size(), "base: auto");
+    const rcal::Robot robot = rcal::parse_robot(text, "seed5auto.yaml");
+    // Where the true arm sits on its base cannot be seen from tracker data in an
+    // unknown frame: the base errors and joint 1's offsets along and about its own axis
+    // (theta1, d1) move the whole arm rigidly, like the tracker's frame. The truth has
+    // the nominal values there; its other errors are those of kTrue.
+    std::string true_text = kTrue;
+    const std::string true_base = "base: {xyz: [0.5, 0.3, -0.2], rpy: [0.02, -0.01, 0.03]}";
+    const std::string true_joint1 = "theta: 0.03,  d: 252.4,";
+    assert_true(true_text.find(true_base) != std::string::npos);
+    assert_true(true_text.find(true_joint1) != std::string::npos);
+    true_text.replace(true_text.find(true_base), true_base.size(), from);
+    true_text.replace(true_text.find(true_joint1), true_joint1.size(), "theta: 0, d: 252,");
+    const rcal::Robot truth = rcal::parse_robot(true_text, "true.yaml");
+    const Eigen::Isometry3d G_T_robot = Eigen::Translation3d(1.2, -1.1, 0.8) *
+                                        Eigen::AngleAxisd(2.1, Eigen::Vector3d(0.1, -0.2, 1.0).normalized());
+    rcal_model_t truth_in_G = rcal::nominal_chain(truth).compile();
+    truth_in_G.link[0] = rcal::to_firmware(G_T_robot * rcal::from_firmware(truth_in_G.link[0]));
+    rcal::SimulationOptions so;
+    so.poses = 60;
+    so.seed = 11;
+    const rcal::Dataset data = rcal::simulate_poses(robot, truth_in_G, so);
+    const rcal::Identification id = rcal::identify(robot, data, rcal::IdentifyOptions{});
+    assert_true(id.registration.registered);
+    assert_string_equal(rcal::meaningless(id).c_str(), "");
+    // Through the file, as the commands see it.
+    const rcal::Calibration cal =
+        rcal::parse_calibration(rcal::format_calibration(rcal::calibration_of(id, robot)), "c.yaml");
+    assert_true(cal.robot_link0.has_value());
+    // The chains are in the tracker's frame: more than a metre from the robot's.
+    assert_true(std::hypot(cal.nominal.link[0].p[0], cal.nominal.link[0].p[1]) > 1.0);
+
+    const rcal_calibration_t record = rcal::calibration_record(cal, robot, "c.yaml");
+    static rcal_correction_data_t work;
+    rcal_correction_data_init(&work, &record.nominal);
+    const rcal::Chain promised_chain = rcal::nominal_chain(robot);
+    const rcal::Chain true_chain = rcal::nominal_chain(truth);
+    double before = 0.0;
+    double after = 0.0;
+    double worst_after = 0.0;
+    int n = 0;
+    for (const Eigen::VectorXd& q_d : targets(robot, 500)) {
+        const rcal::Compensated c = rcal::compensate(record, robot, q_d, work);
+        if (c.status != RCAL_OK) {
+            continue;
+        }
+        const Eigen::Vector3d promised = promised_chain.fk(rcal::joints_to_si(robot, q_d)).translation();
+        const double e0 = (true_chain.fk(rcal::joints_to_si(robot, q_d)).translation() - promised).norm();
+        const double e1 = (true_chain.fk(rcal::joints_to_si(robot, c.q)).translation() - promised).norm();
+        before += e0;
+        after += e1;
+        worst_after = std::max(worst_after, e1);
+        ++n;
+    }
+    assert_true(n >= 490);
+    before /= n;
+    after /= n;
+    std::printf("    registered fit, true robot in its own frame: mean error %.3f mm uncorrected, %.3f mm "
+                "corrected (max %.3f mm), %d targets\n",
+                1e3 * before, 1e3 * after, 1e3 * worst_after, n);
+    assert_true(before > 0.5e-3);
+    assert_true(after < 0.1 * before);
+
+    // publish: the message's chains are the robot-frame ones, which the firmware
+    // verifies and a slot for this robot's nominal chain installs.
+    const std::vector<uint8_t> key = rcal::parse_key("00112233445566778899aabbccddeeff", "key");
+    const std::vector<uint8_t> bytes =
+        rcal::signed_calibration(rcal::calibration_message(cal, 7, rcal::CorrectionBounds{}, "c.yaml"), key);
+    rcal_hmac_key_t k;
+    rcal_hmac_key_init(&k, key.data(), key.size());
+    static rcal_params_t got;
+    assert_int_equal(rcal_params_verify(&k, cal.model_hash, 0, bytes.data(), bytes.size(), &got), RCAL_OK);
+    assert_memory_equal(&got.nominal, &record.nominal, sizeof(got.nominal));
+    assert_memory_equal(&got.calibrated, &record.calibrated, sizeof(got.calibrated));
+    const rcal_model_t controller = rcal::nominal_chain(robot).compile();
+    const uint32_t hash[2] = {static_cast<uint32_t>(cal.model_hash >> 32U),
+                              static_cast<uint32_t>(cal.model_hash & 0xFFFFFFFFU)};
+    static rcal_slot_t slot;
+    assert_int_equal(rcal_slot_init(&slot, &controller, hash, nullptr), RCAL_OK);
+    static rcal_calibration_t installed;
+    rcal_calibration_init(&installed, &got.nominal, hash);
+    installed.calibrated = got.calibrated;
+    installed.task_dim = static_cast<uint32_t>(got.task_dims);
+    installed.sequence = 1;
+    assert_int_equal(rcal_slot_install(&slot, &installed), RCAL_OK);
+    // The file as fitted, sent without re-expression, is what a controller refused.
+    rcal::Calibration raw = cal;
+    raw.robot_link0.reset();
+    rcal_calibration_init(&installed, &raw.nominal, hash);
+    installed.calibrated = raw.calibrated;
+    installed.task_dim = 5;
+    installed.sequence = 2;
+    assert_int_equal(rcal_slot_install(&slot, &installed), RCAL_E_MISMATCH);
+}
+
 // --- the program ------------------------------------------------------------------
 
 std::string rcal_binary() { return repo_path("build/bin/rcal"); }
@@ -314,6 +428,7 @@ int main()
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_compensate_puts_true_robot_on_nominal_targets),
         cmocka_unit_test(test_compensate_record_is_what_the_controller_accepts),
+        cmocka_unit_test(test_compensate_registered_fit_works_in_the_robot_frame),
         cmocka_unit_test(test_compensate_program_matches_library_bit_for_bit),
         cmocka_unit_test(test_compensate_program_errors_name_file_and_write_nothing),
     };

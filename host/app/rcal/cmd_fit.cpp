@@ -452,7 +452,8 @@ int run(const std::vector<std::string>& argv)
         {"bound-length", true, "bound on every translation error, mm (default 50)"},
         {"bound-angle", true, "bound on every rotation error, deg (default 5)"},
         {"kalman-passes", true, "passes of the Kalman filter over the poses (default 1)"},
-        {"max-evaluations", true, "amoeba's evaluation cap (default 200000)"},
+        {"max-evaluations", true, "amoeba's evaluation cap over its restarts (default 2000 m^2 for m parameters, "
+                                  "at least 200000: 1250000 for 25)"},
         {"threads", true, "threads for the Jacobian assembly (default: every core)"},
         {"truth", true, "a calibration file with the true errors (simulated data): compared, and in the report"},
         {"o", true, "write the calibration file (only for a meaningful fit)"},
@@ -584,10 +585,33 @@ int run(const std::vector<std::string>& argv)
     }
     const double t_load = since(t_start);
 
-    const Identification id = identify(robot, data, o);
+    // With --json a failure still prints one object (main() adds "error"): what is known.
+    Json failure = {{"solver", solver_name(o.solvers[0])},
+                    {"approach", approach_name(o.approach)},
+                    {"mode", mode_name(o.mode)},
+                    {"robot", robot.name}};
+    const Identification id = [&]() {
+        try {
+            return identify(robot, data, o);
+        } catch (const ComputeError& e) {
+            throw ComputeError(e.what(), failure.dump());
+        }
+    }();
     const std::string why = meaningless(id, 0);
     if (!why.empty()) {
-        throw ComputeError(why);
+        const FitResult& f = id.runs[0].fit;
+        failure["seconds"] = id.runs[0].seconds;
+        failure["iterations"] = f.report.iterations;
+        failure["evaluations"] = f.report.evaluations;
+        failure["termination"] = termination_name(f.report.termination);
+        failure["message"] = f.report.message;
+        failure["G"] = id.model.G;
+        failure["eiv"] = id.eiv;
+        failure["dof"] = f.resolution.dof;
+        failure["condition"] = number(f.resolution.condition);
+        failure["poses"] = {{"calibration", id.split.calibration.size()}, {"control", id.split.control.size()}};
+        failure["before"] = sets_json(id.before);
+        throw ComputeError(why, failure.dump());
     }
     const Clock::time_point t_out = Clock::now();
     const std::vector<std::string> warnings = all_warnings(id);
@@ -599,6 +623,9 @@ int run(const std::vector<std::string>& argv)
     if (report_dir) {
         make_directory(*report_dir);
         write_file_atomic(*report_dir + "/report.json", report_json(id, data, robot, truth_ptr, warnings).dump(1) + "\n");
+    }
+    if (report_dir) {
+        render_report(*report_dir);  // before the output: a failure must not follow a JSON object
     }
     const double t_output = since(t_out);
     if (json) {
@@ -659,9 +686,6 @@ int run(const std::vector<std::string>& argv)
                      "analysis %.2f, statistics %.2f, output %.2f; total %.2f\n",
                      t_load * 1e3, s.registration * 1e3, s.model * 1e3, s.assembly * 1e3, s.solve * 1e3,
                      s.analysis * 1e3, s.statistics * 1e3, t_output * 1e3, since(t_start) * 1e3);
-    }
-    if (report_dir) {
-        render_report(*report_dir);
     }
     return 0;
 }

@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "command.hpp"
 #include "errors.hpp"
 #include "rcal/rcal.h"
@@ -22,6 +24,22 @@ std::vector<Command>& commands()
 }  // namespace rcal
 
 namespace {
+
+// INTERFACE §4: with --json, one object on stdout even when the computation fails.
+void print_error_json(const rcal::ComputeError& e)
+{
+    nlohmann::ordered_json j;
+    j["error"] = e.what();
+    if (!e.context().empty()) {
+        const nlohmann::ordered_json context = nlohmann::ordered_json::parse(e.context(), nullptr, false);
+        if (context.is_object()) {
+            for (const auto& kv : context.items()) {
+                j[kv.key()] = kv.value();
+            }
+        }
+    }
+    std::cout << j.dump(2) << "\n";
+}
 
 void print_help()
 {
@@ -70,6 +88,9 @@ int main(int argc, char** argv)
             return 2;
         } catch (const rcal::ComputeError& e) {
             std::cerr << "rcal: error: " << e.what() << "\n";
+            if (std::find(args.begin() + 1, args.end(), "--json") != args.end()) {
+                print_error_json(e);
+            }
             return 1;
         } catch (const std::exception& e) {
             std::cerr << "rcal: error: internal: " << e.what() << "\n";
