@@ -26,11 +26,26 @@ namespace {
 using Clock = std::chrono::steady_clock;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr int kDefaultEvaluations = 200000;
+/// amoeba's default evaluation cap: Nelder-Mead's cost grows about with the square of
+/// the dimension, so kEvaluationsPerSquare * m^2 for m parameters, at least
+/// kMinEvaluations (1.25 million for the chapter's 25; its 81-pose dime case converges
+/// in 45 000 to 140 000 evaluations, 1.5-5 s, over seeds 1-8 here).
+constexpr int kMinEvaluations = 200000;
+constexpr int kEvaluationsPerSquare = 2000;
 /// SPQR's default rank tolerance (20 (m + n) eps max column norm) for the linear steps.
 constexpr double kSpqrDefaultTolerance = -2.0;
 
 double since(const Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+}  // namespace
+
+int default_evaluations(const int parameters)
+{
+    const long long scaled = static_cast<long long>(kEvaluationsPerSquare) * parameters * parameters;
+    return static_cast<int>(std::min<long long>(std::max<long long>(scaled, kMinEvaluations), 100000000LL));
+}
+
+namespace {
 
 std::string fmt(const char* f, const double v)
 {
@@ -233,7 +248,7 @@ void run_amoeba(const CalibrationProblem& p, const FitOptions& o, FitResult& out
     no.xtol_rel = 0.0;
     no.xtol_abs = 1e-9;  // scaled: 1 pm, 1 nrad
     no.ftol_rel = 1e-13;
-    const int budget = o.max_evaluations > 0 ? o.max_evaluations : kDefaultEvaluations;
+    const int budget = o.max_evaluations > 0 ? o.max_evaluations : default_evaluations(m);
     Eigen::VectorXd best = layout.start;
     double fbest = kInf;
     SolveReport& rep = out.report;

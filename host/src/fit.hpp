@@ -67,7 +67,7 @@ struct FitOptions {
     int threads = 0;              ///< threads of the Jacobian assembly (0: every core)
     bool verbose = false;         ///< Ipopt's own log on stderr
     int max_iterations = 100;     ///< ipopt and linear
-    int max_evaluations = 0;      ///< amoeba's cap over all restarts (0: 200000)
+    int max_evaluations = 0;      ///< amoeba's cap over all restarts (0: default_evaluations)
     int kalman_passes = 1;
     /// Called after every iteration (amoeba: every 2000 evaluations; kalman: every
     /// 1000 poses); return false to stop the run.
@@ -155,5 +155,9 @@ struct SelectionResult {
 /// ComputeError if the starting set's fit is not meaningful (naming the reason).
 SelectionResult forward_select(const CalibrationProblem& problem, const std::vector<int>& candidates,
                                const FitOptions& options, double min_gain = 0.05);
+
+/// amoeba's default evaluation cap for m parameters: 2000 m^2, at least 200 000 (and at
+/// most 10^8): 1.25 million for 25.
+int default_evaluations(int parameters);
 
 }  // namespace rcal
