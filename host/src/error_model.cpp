@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cassert>
 #include <cmath>
+#include <map>
 #include <set>
 #include <string>
 
@@ -169,37 +170,99 @@ Robot perturbed(const Robot& robot, const int level)
     return r;
 }
 
-// Names the parameters this geometry loses (Sec. 9 says what is redundant; this says
-// what is redundant only here): those the same approach keeps for the robot moved off
-// its special geometry but not for the robot as described.
-std::vector<std::string> deficient_names(const Robot& robot, const Approach a, const Candidates& c,
-                                         const ColumnElimination& e, const int N)
+// The complete set of this approach for the robot moved slightly off its special
+// geometry (tool point, then tool orientation, then everything): its candidates and
+// elimination (with relations), or false if no such move gives rank N.
+bool generic_model(const Robot& robot, const Approach a, const int N, Candidates* cm, ColumnElimination* em)
 {
-    const std::set<std::string> here = kept_names(c, e);
-    std::vector<std::string> out;
-    for (int level = 1; level <= 3 && out.empty(); ++level) {
+    for (int level = 1; level <= 3; ++level) {
         const Robot moved = perturbed(robot, level);
-        const Candidates cm = candidates(moved, a);
-        const ColumnElimination em = run(cm, moved, robot.G());
-        if (em.rank < N) {
+        *cm = candidates(moved, a);
+        *em = run(*cm, moved, robot.G(), true);
+        if (em->rank >= N) {
+            return true;
+        }
+    }
+    return false;
+}
+
+// Where this geometry loses parameters (Sec. 9 says what is redundant; this says what
+// is redundant only here): the elimination is rerun with the generic complete set
+// first, in its usual order, then the other candidates, so the members of the
+// complete set dropped are exactly those this geometry cannot tell from the ones kept
+// before them, each with its relation to them (or without effect). When another
+// candidate is kept (a parameter the complete set did not need but this geometry
+// does), it takes the place of the dropped member that weighs most in its generic
+// relation: that pair goes to *replaced, and *lost gets the others, N - rank names.
+// c.order is rewritten to that order.
+ColumnElimination deficient_elimination(const Robot& robot, const Approach a, Candidates& c, const int G, const int N,
+                                        const bool relations, std::vector<std::string>* lost,
+                                        std::vector<std::pair<std::string, std::string>>* replaced)
+{
+    Candidates cm;
+    ColumnElimination em;
+    const bool found = generic_model(robot, a, N, &cm, &em);
+    const std::set<std::string> generic = found ? kept_names(cm, em) : std::set<std::string>();
+    if (found) {
+        std::vector<int> first;
+        std::vector<int> rest;
+        for (const int k : c.order) {
+            (generic.count(c.params[static_cast<size_t>(k)].name) != 0 ? first : rest).push_back(k);
+        }
+        first.insert(first.end(), rest.begin(), rest.end());
+        c.order = first;
+    }
+    const ColumnElimination e = run(c, robot, G, relations);
+    lost->clear();
+    replaced->clear();
+    for (const int k : c.order) {
+        const std::string& name = c.params[static_cast<size_t>(k)].name;
+        if (e.dead[static_cast<size_t>(k)] && (!found || generic.count(name) != 0)) {
+            lost->push_back(name);
+        }
+    }
+    if (!found) {
+        // No generic reference: the last N - rank candidates the elimination dropped.
+        const size_t deficit = static_cast<size_t>(std::max(N - e.rank, 0));
+        lost->erase(lost->begin(), lost->end() - static_cast<std::ptrdiff_t>(std::min(deficit, lost->size())));
+        return e;
+    }
+    for (const int k : c.order) {
+        const std::string& name = c.params[static_cast<size_t>(k)].name;
+        if (e.dead[static_cast<size_t>(k)] || generic.count(name) != 0) {
             continue;
         }
-        for (size_t k = 0; k < cm.params.size(); ++k) {
-            if (!em.dead[k] && here.count(cm.params[k].name) == 0) {
-                out.push_back(cm.params[k].name);
+        // A substitute: in the generic geometry its column is a combination of the
+        // complete set's; the dropped member with the largest normalised share is the
+        // one it stands in for.
+        size_t s = 0;
+        while (s < cm.params.size() && cm.params[s].name != name) {
+            ++s;
+        }
+        double best = 0.0;
+        auto best_it = lost->end();
+        for (const RelationTerm& t : s < cm.params.size() ? em.relation[s] : std::vector<RelationTerm>()) {
+            const std::string& member = cm.params[static_cast<size_t>(t.param)].name;
+            const auto it = std::find(lost->begin(), lost->end(), member);
+            const double w = std::abs(t.coefficient) * em.column_norm[static_cast<size_t>(t.param)];
+            // A member without effect here is lost whatever else is kept.
+            bool effect = false;
+            for (size_t h = 0; h < c.params.size() && it != lost->end(); ++h) {
+                effect = effect || (c.params[h].name == member && e.column_norm[h] > 0.0);
+            }
+            if (it != lost->end() && effect && w > best) {
+                best = w;
+                best_it = it;
             }
         }
-    }
-    if (out.empty()) {
-        // No generic reference: name the last candidates the elimination dropped.
-        const int lost = N - e.rank;
-        for (auto it = c.order.rbegin(); it != c.order.rend() && static_cast<int>(out.size()) < lost; ++it) {
-            if (e.dead[static_cast<size_t>(*it)]) {
-                out.insert(out.begin(), c.params[static_cast<size_t>(*it)].name);
-            }
+        if (best_it != lost->end()) {
+            replaced->emplace_back(*best_it, name);
+            lost->erase(best_it);
+        } else {
+            replaced->emplace_back("", name);  // kept, standing in for no one in particular
         }
     }
-    return out;
+    return e;
 }
 
 // External parameters (Eq. 13): those in the span of a rigid motion of the base
@@ -250,19 +313,25 @@ ErrorModel build_error_model(const Robot& robot, const Approach approach, const 
     m.G = robot.G();
     m.N = 4 * m.R + 2 * m.P + m.G;
 
-    const Candidates c = candidates(robot, approach);
-    const ColumnElimination e = run(c, robot, m.G, full);
+    Candidates c = candidates(robot, approach);
+    ColumnElimination e = run(c, robot, m.G, full);
     if (e.rank > m.N) {
         throw ComputeError(std::string(approach_name(approach)) + ": internal: " + std::to_string(e.rank) +
                            " independent parameters found for " + robot.name + ", more than N = " +
                            std::to_string(m.N));
     }
+    if (e.rank < m.N) {
+        e = deficient_elimination(robot, approach, c, m.G, m.N, full, &m.deficient, &m.replaced);
+    }
     // What the full pose would show tells redundancy from partial measurement.
     const ColumnElimination e6 = m.G < 6 && full ? run(c, robot, 6) : e;
-    if (e.rank < m.N) {
-        m.deficient = deficient_names(robot, approach, c, e, m.N);
+    std::set<std::string> lost(m.deficient.begin(), m.deficient.end());
+    std::map<std::string, std::string> replaced_by;
+    for (const auto& r : m.replaced) {
+        if (!r.first.empty()) {
+            replaced_by[r.first] = r.second;
+        }
     }
-    const std::set<std::string> lost(m.deficient.begin(), m.deficient.end());
 
     m.chain = c.chain;
     std::vector<int> index(c.params.size(), -1);
@@ -291,6 +360,8 @@ ErrorModel build_error_model(const Robot& robot, const Approach approach, const 
         const bool no_effect = e.column_norm[k] == 0.0 || (full && e.relation[k].empty());
         if (lost.count(x.name) != 0) {
             x.reason = "not identifiable in this geometry";
+        } else if (replaced_by.count(x.name) != 0) {
+            x.reason = "replaced by " + replaced_by[x.name] + " in this geometry";
         } else if (full && (!e6.dead[k] || (no_effect && e6.column_norm[k] > 0.0 && m.G < 6))) {
             x.reason = "not seen with G = " + std::to_string(m.G);
         } else if (no_effect) {

@@ -39,6 +39,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -120,11 +121,17 @@ struct ErrorModel {
     /// The kept MCPC set in chain order: N of them, fewer if geometry-deficient.
     std::vector<Parameter> params;
     std::vector<Elimination> eliminated;  ///< the candidates dropped, in chain order
-    /// Non-empty exactly when params.size() < N: the parameters that the same approach
-    /// keeps for this robot moved slightly off its special geometry (tool point, then
-    /// tool orientation, then everything) but cannot identify here. There may be more
-    /// names than N - params.size() (another candidate can take part of their role).
+    /// Non-empty exactly when params.size() < N: the parameters of the complete set the
+    /// same approach keeps for this robot moved slightly off its special geometry (tool
+    /// point, then tool orientation, then everything) that cannot be identified here.
+    /// The elimination then takes that complete set first, so these are exactly the
+    /// ones dropped from it, N - params.size() names (see replaced), each in eliminated
+    /// with its relation to the kept ones.
     std::vector<std::string> deficient;
+    /// Candidates outside that complete set that this geometry keeps: (the dropped
+    /// member whose role it takes over, not counted in deficient, or "" when none can be
+    /// singled out, and then deficient has one name more; the candidate kept).
+    std::vector<std::pair<std::string, std::string>> replaced;
     Identifiability identifiability;
 
     int N_internal_eq13() const { return 4 * R + 2 * P - 6; }  ///< Eq. 13's count

@@ -18,12 +18,12 @@
 #include "rcal/rcal.h"
 #include "random.hpp"
 #include "robot.hpp"
+#include "rcal_test_ur10.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {
 
 const char* const kRobots = "tests/data/robots/";
-const char* const kUr10 = "/work/shared/datasets/ur10-leica/robot.yaml";
 const double kPi = 3.14159265358979323846;
 
 rcal::Robot robot(const std::string& name) { return rcal::load_robot(std::string(kRobots) + name + ".yaml"); }
@@ -299,11 +299,11 @@ void test_model_family_every_approach_and_g(void**)
     for (const Arm& arm : arms) {
         rcal::Robot base;
         if (std::string(arm.file) == "ur10") {
-            if (!std::ifstream(kUr10).good()) {
-                print_message("skipping the UR10 of %s: not present\n", kUr10);
-                continue;
+            const std::string dir = rcal_test::ur10_dir();
+            if (dir.empty()) {
+                fail_msg("%s", rcal_test::ur10_absent_message().c_str());
             }
-            base = rcal::load_robot(kUr10);
+            base = rcal::load_robot(dir + "/robot.yaml");
         } else {
             base = robot(arm.file);
         }
@@ -367,7 +367,14 @@ void test_model_deficient_geometry_is_reported(void**)
         assert_int_equal(m.N, 17);
         assert_int_equal(m.params.size(), 15);
         assert_int_equal(m.identifiability.rank, 15);
-        assert_true(m.deficient.size() >= 2);
+        // Exactly the deficit, except one name per kept candidate that stands in for no
+        // dropped one in particular (then it is named as kept in replaced).
+        size_t unassigned = 0;
+        for (const auto& sub : m.replaced) {
+            unassigned += sub.first.empty() ? 1U : 0U;
+            assert_true(names(m).count(sub.second) == 1);
+        }
+        assert_int_equal(m.deficient.size(), 2 + unassigned);
         for (const std::string& d : m.deficient) {
             assert_true(names(m).count(d) == 0);
             const rcal::Elimination* e = eliminated(m, d);

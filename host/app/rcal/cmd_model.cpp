@@ -1,6 +1,7 @@
 // rcal model: the MCPC error-parameter set of a robot description by one of the three
 // approaches of the reference chapter (Sec. 4-10), with the eliminated candidates and
 // the external/internal split (INTERFACE §3-4).
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
@@ -69,29 +70,40 @@ ParamKind kind_by_name(const ErrorModel& m, const std::string& name)
     return ParamKind::Rotation;
 }
 
-// "dbeta1 = dq1", "db2 = 0.179 deg/mm dq2 - 0.179 deg/mm dq3": in file units, one unit
-// of the eliminated parameter acts as the combination of the kept ones.
-std::string relation_text(const Robot& robot, const ErrorModel& m, const Elimination& e)
+// The unit of a relation's coefficient: kept-parameter unit per eliminated-parameter
+// unit ("deg/mm"), "" when both are the same kind (a pure number).
+std::string coefficient_unit(const std::string& kept, const std::string& eliminated)
+{
+    return kept == eliminated ? "" : kept + "/" + eliminated;
+}
+
+// A relation between identification-Jacobian columns (Sec. 9), not between parameter
+// values: "J(db2) = 0.179 deg/mm J(dq2) - 0.179 deg/mm J(dq3)" says the tool moves
+// under 1 mm of db2 exactly as under 0.179 deg of dq2 together with -0.179 deg of dq3,
+// so the data cannot tell them apart. J(x) is the tool motion per unit of x, so each
+// coefficient carries kept-unit per eliminated-unit and both sides balance. file units
+// true: coefficients in the robot file's units (the table), else SI (rad/m).
+std::string relation_text(const Robot& robot, const ErrorModel& m, const Elimination& e, const bool file_units)
 {
     if (e.redundant_with.empty()) {
         return "";
     }
-    std::string s = e.name + " =";
+    std::string s = "J(" + e.name + ") =";
     for (size_t k = 0; k < e.redundant_with.size(); ++k) {
         const ParamKind kept = kind_by_name(m, e.redundant_with[k]);
-        const double c = e.coefficients[k] * to_file(robot, kept) / to_file(robot, e.kind);
+        const double c =
+            file_units ? e.coefficients[k] * to_file(robot, kept) / to_file(robot, e.kind) : e.coefficients[k];
         const bool first = k == 0;
         s += (c < 0) ? (first ? " -" : " - ") : (first ? " " : " + ");
         const double a = std::abs(c);
-        if (e.kind == kept && std::abs(a - 1.0) < 1e-9) {
-            s += e.redundant_with[k];
+        const std::string u = coefficient_unit(file_units ? unit(robot, kept) : (kept == ParamKind::Rotation ? "rad" : "m"),
+                                               file_units ? unit(robot, e.kind)
+                                                          : (e.kind == ParamKind::Rotation ? "rad" : "m"));
+        if (u.empty() && std::abs(a - 1.0) < 1e-9) {
+            s += "J(" + e.redundant_with[k] + ")";
             continue;
         }
-        s += fmt("%.6g", a);
-        if (e.kind != kept) {
-            s += " " + unit(robot, kept) + "/" + unit(robot, e.kind);
-        }
-        s += " " + e.redundant_with[k];
+        s += fmt("%.6g", a) + (u.empty() ? "" : " " + u) + " J(" + e.redundant_with[k] + ")";
     }
     return s;
 }
@@ -112,8 +124,9 @@ int run(const std::vector<std::string>& argv)
             "edh (Extended D&H, Sec. 5), inc (Incremental, Sec. 6) or modinc (Modified\n"
             "Incremental with explicit joint offsets, Sec. 8). Each parameter has its kind,\n"
             "frame, nominal value (robot units) and class (external / internal, Eq. 13). The\n"
-            "candidates eliminated as redundant (Sec. 9) are listed with the combination of\n"
-            "kept parameters one unit of each acts as (Table 2's relations). Minimality is\n"
+            "candidates eliminated as redundant (Sec. 9) are listed with the relation of their\n"
+            "identification-Jacobian columns to the kept ones (Table 2's relations): J(db2) =\n"
+            "0.2 deg/mm J(dq2) says 1 mm of db2 moves the tool as 0.2 deg of dq2 does. Minimality is\n"
             "proved numerically: a rank-revealing QR of the identification Jacobian over 96\n"
             "deterministic configurations within the joint limits; the condition number shown\n"
             "is that of the column-normalised Jacobian. --internal lists only the parameters\n"
@@ -134,7 +147,16 @@ int run(const std::vector<std::string>& argv)
     if (!m.deficient.empty()) {
         std::string names;
         for (const std::string& d : m.deficient) {
-            names += (names.empty() ? "" : ", ") + d;
+            names += names.empty() ? "" : "; ";
+            const auto e = std::find_if(m.eliminated.begin(), m.eliminated.end(),
+                                        [&d](const Elimination& x) { return x.name == d; });
+            const std::string rel = e == m.eliminated.end() ? "" : relation_text(robot, m, *e, true);
+            names += d + (rel.empty() ? " (no effect on the measured coordinates)" : " (" + rel + ")");
+        }
+        for (const auto& r : m.replaced) {
+            names += r.first.empty()
+                         ? "; " + r.second + ", not needed in general, is estimated here in their stead"
+                         : "; " + r.first + " is confounded here and " + r.second + " is estimated in its place";
         }
         std::cerr << "rcal: warning: " << robot.name << " identifies " << m.params.size() << " of the " << m.N
                   << " parameters in this geometry (G = " << m.G << "); not identifiable here: " << names << "\n";
@@ -170,12 +192,24 @@ int run(const std::vector<std::string>& argv)
         }
         j["eliminated"] = nlohmann::ordered_json::array();
         for (const Elimination& e : m.eliminated) {
+            std::vector<std::string> units;
+            for (const std::string& w : e.redundant_with) {
+                units.push_back(coefficient_unit(kind_by_name(m, w) == ParamKind::Rotation ? "rad" : "m",
+                                                 e.kind == ParamKind::Rotation ? "rad" : "m"));
+            }
             j["eliminated"].push_back({{"name", e.name},
                                        {"redundant_with", e.redundant_with},
                                        {"coefficients", e.coefficients},
+                                       {"coefficient_units", units},
+                                       {"relation", relation_text(robot, m, e, true)},
                                        {"reason", e.reason}});
         }
         j["deficient"] = m.deficient;
+        j["replaced"] = nlohmann::ordered_json::array();
+        for (const auto& r : m.replaced) {
+            j["replaced"].push_back({{"name", r.first.empty() ? nlohmann::ordered_json(nullptr) : nlohmann::ordered_json(r.first)},
+                                     {"by", r.second}});
+        }
         std::cout << j.dump(2) << "\n";
         return 0;
     }
@@ -213,9 +247,11 @@ int run(const std::vector<std::string>& argv)
         out << line;
     }
     if (!m.eliminated.empty()) {
-        out << "\neliminated (" << m.eliminated.size() << "):\n";
+        out << "\neliminated (" << m.eliminated.size() << "); J(x) is the tool motion per unit of x (its column of\n"
+               "the identification Jacobian), so J(db2) = 0.2 deg/mm J(dq2) says 1 mm of db2 moves the tool as\n"
+               "0.2 deg of dq2 does:\n";
         for (const Elimination& e : m.eliminated) {
-            const std::string rel = relation_text(robot, m, e);
+            const std::string rel = relation_text(robot, m, e, true);
             std::snprintf(line, sizeof(line), "  %-9s %-34s ", e.name.c_str(), e.reason.c_str());
             std::string text = line + rel;
             text.erase(text.find_last_not_of(' ') + 1);
