@@ -44,12 +44,26 @@ void rcal_calibration_init(rcal_calibration_t* const cal, const rcal_model_t* co
     cal->nominal = *robot;
     cal->calibrated = *robot;
     cal->task_dim = 6U;
-    cal->sequence = 0U;
+    cal->sequence[0] = 0U;
+    cal->sequence[1] = 0U;
     cal->model_hash[0] = model_hash[0];
     cal->model_hash[1] = model_hash[1];
     for (uint32_t i = 0U; i < (uint32_t)RCAL_MAX_JOINTS; ++i) {
         cal->max_correction[i] = (i < robot->joint_count) ? default_bound(robot->joint_type[i]) : RCAL_REAL_C(0.0);
     }
+}
+
+uint64_t rcal_calibration_get_sequence(const rcal_calibration_t* const cal)
+{
+    RCAL_ASSERT(cal != NULL);
+    return ((uint64_t)cal->sequence[0] << 32) | (uint64_t)cal->sequence[1];
+}
+
+void rcal_calibration_set_sequence(rcal_calibration_t* const cal, const uint64_t sequence)
+{
+    RCAL_ASSERT(cal != NULL);
+    cal->sequence[0] = (uint32_t)(sequence >> 32);
+    cal->sequence[1] = (uint32_t)(sequence & 0xFFFFFFFFU);
 }
 
 static int same_joints(const rcal_model_t* const a, const rcal_model_t* const b)
@@ -80,19 +94,6 @@ static int same_chain(const rcal_model_t* const a, const rcal_model_t* const b)
         }
     }
     return 1;
-}
-
-/* |D.p| = |R_n^T (p_c - p_n)| = |p_c - p_n|, and the angle of D.R = R_n^T R_c has
- * cos = (trace(R_n^T R_c) - 1) / 2 = (sum of R_n .* R_c - 1) / 2: no product needed. */
-static int link_within(const rcal_transform_t* const n, const rcal_transform_t* const c, const rcal_real_t max_t2,
-                       const rcal_real_t min_cos)
-{
-    const rcal_real_t d[3] = {c->p[0] - n->p[0], c->p[1] - n->p[1], c->p[2] - n->p[2]};
-    rcal_real_t trace = RCAL_REAL_C(0.0);
-    for (int k = 0; k < 9; ++k) {
-        trace += n->R[k] * c->R[k];
-    }
-    return (vec3_dot(d, d) <= max_t2) && (RCAL_REAL_C(0.5) * (trace - RCAL_REAL_C(1.0)) >= min_cos);
 }
 
 rcal_status_t rcal_calibration_validate(const rcal_calibration_t* const cal, const rcal_model_t* const robot,
@@ -129,12 +130,8 @@ rcal_status_t rcal_calibration_validate(const rcal_calibration_t* const cal, con
     if (!same_chain(&cal->nominal, robot)) {
         return RCAL_E_MISMATCH;
     }
-    const rcal_real_t max_t2 = limits->max_link_translation * limits->max_link_translation;
-    const rcal_real_t min_cos = RCAL_COS(limits->max_link_rotation);
-    for (uint32_t i = 0U; i <= n; ++i) {
-        if (!link_within(&cal->nominal.link[i], &cal->calibrated.link[i], max_t2, min_cos)) {
-            return RCAL_E_BOUNDS;
-        }
+    if (!chain_within(&cal->nominal, &cal->calibrated, limits->max_link_translation, limits->max_link_rotation)) {
+        return RCAL_E_BOUNDS;
     }
     for (uint32_t i = 0U; i < n; ++i) {
         const rcal_real_t ceiling = (robot->joint_type[i] == (uint8_t)RCAL_JOINT_REVOLUTE)

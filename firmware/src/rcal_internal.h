@@ -150,4 +150,29 @@ static inline void transform_mul(const rcal_transform_t* const restrict a, const
     }
 }
 
+/* Whether every link i = 0..joint_count of calibrated is within max_translation [m]
+ * and max_rotation [rad] of the same link of nominal: D = nominal.link[i]^-1 *
+ * calibrated.link[i] has |D.p| = |R_n^T (p_c - p_n)| = |p_c - p_n|, and the angle of
+ * D.R = R_n^T R_c has cos = (trace(R_n^T R_c) - 1) / 2 = (sum of R_n .* R_c - 1) / 2:
+ * no product needed. About 30 flops per link and one cos. */
+static inline int chain_within(const rcal_model_t* const nominal, const rcal_model_t* const calibrated,
+                               const rcal_real_t max_translation, const rcal_real_t max_rotation)
+{
+    const rcal_real_t max_t2 = max_translation * max_translation;
+    const rcal_real_t min_cos = RCAL_COS(max_rotation);
+    for (uint32_t i = 0U; i <= nominal->joint_count; ++i) {
+        const rcal_transform_t* const n = &nominal->link[i];
+        const rcal_transform_t* const c = &calibrated->link[i];
+        const rcal_real_t d[3] = {c->p[0] - n->p[0], c->p[1] - n->p[1], c->p[2] - n->p[2]};
+        rcal_real_t trace = RCAL_REAL_C(0.0);
+        for (int k = 0; k < 9; ++k) {
+            trace += n->R[k] * c->R[k];
+        }
+        if (!(vec3_dot(d, d) <= max_t2) || !(RCAL_REAL_C(0.5) * (trace - RCAL_REAL_C(1.0)) >= min_cos)) {
+            return 0;
+        }
+    }
+    return 1;
+}
+
 #endif /* RCAL_INTERNAL_H */

@@ -81,8 +81,9 @@ rcal_status_t rcal_slot_install(rcal_slot_t* const slot, const rcal_calibration_
     const uint32_t state = rcal_port_load_acquire(&slot->state);
     const uint32_t active = state & ACTIVE_BIT;
     /* Only this (the single writer's) thread ever writes a buffer, and never the
-     * active one, so reading the active record's sequence here races with nothing. */
-    if (cal->sequence <= slot->buffer[active].sequence) {
+     * active one, so reading the active record's sequence here races with nothing.
+     * Both halves are compared as one 64-bit number: plain integers, no atomics. */
+    if (rcal_calibration_get_sequence(cal) <= rcal_calibration_get_sequence(&slot->buffer[active])) {
         return finish(slot, RCAL_E_STALE);
     }
     const uint32_t spare = active ^ 1U;
@@ -111,11 +112,12 @@ void rcal_slot_release(rcal_slot_t* const slot, const rcal_calibration_t* const 
     (void)rcal_port_fetch_sub_release(&slot->state, hold_of(index));
 }
 
-void rcal_slot_identity(rcal_slot_t* const slot, uint32_t* const sequence, uint32_t model_hash[2])
+void rcal_slot_identity(rcal_slot_t* const slot, uint64_t* const sequence, uint32_t model_hash[2])
 {
     RCAL_ASSERT((sequence != NULL) && (model_hash != NULL));
     const rcal_calibration_t* const cal = rcal_slot_acquire(slot);
-    *sequence = cal->sequence;
+    /* Both halves come from the one held record, so they belong together. */
+    *sequence = rcal_calibration_get_sequence(cal);
     model_hash[0] = cal->model_hash[0];
     model_hash[1] = cal->model_hash[1];
     rcal_slot_release(slot, cal);

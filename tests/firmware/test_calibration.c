@@ -104,7 +104,9 @@ static void test_calibration_init_is_valid_identity(void** state)
     assert_memory_equal(&cal.nominal, &fixture.robot, sizeof(fixture.robot));
     assert_memory_equal(&cal.calibrated, &fixture.robot, sizeof(fixture.robot));
     assert_int_equal(cal.task_dim, 6);
-    assert_int_equal(cal.sequence, 0);
+    assert_int_equal(cal.sequence[0], 0);
+    assert_int_equal(cal.sequence[1], 0);
+    assert_true(rcal_calibration_get_sequence(&cal) == 0U);
     assert_int_equal(cal.model_hash[0], hash[0]);
     assert_int_equal(cal.model_hash[1], hash[1]);
     for (int i = 0; i < 6; ++i) {

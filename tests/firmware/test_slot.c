@@ -68,10 +68,10 @@ static void expect_active(const rcal_calibration_t* want)
     assert_non_null(cal);
     assert_memory_equal(cal, want, sizeof(*want));
     rcal_slot_release(&fixture.slot, cal);
-    uint32_t sequence = 0xFFFFFFFFU;
+    uint64_t sequence = UINT64_MAX;
     uint32_t h[2] = {0U, 0U};
     rcal_slot_identity(&fixture.slot, &sequence, h);
-    assert_int_equal(sequence, want->sequence);
+    assert_true(sequence == rcal_calibration_get_sequence(want));
     assert_int_equal(h[0], want->model_hash[0]);
     assert_int_equal(h[1], want->model_hash[1]);
 }
@@ -119,13 +119,13 @@ static void test_slot_init_rejects_bad_robot_and_limits(void** state)
 static void test_slot_install_makes_record_active(void** state)
 {
     (void)state;
-    fixture.a.sequence = 1U;
+    rcal_calibration_set_sequence(&fixture.a, 1U);
     assert_int_equal(rcal_slot_install(&fixture.slot, &fixture.a), RCAL_OK);
     expect_active(&fixture.a);
-    fixture.b.sequence = 7U;
+    rcal_calibration_set_sequence(&fixture.b, 7U);
     assert_int_equal(rcal_slot_install(&fixture.slot, &fixture.b), RCAL_OK);
     expect_active(&fixture.b);
-    fixture.a.sequence = 8U;
+    rcal_calibration_set_sequence(&fixture.a, 8U);
     assert_int_equal(rcal_slot_install(&fixture.slot, &fixture.a), RCAL_OK);
     expect_active(&fixture.a);
     assert_int_equal(fixture.slot.counters.installed, 3);
@@ -153,62 +153,94 @@ static rcal_status_t install_rejected(const rcal_calibration_t* bad)
 static void test_slot_rejects_bad_calibrations_and_keeps_active(void** state)
 {
     (void)state;
-    fixture.a.sequence = 5U;
+    rcal_calibration_set_sequence(&fixture.a, 5U);
     assert_int_equal(rcal_slot_install(&fixture.slot, &fixture.a), RCAL_OK);
     static rcal_calibration_t bad;
 
     bad = fixture.b;
-    bad.sequence = 6U;
+    rcal_calibration_set_sequence(&bad, 6U);
     bad.calibrated.link[3].R[4] = (rcal_real_t)NAN;
     assert_int_equal(install_rejected(&bad), RCAL_E_NONFINITE);
 
     bad = fixture.b;
-    bad.sequence = 6U;
+    rcal_calibration_set_sequence(&bad, 6U);
     bad.calibrated.link[1].R[0] = (rcal_real_t)(bad.calibrated.link[1].R[0] + 0.01);
     assert_int_equal(install_rejected(&bad), RCAL_E_RANGE);
 
     bad = fixture.b;
-    bad.sequence = 6U;
+    rcal_calibration_set_sequence(&bad, 6U);
     bad.calibrated.joint_count = 5U;
     bad.nominal.joint_count = 5U;
     assert_int_equal(install_rejected(&bad), RCAL_E_MISMATCH);
 
     bad = fixture.b;
-    bad.sequence = 6U;
+    rcal_calibration_set_sequence(&bad, 6U);
     bad.calibrated.joint_type[0] = RCAL_JOINT_PRISMATIC;
     bad.nominal.joint_type[0] = RCAL_JOINT_PRISMATIC;
     assert_int_equal(install_rejected(&bad), RCAL_E_MISMATCH);
 
     bad = fixture.b;
-    bad.sequence = 6U;
+    rcal_calibration_set_sequence(&bad, 6U);
     bad.model_hash[1] = 0U;
     assert_int_equal(install_rejected(&bad), RCAL_E_MISMATCH);
 
     bad = fixture.b;
-    bad.sequence = 6U;
+    rcal_calibration_set_sequence(&bad, 6U);
     bad.calibrated.link[2].p[2] = (rcal_real_t)(bad.calibrated.link[2].p[2] + 0.1); /* axis moved by 10 cm */
     assert_int_equal(install_rejected(&bad), RCAL_E_BOUNDS);
 
     bad = fixture.b;
-    bad.sequence = 6U;
+    rcal_calibration_set_sequence(&bad, 6U);
     bad.task_dim = 2U;
     assert_int_equal(install_rejected(&bad), RCAL_E_ARG);
 
     bad = fixture.b;
-    bad.sequence = 5U; /* the active one's */
+    rcal_calibration_set_sequence(&bad, 5U); /* the active one's */
     assert_int_equal(install_rejected(&bad), RCAL_E_STALE);
-    bad.sequence = 4U;
+    rcal_calibration_set_sequence(&bad, 4U);
     assert_int_equal(install_rejected(&bad), RCAL_E_STALE);
-    bad.sequence = 0U;
+    rcal_calibration_set_sequence(&bad, 0U);
     assert_int_equal(install_rejected(&bad), RCAL_E_STALE);
 
     expect_active(&fixture.a);
     assert_int_equal(fixture.slot.counters.rejected, 10);
     assert_int_equal(fixture.slot.counters.installed, 1);
     /* And a good one still goes in afterwards. */
-    fixture.b.sequence = 6U;
+    rcal_calibration_set_sequence(&fixture.b, 6U);
     assert_int_equal(rcal_slot_install(&fixture.slot, &fixture.b), RCAL_OK);
     expect_active(&fixture.b);
+}
+
+/* Sequences are 64-bit numbers in two halves: the high half decides first, and the
+ * publish times in us since 1970 that `rcal publish` uses (beyond 2^32) order right. */
+static void test_slot_compares_sequences_as_64_bit_numbers(void** state)
+{
+    (void)state;
+    rcal_calibration_set_sequence(&fixture.a, UINT64_C(0x100000000)); /* 2^32: {1, 0} */
+    assert_int_equal(fixture.a.sequence[0], 1U);
+    assert_int_equal(fixture.a.sequence[1], 0U);
+    assert_int_equal(rcal_slot_install(&fixture.slot, &fixture.a), RCAL_OK);
+    rcal_calibration_set_sequence(&fixture.b, UINT64_C(0xFFFFFFFF)); /* {0, 2^32 - 1}: older */
+    assert_int_equal(install_rejected(&fixture.b), RCAL_E_STALE);
+    rcal_calibration_set_sequence(&fixture.b, UINT64_C(0x100000000));
+    assert_int_equal(install_rejected(&fixture.b), RCAL_E_STALE);
+    rcal_calibration_set_sequence(&fixture.b, UINT64_C(0x100000001));
+    assert_int_equal(rcal_slot_install(&fixture.slot, &fixture.b), RCAL_OK);
+    expect_active(&fixture.b);
+    /* A publish time, 2026-12-13T09:00:00Z in us, and one us later. */
+    const uint64_t t = UINT64_C(1797152400000000);
+    rcal_calibration_set_sequence(&fixture.a, t);
+    assert_true(rcal_calibration_get_sequence(&fixture.a) == t);
+    assert_int_equal(rcal_slot_install(&fixture.slot, &fixture.a), RCAL_OK);
+    rcal_calibration_set_sequence(&fixture.b, t - 1U);
+    assert_int_equal(install_rejected(&fixture.b), RCAL_E_STALE);
+    rcal_calibration_set_sequence(&fixture.b, t + 1U);
+    assert_int_equal(rcal_slot_install(&fixture.slot, &fixture.b), RCAL_OK);
+    uint64_t sequence = 0U;
+    uint32_t h[2];
+    rcal_slot_identity(&fixture.slot, &sequence, h);
+    assert_true(sequence == t + 1U);
+    check_guards();
 }
 
 /* A reader that still holds the record an install replaced blocks the next install
@@ -216,19 +248,19 @@ static void test_slot_rejects_bad_calibrations_and_keeps_active(void** state)
 static void test_slot_busy_while_reader_holds_the_spare_buffer(void** state)
 {
     (void)state;
-    fixture.a.sequence = 1U;
+    rcal_calibration_set_sequence(&fixture.a, 1U);
     assert_int_equal(rcal_slot_install(&fixture.slot, &fixture.a), RCAL_OK);
     const rcal_calibration_t* old = rcal_slot_acquire(&fixture.slot);
     const rcal_calibration_t* also = rcal_slot_acquire(&fixture.slot); /* a second reader */
     assert_ptr_equal(old, also);
-    fixture.b.sequence = 2U;
+    rcal_calibration_set_sequence(&fixture.b, 2U);
     assert_int_equal(rcal_slot_install(&fixture.slot, &fixture.b), RCAL_OK); /* into the other buffer */
     assert_memory_equal(old, &fixture.a, sizeof(fixture.a));                /* held record intact */
     /* A new reader meanwhile gets the new record at once. */
     const rcal_calibration_t* now = rcal_slot_acquire(&fixture.slot);
     assert_memory_equal(now, &fixture.b, sizeof(fixture.b));
     rcal_slot_release(&fixture.slot, now);
-    fixture.a.sequence = 3U;
+    rcal_calibration_set_sequence(&fixture.a, 3U);
     assert_int_equal(install_rejected(&fixture.a), RCAL_E_BUSY);
     rcal_slot_release(&fixture.slot, old);
     assert_int_equal(install_rejected(&fixture.a), RCAL_E_BUSY); /* one holder left */
@@ -240,7 +272,7 @@ static void test_slot_busy_while_reader_holds_the_spare_buffer(void** state)
     assert_int_equal(fixture.slot.counters.installed, 3);
     /* Holding the active record never blocks an install. */
     const rcal_calibration_t* active = rcal_slot_acquire(&fixture.slot);
-    fixture.b.sequence = 4U;
+    rcal_calibration_set_sequence(&fixture.b, 4U);
     assert_int_equal(rcal_slot_install(&fixture.slot, &fixture.b), RCAL_OK);
     assert_memory_equal(active, &fixture.a, sizeof(fixture.a));
     rcal_slot_release(&fixture.slot, active);
@@ -271,7 +303,7 @@ static void record_for(const uint32_t sequence, rcal_calibration_t* out)
         return;
     }
     *out = (sequence & 1U) ? fixture.a : fixture.b;
-    out->sequence = sequence;
+    rcal_calibration_set_sequence(out, sequence);
     const rcal_real_t shift = (rcal_real_t)(1e-7 * (double)(sequence % 1024U));
     for (uint32_t k = 0U; k <= 6U; ++k) {
         out->calibrated.link[k].p[k % 3U] += shift;
@@ -330,11 +362,12 @@ static void test_slot_readers_see_whole_records_under_concurrent_installs(void**
         const rcal_calibration_t* cal = rcal_slot_acquire(&fixture.slot);
         memcpy(&copy, cal, sizeof(copy));
         rcal_slot_release(&fixture.slot, cal);
-        record_for(copy.sequence, &want);
+        const uint32_t seen = (uint32_t)rcal_calibration_get_sequence(&copy);
+        record_for(seen, &want);
         torn += (memcmp(&copy, &want, sizeof(copy)) != 0) ? 1 : 0;
-        older += (copy.sequence < last) ? 1 : 0;
-        distinct += (copy.sequence != last) ? 1U : 0U;
-        last = copy.sequence;
+        older += (seen < last) ? 1 : 0;
+        distinct += (seen != last) ? 1U : 0U;
+        last = seen;
         ++reads;
     }
     __atomic_store_n(&writer_state.stop, 1, __ATOMIC_RELEASE);
@@ -347,10 +380,10 @@ static void test_slot_readers_see_whole_records_under_concurrent_installs(void**
     assert_true(reads >= READS);
     assert_true(distinct >= 200U);
     /* Afterwards: the last install is active and no hold is left over. */
-    uint32_t sequence = 0U;
+    uint64_t sequence = 0U;
     uint32_t h[2];
     rcal_slot_identity(&fixture.slot, &sequence, h);
-    assert_int_equal(sequence, writer_state.installs);
+    assert_true(sequence == writer_state.installs);
     assert_int_equal(fixture.slot.state >> 1, 0U);
     check_guards();
 }
@@ -362,6 +395,7 @@ int main(void)
         cmocka_unit_test_setup(test_slot_init_rejects_bad_robot_and_limits, setup),
         cmocka_unit_test_setup(test_slot_install_makes_record_active, setup),
         cmocka_unit_test_setup(test_slot_rejects_bad_calibrations_and_keeps_active, setup),
+        cmocka_unit_test_setup(test_slot_compares_sequences_as_64_bit_numbers, setup),
         cmocka_unit_test_setup(test_slot_busy_while_reader_holds_the_spare_buffer, setup),
         cmocka_unit_test_setup(test_slot_readers_see_whole_records_under_concurrent_installs, setup),
     };

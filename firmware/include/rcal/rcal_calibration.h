@@ -50,9 +50,14 @@ typedef struct {
     /// G, the measured task coordinates the correction matches: 3 (tool point),
     /// 5 (tool point and tool z axis) or 6 (full pose).
     uint32_t task_dim;
-    /// Install order: a slot accepts only a record with a larger sequence than the
-    /// active one's (no wrap-around; 2^32 installs are never reached).
-    uint32_t sequence;
+    /// Install order, a 64-bit number in two halves: [0] the high 32 bits, [1] the low
+    /// 32 bits (read and write it with rcal_calibration_get_sequence / _set_sequence).
+    /// A slot accepts only a record with a larger sequence than the active one's,
+    /// compared as one 64-bit number; 0 is the identity record of rcal_slot_init. 64
+    /// bits because `rcal publish` numbers calibrations by the publish time in us since
+    /// 1970; two halves, like model_hash, so the record holds no 64-bit object that
+    /// anyone might read atomically (the slot reads it only inside an acquired record).
+    uint32_t sequence[2];
     /// 64-bit model hash of the robot description (host rcal::model_hash): [0] the high
     /// 32 bits, [1] the low 32 bits. Two halves, so no 64-bit atomics are ever needed.
     uint32_t model_hash[2];
@@ -87,6 +92,14 @@ rcal_status_t rcal_calibration_limits_validate(const rcal_calibration_limits_t* 
 /// Writes every field of cal. Requires robot to pass rcal_model_validate.
 /// Cannot fail by contract. No allocation, reentrant.
 void rcal_calibration_init(rcal_calibration_t* cal, const rcal_model_t* robot, const uint32_t model_hash[2]);
+
+/// The record's sequence as one number: sequence[0] * 2^32 + sequence[1].
+/// Cannot fail by contract. No allocation, reentrant.
+uint64_t rcal_calibration_get_sequence(const rcal_calibration_t* cal);
+
+/// Sets the record's sequence to sequence (high half into sequence[0], low half into
+/// sequence[1]); writes nothing else. Cannot fail by contract.
+void rcal_calibration_set_sequence(rcal_calibration_t* cal, uint64_t sequence);
 
 /// Checks that cal is a calibration the controller of robot (its nominal chain and the
 /// model hash of its description) may run under limits; changes nothing. The checks and

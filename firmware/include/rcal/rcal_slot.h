@@ -101,7 +101,8 @@ rcal_status_t rcal_slot_init(rcal_slot_t* slot, const rcal_model_t* robot, const
 ///   RCAL_OK               cal is active; readers acquiring from now on get it;
 ///   any status of rcal_calibration_validate (RCAL_E_MISMATCH, RCAL_E_NONFINITE,
 ///                         RCAL_E_RANGE, RCAL_E_ARG, RCAL_E_BOUNDS): rejected;
-///   RCAL_E_STALE          cal->sequence is not larger than the active record's: rejected;
+///   RCAL_E_STALE          cal's sequence is not larger than the active record's, both
+///                         read as 64-bit numbers (rcal_calibration_get_sequence): rejected;
 ///   RCAL_E_BUSY           a reader still holds the inactive buffer (it acquired before
 ///                         the previous install and has not released): nothing done,
 ///                         retry later.
@@ -125,10 +126,12 @@ const rcal_calibration_t* rcal_slot_acquire(rcal_slot_t* slot);
 /// read-modify-write. Cannot fail by contract.
 void rcal_slot_release(rcal_slot_t* slot, const rcal_calibration_t* cal);
 
-/// The identity of the active record: its sequence number and model hash ([0] high,
-/// [1] low 32 bits), read consistently from one record. Wait-free (acquire, copy three
-/// words, release); callable from any thread. Cannot fail by contract.
-void rcal_slot_identity(rcal_slot_t* slot, uint32_t* sequence, uint32_t model_hash[2]);
+/// The identity of the active record: its sequence number (both halves as one 64-bit
+/// number) and model hash ([0] high, [1] low 32 bits), read consistently from one
+/// record: no 64-bit atomics, the four words are copied while the record is held.
+/// Wait-free (acquire, copy four words, release); callable from any thread.
+/// Cannot fail by contract.
+void rcal_slot_identity(rcal_slot_t* slot, uint64_t* sequence, uint32_t model_hash[2]);
 
 #ifdef __cplusplus
 }
