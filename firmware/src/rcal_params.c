@@ -255,6 +255,43 @@ rcal_status_t rcal_params_verify(const rcal_hmac_key_t* const key, const uint64_
     return RCAL_OK;
 }
 
+static rcal_real_t real_min(const rcal_real_t a, const rcal_real_t b)
+{
+    return (a < b) ? a : b;
+}
+
+rcal_status_t rcal_params_to_calibration(const rcal_params_t* const params, const rcal_calibration_limits_t* const limits,
+                                         rcal_calibration_t* const cal)
+{
+    RCAL_ASSERT((params != NULL) && (limits != NULL) && (cal != NULL));
+    RCAL_ASSERT(params->nominal.joint_count == params->calibrated.joint_count);
+    if (params->sequence <= 0) {
+        return RCAL_E_STALE;
+    }
+    if (!chain_within(&params->nominal, &params->calibrated,
+                      real_min(params->max_link_translation, limits->max_link_translation),
+                      real_min(params->max_link_rotation, limits->max_link_rotation))) {
+        return RCAL_E_BOUNDS;
+    }
+    cal->nominal = params->nominal;
+    cal->calibrated = params->calibrated;
+    cal->task_dim = params->task_dims;
+    rcal_calibration_set_sequence(cal, (uint64_t)params->sequence);
+    cal->model_hash[0] = (uint32_t)(params->model_hash >> 32);
+    cal->model_hash[1] = (uint32_t)(params->model_hash & 0xFFFFFFFFU);
+    for (uint32_t i = 0U; i < (uint32_t)RCAL_MAX_JOINTS; ++i) {
+        rcal_real_t bound = RCAL_REAL_C(0.0);
+        if (i < params->nominal.joint_count) {
+            const rcal_real_t ceiling = (params->nominal.joint_type[i] == (uint8_t)RCAL_JOINT_REVOLUTE)
+                                            ? limits->max_correction_revolute
+                                            : limits->max_correction_prismatic;
+            bound = real_min(params->max_joint_step[i], ceiling);
+        }
+        cal->max_correction[i] = bound;
+    }
+    return RCAL_OK;
+}
+
 rcal_status_t rcal_params_sign(const rcal_hmac_key_t* const key, uint8_t* const msg, const size_t size)
 {
     RCAL_ASSERT((key != NULL) && ((msg != NULL) || (size == 0U)));

@@ -10,6 +10,7 @@
 #include "rcal_config.h"
 #include "rcal_correction.h"
 #include "rcal_kinematics.h"
+#include "rcal_link.h"
 #include "rcal_model.h"
 #include "rcal_params.h"
 #include "rcal_sha256.h"

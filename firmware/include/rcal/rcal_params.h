@@ -15,6 +15,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "rcal_calibration.h"
 #include "rcal_config.h"
 #include "rcal_model.h"
 #include "rcal_sha256.h"
@@ -81,6 +82,31 @@ typedef struct {
 /// the Cortex-M4F float build); reentrant.
 rcal_status_t rcal_params_verify(const rcal_hmac_key_t* key, uint64_t model_hash, int64_t active_sequence,
                                  const uint8_t* msg, size_t size, rcal_params_t* out);
+
+/// Converts a verified message (rcal_params_verify) into the calibration record a
+/// controller installs (rcal_slot_install), under the tighter of the message's own
+/// bounds and the controller's limits (normally the ones given to rcal_slot_init):
+///   nominal, calibrated, task_dim    from the message;
+///   sequence, model_hash             the message's 64-bit numbers in two halves;
+///   max_correction[i]                min(params->max_joint_step[i], the limits'
+///                                    max_correction_revolute or _prismatic for joint
+///                                    i's type), 0 for i >= joint_count.
+/// Checks, in this order:
+///   RCAL_E_STALE   params->sequence <= 0: not newer than the identity record a slot
+///                  starts with (sequence 0), and not a valid 64-bit record sequence;
+///   RCAL_E_BOUNDS  a link of the calibrated chain moves more than
+///                  min(params->max_link_translation, limits->max_link_translation) or
+///                  turns more than min(params->max_link_rotation,
+///                  limits->max_link_rotation) from the same nominal link: the message
+///                  asked for a tighter bound than the controller's and breaks it.
+/// The record is not checked against the robot here: rcal_slot_install does that
+/// (robot, nominal chain, the controller's limits, sequence newer than the active one).
+/// On RCAL_OK writes all of *cal; on failure *cal is untouched.
+/// Requires params to have passed rcal_params_verify and limits
+/// rcal_calibration_limits_validate. Cost: about 30 flops per link and one cos, one
+/// copy of both chains; no allocation, reentrant.
+rcal_status_t rcal_params_to_calibration(const rcal_params_t* params, const rcal_calibration_limits_t* limits,
+                                         rcal_calibration_t* cal);
 
 /// Writes auth_tag into an encoded calibration_t of size bytes: the HMAC-SHA256 with
 /// key over msg with auth_tag zeroed (what rcal_params_verify checks). For the host.

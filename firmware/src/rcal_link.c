@@ -1,0 +1,63 @@
+/* The controller's end of the calibration link: verify, convert, install, count. */
+#include "rcal/rcal_link.h"
+
+#include <string.h>
+
+#include "rcal_internal.h"
+
+void rcal_link_init(rcal_link_t* const link, rcal_slot_t* const slot, const rcal_hmac_key_t* const key,
+                    const rcal_link_wait_t wait, void* const wait_context)
+{
+    RCAL_ASSERT((link != NULL) && (slot != NULL) && (key != NULL));
+    (void)memset(link, 0, sizeof(*link));
+    link->slot = slot;
+    link->key = key;
+    link->wait = wait;
+    link->wait_context = wait_context;
+    link->install_attempts = (wait != NULL) ? RCAL_LINK_INSTALL_ATTEMPTS : 1U;
+    link->counters.last_error = RCAL_OK;
+}
+
+static rcal_status_t install(rcal_link_t* const link)
+{
+    rcal_status_t s = RCAL_E_BUSY;
+    for (uint32_t attempt = 0U; attempt < link->install_attempts; ++attempt) {
+        if (attempt > 0U) {
+            link->wait(link->wait_context);
+        }
+        s = rcal_slot_install(link->slot, &link->record);
+        if (s != RCAL_E_BUSY) {
+            break;
+        }
+        link->counters.busy++;
+    }
+    return s;
+}
+
+rcal_status_t rcal_link_receive(rcal_link_t* const link, const uint8_t* const msg, const size_t size)
+{
+    RCAL_ASSERT((link != NULL) && (link->slot != NULL) && (link->install_attempts >= 1U));
+    RCAL_ASSERT((link->install_attempts == 1U) || (link->wait != NULL));
+    link->counters.received++;
+    uint64_t active = 0U;
+    uint32_t hash[2];
+    rcal_slot_identity(link->slot, &active, hash);
+    /* A record installed with a sequence beyond the message's int64 range (only
+     * possible by rcal_slot_install directly) makes every message a replay. */
+    const int64_t active_sequence = (active > (uint64_t)INT64_MAX) ? INT64_MAX : (int64_t)active;
+    const uint64_t robot = ((uint64_t)link->slot->model_hash[0] << 32) | (uint64_t)link->slot->model_hash[1];
+    rcal_status_t s = rcal_params_verify(link->key, robot, active_sequence, msg, size, &link->params);
+    if (s == RCAL_OK) {
+        s = rcal_params_to_calibration(&link->params, &link->slot->limits, &link->record);
+    }
+    if (s == RCAL_OK) {
+        s = install(link);
+    }
+    if (s == RCAL_OK) {
+        link->counters.accepted++;
+    } else {
+        link->counters.rejected[rcal_params_reject_index(s)]++;
+        link->counters.last_error = s;
+    }
+    return s;
+}
