@@ -57,7 +57,7 @@ void test_lcm_fingerprints_are_pinned(void**)
 {
     const rcal::LcmFingerprints f = rcal::lcm_fingerprints();
     assert_true(f.calibration == UINT64_C(0x35b1ebb44b40aaba));
-    assert_true(f.controller_status == UINT64_C(0x2db57e0e959da3e1));
+    assert_true(f.controller_status == UINT64_C(0xa33d728713f90d1a));
     assert_true(f.joint_command == UINT64_C(0x4cc8291b9433a8fa));
     assert_true(f.joint_target == UINT64_C(0xb6e89ea3ac9a76ea));
     assert_true(f.calibration == RCAL_PARAMS_FINGERPRINT);
