@@ -48,6 +48,64 @@ std::vector<std::uint8_t> encode_calibration(const CalibrationMessage& msg);
 /// whole calibration_t (size or fingerprint).
 CalibrationMessage decode_calibration(const std::vector<std::uint8_t>& bytes);
 
+/// The fields of rcalmsg::controller_status_t (shared/lcm/rcalmsg/controller_status_t.lcm
+/// documents each), in host types.
+struct ControllerStatus {
+    std::int32_t version = 1;
+    std::int64_t utime = 0;             ///< time of the report [us since the Unix epoch]
+    std::int64_t active_sequence = 0;   ///< 0: the nominal chain (no calibration)
+    std::uint64_t model_hash = 0;       ///< the controller's robot (carried as int64 bits)
+    std::int64_t accepted = 0;
+    std::array<std::int64_t, 8> rejected{};  ///< by reason: RCAL_PARAMS_REJECT_* index
+    std::int32_t last_error = 0;        ///< rcal_status_t of the last rejection, 0: none
+    std::int64_t ticks = 0;
+    double period_mean_us = 0.0;
+    double jitter_p99_us = 0.0;
+    double jitter_max_us = 0.0;
+    std::int64_t missed_deadlines = 0;
+    double correction_mean_us = 0.0;
+    double correction_max_us = 0.0;
+    std::int64_t active_since_utime = 0;  ///< when the active calibration took over, 0: none
+    double tool_error_mean_mm = -1.0;     ///< simulated truth only; -1 without one
+    double tool_error_max_mm = -1.0;
+};
+
+/// The fields of rcalmsg::joint_command_t, in host types.
+struct JointCommand {
+    std::int32_t version = 1;
+    std::int64_t utime = 0;            ///< [us since the Unix epoch]
+    std::int64_t active_sequence = 0;  ///< calibration that corrected it, 0: none
+    int joint_count = 0;
+    std::array<double, 8> q_target{};     ///< [rad revolute, m prismatic]
+    std::array<double, 8> q_corrected{};  ///< same units
+    std::int32_t status = 0;           ///< rcal_status_t of the correction
+};
+
+/// The fields of rcalmsg::joint_target_t, in host types.
+struct JointTarget {
+    std::int32_t version = 1;
+    std::int64_t utime = 0;   ///< [us since the Unix epoch]
+    int joint_count = 0;
+    std::array<double, 8> q_target{};  ///< [rad revolute, m prismatic]
+};
+
+/// Encoders (lcm-gen's C++; the 8-byte fingerprint, then the fields). They write into
+/// a caller's buffer of at least the type's size, so a fast publisher allocates nothing,
+/// and return the bytes written. Throw ComputeError when out is too small or a count
+/// does not fit its int8 field.
+inline constexpr std::size_t kControllerStatusSize = 192;
+inline constexpr std::size_t kJointCommandSize = 161;
+inline constexpr std::size_t kJointTargetSize = 85;
+std::size_t encode_status(const ControllerStatus& msg, std::uint8_t* out, std::size_t capacity);
+std::size_t encode_command(const JointCommand& msg, std::uint8_t* out, std::size_t capacity);
+std::size_t encode_target(const JointTarget& msg, std::uint8_t* out, std::size_t capacity);
+
+/// Decoders (lcm-gen's C++): false, out untouched, unless data holds exactly one whole
+/// message of the type (size and fingerprint).
+bool decode_status(const std::uint8_t* data, std::size_t size, ControllerStatus* out);
+bool decode_command(const std::uint8_t* data, std::size_t size, JointCommand* out);
+bool decode_target(const std::uint8_t* data, std::size_t size, JointTarget* out);
+
 /// lcm-gen's fingerprints (getHash()) of the rcalmsg types, for the tests that pin them.
 struct LcmFingerprints {
     std::uint64_t calibration;
@@ -74,8 +132,10 @@ public:
     LcmBus(const LcmBus&) = delete;
     LcmBus& operator=(const LcmBus&) = delete;
 
-    /// Publishes bytes on channel. Throws ComputeError when LCM refuses.
+    /// Publishes bytes on channel. Throws ComputeError when LCM refuses. Thread-safe
+    /// (liblcm synchronises internally), also while another thread is in handle().
     void publish(const std::string& channel, const std::vector<std::uint8_t>& bytes);
+    void publish(const std::string& channel, const std::uint8_t* data, std::size_t size);
 
     /// Calls handler for every message on channel (an LCM channel regex).
     void subscribe(const std::string& channel, Handler handler);

@@ -11,6 +11,9 @@ extern "C" {
 #include "rcal_test_models.h"  // a C header without extern "C" of its own
 }
 #include "rcalmsg/calibration_t.hpp"
+#include "rcalmsg/controller_status_t.hpp"
+#include "rcalmsg/joint_command_t.hpp"
+#include "rcalmsg/joint_target_t.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {
@@ -130,6 +133,93 @@ void test_lcm_decode_refuses_other_bytes(void**)
     assert_true(threw);
 }
 
+// The controller's messages: the host encoders write what lcm-gen's decoder reads,
+// field by field, and the host decoders read it back; other bytes are refused.
+void test_lcm_controller_messages_round_trip(void**)
+{
+    rcal::ControllerStatus s;
+    s.utime = 1797152400123456;
+    s.active_sequence = 1797152400000000;
+    s.model_hash = UINT64_C(0xF00DFACE12345678);
+    s.accepted = 3;
+    for (size_t i = 0; i < 8; ++i) {
+        s.rejected[i] = static_cast<int64_t>(10 * i + 1);
+    }
+    s.last_error = RCAL_E_MSG_AUTH;
+    s.ticks = 123456;
+    s.period_mean_us = 1000.25;
+    s.jitter_p99_us = 12.5;
+    s.jitter_max_us = 99.75;
+    s.missed_deadlines = 2;
+    s.correction_mean_us = 1.5;
+    s.correction_max_us = 7.25;
+    s.active_since_utime = 1797152400002000;
+    s.tool_error_mean_mm = 0.125;
+    s.tool_error_max_mm = 0.5;
+    uint8_t buf[256];
+    const size_t size = rcal::encode_status(s, buf, sizeof(buf));
+    assert_int_equal(size, rcal::kControllerStatusSize);
+    rcalmsg::controller_status_t c;
+    assert_int_equal(c.decode(buf, 0, static_cast<int>(size)), static_cast<int>(size));
+    assert_int_equal(c.version, 1);
+    assert_true(c.active_sequence == s.active_sequence);
+    assert_true(static_cast<uint64_t>(c.model_hash) == s.model_hash);
+    assert_int_equal(c.rejected[7], 71);
+    assert_int_equal(c.last_error, RCAL_E_MSG_AUTH);
+    assert_true(c.period_mean_us == 1000.25 && c.jitter_max_us == 99.75 && c.correction_max_us == 7.25);
+    assert_true(c.active_since_utime == s.active_since_utime && c.tool_error_max_mm == 0.5);
+    rcal::ControllerStatus back;
+    assert_true(rcal::decode_status(buf, size, &back));
+    assert_memory_equal(&back.rejected, &s.rejected, sizeof(s.rejected));
+    assert_true(back.utime == s.utime && back.ticks == s.ticks && back.missed_deadlines == 2);
+    assert_true(back.tool_error_mean_mm == 0.125 && back.jitter_p99_us == 12.5);
+    assert_false(rcal::decode_status(buf, size - 1, &back));
+    assert_false(rcal::decode_status(nullptr, 0, &back));
+    buf[3] ^= 1U;  // the fingerprint
+    assert_false(rcal::decode_status(buf, size, &back));
+    bool threw = false;
+    try {
+        (void)rcal::encode_status(s, buf, 100);
+    } catch (const std::exception&) {
+        threw = true;
+    }
+    assert_true(threw);
+
+    rcal::JointCommand cmd;
+    cmd.utime = 42;
+    cmd.active_sequence = 7;
+    cmd.joint_count = 6;
+    for (size_t i = 0; i < 6; ++i) {
+        cmd.q_target[i] = 0.1 * static_cast<double>(i);
+        cmd.q_corrected[i] = 0.1 * static_cast<double>(i) + 1e-4;
+    }
+    cmd.status = RCAL_E_CLAMPED;
+    assert_int_equal(rcal::encode_command(cmd, buf, sizeof(buf)), rcal::kJointCommandSize);
+    rcalmsg::joint_command_t lc;
+    assert_int_equal(lc.decode(buf, 0, static_cast<int>(rcal::kJointCommandSize)),
+                     static_cast<int>(rcal::kJointCommandSize));
+    assert_int_equal(lc.joint_count, 6);
+    assert_true(lc.q_corrected[5] == cmd.q_corrected[5] && lc.status == RCAL_E_CLAMPED);
+    rcal::JointCommand cmd_back;
+    assert_true(rcal::decode_command(buf, rcal::kJointCommandSize, &cmd_back));
+    assert_memory_equal(cmd_back.q_target.data(), cmd.q_target.data(), sizeof(cmd.q_target));
+    rcal::JointTarget not_a_target;
+    assert_false(rcal::decode_target(buf, rcal::kJointCommandSize, &not_a_target));  // another type
+
+    rcal::JointTarget t;
+    t.utime = 9;
+    t.joint_count = 5;
+    t.q_target = {0.5, -0.5, 0.25, 1.0, -1.0, 0.0, 0.0, 0.0};
+    assert_int_equal(rcal::encode_target(t, buf, sizeof(buf)), rcal::kJointTargetSize);
+    rcalmsg::joint_target_t lt;
+    assert_int_equal(lt.decode(buf, 0, static_cast<int>(rcal::kJointTargetSize)), static_cast<int>(rcal::kJointTargetSize));
+    assert_true(lt.joint_count == 5 && lt.q_target[3] == 1.0);
+    rcal::JointTarget t_back;
+    assert_true(rcal::decode_target(buf, rcal::kJointTargetSize, &t_back));
+    assert_true(t_back.utime == 9 && t_back.q_target[4] == -1.0);
+    assert_false(rcal::decode_command(buf, rcal::kJointTargetSize, &cmd_back));
+}
+
 }  // namespace
 
 int main()
@@ -138,6 +228,7 @@ int main()
         cmocka_unit_test(test_lcm_fingerprints_are_pinned),
         cmocka_unit_test(test_lcm_random_messages_round_trip_byte_for_byte),
         cmocka_unit_test(test_lcm_decode_refuses_other_bytes),
+        cmocka_unit_test(test_lcm_controller_messages_round_trip),
     };
     return cmocka_run_group_tests_name("lcm_io", tests, nullptr, nullptr);
 }
