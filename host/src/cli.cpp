@@ -44,8 +44,9 @@ Args::Args(const std::string& command, const std::vector<OptionSpec>& specs, con
         }
         const OptionSpec* spec = find(name);
         if (spec == nullptr) {
-            throw UsageError("unknown option '" + a + "' for rcal " + command_ + " (see rcal " + command_ +
-                             " --help)");
+            // A program of its own (rcal-controller) is named whole, a subcommand after rcal.
+            const std::string program = command_.rfind("rcal", 0) == 0 ? command_ : "rcal " + command_;
+            throw UsageError("unknown option '" + a + "' for " + program + " (see " + program + " --help)");
         }
         if (values_.count(name) != 0) {
             throw UsageError("option '--" + name + "' given twice");
