@@ -1,8 +1,11 @@
 # rcal: the only entry point. Everything is built into build/.
 #
 #   make                build the firmware library, the host tools and every test
-#   make test           every check CI runs (unit tests, sanitizers, ARM build and
-#                       symbol checks, static analysis); what .ci/run calls
+#   make test           every check CI runs (unit tests, the LCM link integration
+#                       test, sanitizers, ARM build and symbol checks, static
+#                       analysis); what .ci/run calls
+#   make integration    rcal-controller, rcal publish and rcal status over real LCM in
+#                       a private network namespace (needs root: ip netns)
 #   make bench          benchmarks: print figures, never fail on time
 #   make fuzz           libFuzzer on the calibration decoder, FUZZ_SECONDS (60) in all
 #   make firmware-arm   the Cortex-M4F (float) and Cortex-M7 (double) libraries
@@ -259,6 +262,24 @@ $(B)/bench/host/%: tests/bench/%.cpp $(B)/host/rel/librcalhost.a $(B)/firmware/h
 	  $(B)/host/rel/librcalhost.a $(B)/firmware/host-double/librcal.a $(HOST_LIBS) -o $@
 -include $(addsuffix .d,$(BENCH_host))
 
+# --- integration test and controller benchmark (tests/integration/) ------------------
+# Real processes and real LCM, UDP multicast only inside a private network namespace
+# that the scripts make and remove. rcal-test-link makes, encodes and sends test
+# messages (never installed).
+LINK_TOOL := $(B)/tests/integration/rcal-test-link
+$(LINK_TOOL): tests/integration/rcal_test_link.cpp $(B)/host/rel/librcalhost.a $(B)/firmware/host-double/librcal.a | gen
+	@mkdir -p $(@D)
+	$(call say,LD,$@)$(CXX) $(HOSTV_FLAGS_rel) $(HOST_WARN) $(HOST_INC) -Itests/support -MMD -MP $< \
+	  $(B)/host/rel/librcalhost.a $(B)/firmware/host-double/librcal.a $(HOST_LIBS) -o $@
+-include $(LINK_TOOL).d
+INTEGRATION := $(BINS) $(LINK_TOOL)
+define RUN_INTEGRATION
+	@tests/integration/lcm_netns.sh $(B)
+endef
+.PHONY: integration
+integration: $(INTEGRATION)
+	$(RUN_INTEGRATION)
+
 # --- Cortex-M4F under emulation (tests/m4/, tools/m4-estimate) ------------------------
 # tests/m4/m4_harness.c linked bare-metal against the M4F library and newlib's libm,
 # and the same harness on the host float library, which writes the reference vectors.
@@ -409,10 +430,11 @@ fuzz: $(FUZZERS) $(B)/fuzz/seeds.stamp
 TEST_BUILD := $(ALL_FW_TESTS) $(ALL_HOST_TESTS) $(SAN_FW_TESTS) $(SAN_HOST_TESTS) $(BINS) $(BENCH_host) \
   $(B)/firmware/cortex-m4f/librcal.a $(B)/firmware/cortex-m7/librcal.a \
   $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a $(SYMBOL_PROBES) $(LINK_PROBES) \
-  $(FUZZERS) $(B)/fuzz/seeds.stamp
+  $(FUZZERS) $(B)/fuzz/seeds.stamp $(INTEGRATION)
 test: $(TEST_BUILD)
 	@tools/check-lcm $(LCM_TYPES)
 	$(RUN_UNIT)
+	$(RUN_INTEGRATION)
 	$(RUN_SANITIZE)
 	$(RUN_FUZZ_REPLAY)
 	$(RUN_ARM)
@@ -422,9 +444,10 @@ test: $(TEST_BUILD)
 	@echo "make test: all checks passed"
 
 bench: $(BENCH_host-double) $(BENCH_host-float) $(BENCH_host) $(BINS) $(B)/firmware/cortex-m4f/librcal.a \
-    $(B)/firmware/cortex-m7/librcal.a
+    $(B)/firmware/cortex-m7/librcal.a $(INTEGRATION)
 	@tools/bench --arm $(B)/firmware/cortex-m4f --arm $(B)/firmware/cortex-m7 $(BENCH_host-double) \
 	  $(BENCH_host-float) $(BENCH_host)
+	@tests/integration/controller_bench.sh $(B)
 	@tools/m4-estimate bench $(M4_ELF) $(M4_VECTORS) --lib $(M4_LIB) --su $(B)/firmware/cortex-m4f/obj
 
 install: $(BINS)
