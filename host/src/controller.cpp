@@ -403,8 +403,6 @@ ControllerStatus StatusReporter::report(const std::int64_t utime, const LinkCoun
 
 // --- summary ----------------------------------------------------------------------------
 
-namespace {
-
 std::string utc_text(const std::int64_t utime_us)
 {
     const std::time_t t = static_cast<std::time_t>(utime_us / 1000000);
@@ -415,8 +413,6 @@ std::string utc_text(const std::int64_t utime_us)
                   tm.tm_mday, tm.tm_hour, tm.tm_min, tm.tm_sec, static_cast<int>((utime_us / 1000) % 1000));
     return buf;
 }
-
-}  // namespace
 
 std::string format_summary(const SummaryInfo& info, const ControllerTotals& t, const LinkCounters& link)
 {

@@ -180,6 +180,10 @@ private:
     std::uint64_t interval_errors_ = 0;
 };
 
+/// utime_us [us since the Unix epoch] as UTC, to the millisecond:
+/// "2026-12-13T11:57:18.243Z".
+std::string utc_text(std::int64_t utime_us);
+
 /// The one-screen shutdown summary.
 struct SummaryInfo {
     std::string robot;

@@ -77,6 +77,12 @@ def test(p, url, w, procs):
     check(err_after < 1e-3 * err_before,
           f"the tool error drops from {err_before:.3f} mm to {err_after:.2e} mm when it takes over")
 
+    # what a person reads: one line per status
+    line = run([p.rcal, "status", "--lcm-url", url, "--count", "1"]).strip()
+    print("    " + line)
+    check(f"seq {seq} accepted 1 rejected 0" in line and "ms after the publish)" in line and "tool error" in line
+          and "missed" in line and "jitter p99" in line, "rcal status prints the active calibration and the take-over")
+
     # 2. bad messages, one at a time, each under its own reason
     def encode(name, cal, key, sequence, extra=()):
         run([p.tool, "encode", cal, "--key", key, "--sequence", str(sequence), "-o", w.path(name)] + list(extra))

@@ -83,8 +83,18 @@ std::string to_line(const ControllerStatus& s)
                   static_cast<long long>(s.ticks), static_cast<long long>(s.missed_deadlines), s.period_mean_us,
                   s.jitter_p99_us, s.jitter_max_us, s.correction_mean_us, s.correction_max_us);
     std::string line = buf;
+    if (s.active_sequence != 0 && s.active_since_utime != 0) {
+        line += " active since " + utc_text(s.active_since_utime);
+        // rcal publish's default sequence is its time of sending [us]: then the
+        // difference is the take-over time.
+        const std::int64_t after = s.active_since_utime - s.active_sequence;
+        if (after >= 0 && after < 3'600'000'000) {
+            std::snprintf(buf, sizeof(buf), " (%.1f ms after the publish)", static_cast<double>(after) * 1e-3);
+            line += buf;
+        }
+    }
     if (s.tool_error_mean_mm >= 0.0) {
-        std::snprintf(buf, sizeof(buf), " tool error %.4f max %.4f mm", s.tool_error_mean_mm, s.tool_error_max_mm);
+        std::snprintf(buf, sizeof(buf), " tool error %.3g max %.3g mm", s.tool_error_mean_mm, s.tool_error_max_mm);
         line += buf;
     }
     return line;
