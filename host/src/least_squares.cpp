@@ -129,7 +129,7 @@ struct GaussNewton::Chunk {
     RowMajor J;
     Eigen::MatrixXd H;
     Eigen::VectorXd g;
-    Eigen::MatrixXd stack;      ///< rows of J over every global (zeros elsewhere), stacked over the chunk's blocks
+    RowMajor stack;             ///< rows of J over every global (zeros elsewhere), stacked over the chunk's blocks (row-major: a block's rows copy in whole)
     Eigen::VectorXd stack_r;    ///< their residuals
     Eigen::MatrixXd gg;         ///< global x global sums of the chunk (lower triangle)
     Eigen::VectorXd gg_grad;    ///< global gradient sums of the chunk
@@ -281,6 +281,9 @@ bool GaussNewton::cost(const double* x, double* cost) const
 {
     const LeastSquaresSpec& s = problem_.spec();
     const size_t B = s.block_count();
+    if (!problem_.prepare(x)) {
+        return false;
+    }
     std::vector<double> partial(chunk_count_, 0.0);
     std::atomic<bool> ok{true};
     for_each_chunk([&](const size_t c, Chunk& w) {
@@ -319,6 +322,9 @@ bool GaussNewton::linearize(const double* x, double* cost, double* gradient, dou
     const size_t B = s.block_count();
     const auto N = static_cast<size_t>(s.global_count);
     const size_t ngg = gg_entries_.size();
+    if (!problem_.prepare(x)) {
+        return false;
+    }
     std::vector<double> partial_cost(chunk_count_, 0.0);
     std::vector<double> partial_grad(chunk_count_ * N, 0.0);
     std::vector<double> partial_gg(chunk_count_ * ngg, 0.0);
@@ -349,11 +355,13 @@ bool GaussNewton::linearize(const double* x, double* cost, double* gradient, dou
                 // once per chunk (a blocked, vectorised rank update) instead of one
                 // small product per block.
                 auto rows = w.stack.middleRows(stacked_rows, m);
-                if (k < s.global_count) {
+                if (k == s.global_count) {
+                    rows = Jg;  // every global, so in order: one block copy
+                } else {
                     rows.setZero();
-                }
-                for (int a = 0; a < k; ++a) {
-                    rows.col(gl[a]) = Jg.col(a);
+                    for (int a = 0; a < k; ++a) {
+                        rows.col(gl[a]) = Jg.col(a);
+                    }
                 }
                 w.stack_r.segment(stacked_rows, m) = r;
                 stacked_rows += m;
@@ -459,6 +467,9 @@ bool GaussNewton::jacobian_triplets(const double* x, Eigen::VectorXd& residuals,
                                     std::vector<int>& cols, std::vector<double>& values) const
 {
     const LeastSquaresSpec& s = problem_.spec();
+    if (!problem_.prepare(x)) {
+        return false;
+    }
     size_t nnz = 0;
     int priors = 0;
     for (size_t b = 0; b < s.block_count(); ++b) {
