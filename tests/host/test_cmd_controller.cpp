@@ -15,6 +15,7 @@
 #include "calibration_file.hpp"
 #include "io.hpp"
 #include "robot.hpp"
+#include "rcal_test_cli.hpp"
 #include "rcal_test_truth.hpp"
 #include "rcal_test.h"  // last: see its comment
 
@@ -62,18 +63,16 @@ std::string key_file()
 
 int setup(void**)
 {
-    char tmpl[] = "/tmp/rcal-test-controller-XXXXXX";
-    if (mkdtemp(tmpl) == nullptr) {
+    if (rcal_test::make_scratch_dir("controller") != 0) {
         return -1;
     }
-    dir = tmpl;
+    dir = rcal_test::scratch_dir();
     return 0;
 }
 
 int teardown(void**)
 {
-    const std::string cmd = "rm -rf '" + dir + "'";
-    return std::system(cmd.c_str()) == 0 ? 0 : -1;
+    return rcal_test::remove_scratch_dir();
 }
 
 const char* const kRobot = "tests/data/robots/puma560.yaml";
