@@ -6,6 +6,7 @@
 #                       analysis); what .ci/run calls
 #   make integration    rcal-controller, rcal publish and rcal status over real LCM in
 #                       a private network namespace (needs root: ip netns)
+#   make demo           the main job on built-in examples (tools/demo), about a minute
 #   make bench          benchmarks: print figures, never fail on time
 #   make fuzz           libFuzzer on the calibration decoder, FUZZ_SECONDS (60) in all
 #   make firmware-arm   the Cortex-M4F (float) and Cortex-M7 (double) libraries
@@ -363,7 +364,7 @@ SAN_FW_TESTS := $(FW_TESTS_san-double) $(FW_TESTS_san-float)
 ALL_HOST_TESTS := $(HOST_TESTS_rel)
 SAN_HOST_TESTS := $(HOST_TESTS_san)
 
-.PHONY: all firmware host tests unit sanitize lint lcm-check cross firmware-arm symbols fuzz test bench install clean
+.PHONY: all firmware host tests unit sanitize lint lcm-check cross firmware-arm symbols fuzz test bench demo install clean
 all: firmware host tests
 firmware: $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a
 host: $(BINS)
@@ -449,6 +450,11 @@ bench: $(BENCH_host-double) $(BENCH_host-float) $(BENCH_host) $(BINS) $(B)/firmw
 	  $(BENCH_host-float) $(BENCH_host)
 	@tests/integration/controller_bench.sh $(B)
 	@tools/m4-estimate bench $(M4_ELF) $(M4_VECTORS) --lib $(M4_LIB) --su $(B)/firmware/cortex-m4f/obj
+
+# The main job on built-in examples (tools/demo): seed5's dime experiment, the four
+# solvers, the report, the live LCM link to rcal-controller, the real UR10 data set.
+demo: $(BINS)
+	@tools/demo
 
 install: $(BINS)
 	install -d $(PREFIX)/bin $(PREFIX)/share/rcal
