@@ -140,6 +140,7 @@ struct Controller::State {
     std::atomic<std::uint64_t> targets{0};
     std::atomic<std::uint64_t> bad_targets{0};
     std::atomic<std::int64_t> receive_sum_ns{0};
+    std::atomic<std::int64_t> receive_cpu_sum_ns{0};
     std::atomic<std::int64_t> receive_max_ns{0};
     // The newest joint target, from the link's thread to the loop's.
     Mailbox<std::array<double, 8>> target;
@@ -190,9 +191,11 @@ Controller::~Controller() = default;
 rcal_status_t Controller::receive_calibration(const std::uint8_t* const data, const std::size_t size)
 {
     State& s = *state_;
+    const std::int64_t cpu_start = thread_cpu_ns();
     const std::int64_t start = monotonic_ns();
     const rcal_status_t st = rcal_link_receive(&s.link, data, size);
     const std::int64_t took = monotonic_ns() - start;
+    const std::int64_t cpu = thread_cpu_ns() - cpu_start;
     const rcal_link_counters_t& c = s.link.counters;
     s.received.store(c.received, std::memory_order_relaxed);
     s.accepted.store(c.accepted, std::memory_order_relaxed);
@@ -202,6 +205,7 @@ rcal_status_t Controller::receive_calibration(const std::uint8_t* const data, co
     s.busy.store(c.busy, std::memory_order_relaxed);
     s.last_error.store(c.last_error, std::memory_order_relaxed);
     s.receive_sum_ns.fetch_add(took, std::memory_order_relaxed);
+    s.receive_cpu_sum_ns.fetch_add(cpu, std::memory_order_relaxed);
     if (took > s.receive_max_ns.load(std::memory_order_relaxed)) {
         s.receive_max_ns.store(took, std::memory_order_relaxed);
     }
@@ -239,8 +243,9 @@ LinkCounters Controller::link_counters() const
     c.targets = s.targets.load(std::memory_order_relaxed);
     c.bad_targets = s.bad_targets.load(std::memory_order_relaxed);
     if (c.received > 0) {
-        c.receive_mean_us =
-            static_cast<double>(s.receive_sum_ns.load(std::memory_order_relaxed)) * 1e-3 / static_cast<double>(c.received);
+        const double per_message_us = 1e-3 / static_cast<double>(c.received);
+        c.receive_mean_us = static_cast<double>(s.receive_sum_ns.load(std::memory_order_relaxed)) * per_message_us;
+        c.receive_cpu_mean_us = static_cast<double>(s.receive_cpu_sum_ns.load(std::memory_order_relaxed)) * per_message_us;
     }
     c.receive_max_us = static_cast<double>(s.receive_max_ns.load(std::memory_order_relaxed)) * 1e-3;
     return c;
@@ -452,8 +457,10 @@ std::string format_summary(const SummaryInfo& info, const ControllerTotals& t, c
     o << line;
     if (link.received > 0) {
         std::snprintf(line, sizeof(line),
-                      "  receive           decode + verify + install: mean %.1f us, max %.1f us (%llu busy retries)%s%s\n",
-                      link.receive_mean_us, link.receive_max_us, static_cast<unsigned long long>(link.busy),
+                      "  receive           decode + verify + install: mean %.1f us CPU; wall time mean %.1f us, max %.1f us "
+                      "(%llu busy retries)%s%s\n",
+                      link.receive_cpu_mean_us, link.receive_mean_us, link.receive_max_us,
+                      static_cast<unsigned long long>(link.busy),
                       link.last_error != 0 ? "; last rejection: " : "",
                       link.last_error != 0 ? rcal_status_str(static_cast<rcal_status_t>(link.last_error)) : "");
         o << line;

@@ -76,7 +76,10 @@ struct LinkCounters {
     std::int32_t last_error = 0;              ///< rcal_status_t of the last rejection
     std::uint64_t targets = 0;                ///< joint targets taken
     std::uint64_t bad_targets = 0;            ///< joint targets refused
-    double receive_mean_us = 0.0;             ///< decode + verify + install (rcal_link_receive), per message
+    /// decode + verify + install (rcal_link_receive) per message: the link thread's
+    /// CPU time (the cost), and wall time (also what preempted it: the loop, say).
+    double receive_cpu_mean_us = 0.0;
+    double receive_mean_us = 0.0;
     double receive_max_us = 0.0;
 };
 

@@ -45,6 +45,11 @@ std::int64_t realtime_ns()
     return clock_ns(CLOCK_REALTIME);
 }
 
+std::int64_t thread_cpu_ns()
+{
+    return clock_ns(CLOCK_THREAD_CPUTIME_ID);
+}
+
 std::string RealtimeSetup::describe() const
 {
     std::string s;

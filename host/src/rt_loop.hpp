@@ -22,6 +22,9 @@ namespace rcal {
 /// CLOCK_MONOTONIC and CLOCK_REALTIME now [ns].
 std::int64_t monotonic_ns();
 std::int64_t realtime_ns();
+/// The calling thread's CPU time (CLOCK_THREAD_CPUTIME_ID) [ns]: the work it did,
+/// without the time other threads ran in between. A system call, about 0.5 us.
+std::int64_t thread_cpu_ns();
 
 /// What make_realtime could do; the errno of each refusal (EPERM without
 /// CAP_SYS_NICE / CAP_IPC_LOCK or an rlimit, e.g. in a container).

@@ -100,6 +100,9 @@ void test_controller_takes_a_calibration_and_the_true_robot_lands(void**)
     assert_int_equal(c.received, 1);
     assert_int_equal(c.accepted, 1);
     assert_true(c.receive_mean_us > 0.0 && c.receive_max_us >= c.receive_mean_us);
+    // CPU time of the one receive: positive, and (one thread, nothing in between) not
+    // above its wall time beyond the clock reads' own cost
+    assert_true(c.receive_cpu_mean_us > 0.0 && c.receive_cpu_mean_us <= c.receive_mean_us + 5.0);
     double worst = 0.0;
     int converged = 0;
     for (int k = 0; k < 20000; k += 2) {  // 20 s of the trajectory

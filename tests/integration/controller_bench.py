@@ -60,7 +60,8 @@ def bench(p, url, w, procs, seconds, rate):
           f"{end['missed_deadlines'] - start['missed_deadlines']} missed, worst 100 ms p99 jitter {worst_p99:.1f} us")
     print(f"controller: machine stalls on CPU {p.cpu}: {probe_line}")
     jitter = re.search(r"loop jitter +p50 ([\d.]+) us, p99 ([\d.]+) us, max ([\d.]+) us", summary)
-    receive = re.search(r"decode \+ verify \+ install: mean ([\d.]+) us, max ([\d.]+) us", summary)
+    receive = re.search(r"decode \+ verify \+ install: mean ([\d.]+) us CPU; wall time mean ([\d.]+) us, "
+                        r"max ([\d.]+) us", summary)
     missed = int(re.search(r"missed deadlines (\d+)", summary).group(1))
     if jitter is None or receive is None:
         raise Failure("the controller's summary lacks the jitter or receive figures:\n" + summary)
@@ -68,8 +69,9 @@ def bench(p, url, w, procs, seconds, rate):
     print(f"controller: FIGURE missed deadlines {missed} (target 0; {explained} of them during a stall of "
           f"CPU {p.cpu} that the idle probe saw too)")
     print(f"controller: FIGURE loop jitter p99 {jitter.group(2)} us over the run (max {jitter.group(3)} us)")
-    print(f"controller: FIGURE decode + verify + install mean {receive.group(1)} us per calibration "
-          f"(target <= 20 us; max {receive.group(2)} us)")
+    print(f"controller: FIGURE decode + verify + install mean {receive.group(1)} us CPU per calibration "
+          f"(target <= 20 us); wall time mean {receive.group(2)} us, max {receive.group(3)} us, the link thread "
+          f"preempted by the loop and the probe")
     if end["accepted"] != sent:
         raise Failure(f"only {end['accepted']} of {sent} valid calibrations were accepted")
 
