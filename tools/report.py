@@ -53,11 +53,11 @@ def fig_errors_per_pose(rep, directory):
         ax.set_ylabel("position error [mm]")
         ax.set_title(f"{SET_NAMES.get(name, name)} set: {len(poses)} poses")
         ax.set_xlim(-1, len(poses))
-        if len(poses) <= 40:
+        if len(poses) <= 60:
             ax.set_xticks(x)
             ax.set_xticklabels([str(p["id"]) for p in poses], rotation=90, fontsize=7)
         else:
-            ax.set_xlabel("pose (file order)")
+            ax.set_xlabel("pose (file order; ids in report.json)")
         ax.legend(loc="upper right")
         ax.grid(axis="y", alpha=0.3)
     fig.tight_layout()
