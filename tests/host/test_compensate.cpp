@@ -280,36 +280,37 @@ void test_compensate_registered_fit_works_in_the_robot_frame(void**)
     assert_true(before > 0.5e-3);
     assert_true(after < 0.1 * before);
 
-    // publish: the message's chains are the robot-frame ones, which the firmware
-    // verifies and a slot for this robot's nominal chain installs.
+    // publish: the message's chains are the robot-frame ones, which a controller of
+    // this robot takes in through its own receive path (rcal_link_receive: verify,
+    // convert, install into the slot for its nominal chain and model hash).
     const std::vector<uint8_t> key = rcal::parse_key("00112233445566778899aabbccddeeff", "key");
-    const std::vector<uint8_t> bytes =
-        rcal::signed_calibration(rcal::calibration_message(cal, 7, rcal::CorrectionBounds{}, "c.yaml"), key);
     rcal_hmac_key_t k;
     rcal_hmac_key_init(&k, key.data(), key.size());
-    static rcal_params_t got;
-    assert_int_equal(rcal_params_verify(&k, cal.model_hash, 0, bytes.data(), bytes.size(), &got), RCAL_OK);
-    assert_memory_equal(&got.nominal, &record.nominal, sizeof(got.nominal));
-    assert_memory_equal(&got.calibrated, &record.calibrated, sizeof(got.calibrated));
     const rcal_model_t controller = rcal::nominal_chain(robot).compile();
     const uint32_t hash[2] = {static_cast<uint32_t>(cal.model_hash >> 32U),
                               static_cast<uint32_t>(cal.model_hash & 0xFFFFFFFFU)};
     static rcal_slot_t slot;
     assert_int_equal(rcal_slot_init(&slot, &controller, hash, nullptr), RCAL_OK);
-    static rcal_calibration_t installed;
-    rcal_calibration_init(&installed, &got.nominal, hash);
-    installed.calibrated = got.calibrated;
-    installed.task_dim = static_cast<uint32_t>(got.task_dims);
-    installed.sequence = 1;
-    assert_int_equal(rcal_slot_install(&slot, &installed), RCAL_OK);
-    // The file as fitted, sent without re-expression, is what a controller refused.
-    rcal::Calibration raw = cal;
-    raw.robot_link0.reset();
-    rcal_calibration_init(&installed, &raw.nominal, hash);
-    installed.calibrated = raw.calibrated;
-    installed.task_dim = 5;
-    installed.sequence = 2;
-    assert_int_equal(rcal_slot_install(&slot, &installed), RCAL_E_MISMATCH);
+    static rcal_link_t link;
+    rcal_link_init(&link, &slot, &k, nullptr, nullptr);
+    // The file's chains sent as they are (what publish did): refused, robot mismatch.
+    rcal::CalibrationMessage raw = rcal::calibration_message(cal, 7, rcal::CorrectionBounds{}, "c.yaml");
+    for (int e = 0; e < 9; ++e) {
+        raw.nominal_link[0][static_cast<size_t>(e)] = cal.nominal.link[0].R[e];
+        raw.calibrated_link[0][static_cast<size_t>(e)] = cal.calibrated.link[0].R[e];
+    }
+    for (int e = 0; e < 3; ++e) {
+        raw.nominal_link[0][static_cast<size_t>(9 + e)] = cal.nominal.link[0].p[e];
+        raw.calibrated_link[0][static_cast<size_t>(9 + e)] = cal.calibrated.link[0].p[e];
+    }
+    std::vector<uint8_t> bytes = rcal::signed_calibration(raw, key);
+    assert_int_equal(rcal_link_receive(&link, bytes.data(), bytes.size()), RCAL_E_MISMATCH);
+    bytes = rcal::signed_calibration(rcal::calibration_message(cal, 8, rcal::CorrectionBounds{}, "c.yaml"), key);
+    assert_int_equal(rcal_link_receive(&link, bytes.data(), bytes.size()), RCAL_OK);
+    static rcal_params_t got;
+    assert_int_equal(rcal_params_verify(&k, cal.model_hash, 0, bytes.data(), bytes.size(), &got), RCAL_OK);
+    assert_memory_equal(&got.nominal, &record.nominal, sizeof(got.nominal));
+    assert_memory_equal(&got.calibrated, &record.calibrated, sizeof(got.calibrated));
 }
 
 // --- the program ------------------------------------------------------------------
