@@ -11,6 +11,10 @@
 /* The normal matrix is min(G, n) x min(G, n) and G <= 6. */
 #define DIM_MAX 6
 
+/* Damping and singularity defaults [rad, m/rad] (see rcal_correction_config_t). */
+#define DEFAULT_MAX_STEP RCAL_REAL_C(0.5)
+#define DEFAULT_SINGULAR RCAL_REAL_C(0.002)
+
 #if RCAL_SINGLE_PRECISION
 #define DEFAULT_TOLERANCE RCAL_REAL_C(5e-6)
 #define DEFAULT_STEP_TOLERANCE RCAL_REAL_C(1e-5)
@@ -24,13 +28,13 @@
 void rcal_correction_config_init(rcal_correction_config_t* const config)
 {
     RCAL_ASSERT(config != NULL);
-    config->max_iterations = 3U;
+    config->max_iterations = 5U;
     config->position_tolerance = DEFAULT_TOLERANCE;
     config->rotation_tolerance = DEFAULT_TOLERANCE;
     config->step_tolerance = DEFAULT_STEP_TOLERANCE;
     config->rotation_weight = RCAL_REAL_C(1.0);
-    config->singular_threshold = RCAL_REAL_C(0.01);
-    config->max_damping = RCAL_REAL_C(0.01);
+    config->singular_threshold = DEFAULT_SINGULAR;
+    config->max_step = DEFAULT_MAX_STEP;
     config->chord_steps = DEFAULT_CHORD_STEPS;
 }
 
@@ -46,7 +50,7 @@ rcal_status_t rcal_correction_config_validate(const rcal_correction_config_t* co
         !nonnegative_finite(config->position_tolerance) || !nonnegative_finite(config->rotation_tolerance) ||
         !nonnegative_finite(config->step_tolerance) || !real_is_finite(config->rotation_weight) ||
         !(config->rotation_weight > RCAL_REAL_C(0.0)) || !nonnegative_finite(config->singular_threshold) ||
-        !nonnegative_finite(config->max_damping)) {
+        !real_is_finite(config->max_step) || !(config->max_step > RCAL_REAL_C(0.0))) {
         return RCAL_E_ARG;
     }
     return RCAL_OK;
@@ -277,6 +281,7 @@ typedef struct {
     rcal_real_t sigma2;   /* 1 / trace(A^-1) of the undamped system (0 if singular) */
     rcal_real_t lambda2;  /* damping used */
     int damped;
+    int near_singular;    /* sigma estimate below singular_threshold */
 } step_info_t;
 
 /* A factorised 6 x 6 system (see dls_factor): the rows it was built from and the
@@ -301,14 +306,15 @@ static const rcal_real_t zero_row[DIM_MAX] = {RCAL_REAL_C(0.0)};
  * rows of the 6 x 6 system become identity rows with zero right-hand sides, so their
  * unknowns come out 0 and leave the others alone. */
 static void dls_factor(const rcal_real_t* const task[DIM_MAX], const uint32_t g, const uint32_t n,
-                       const rcal_correction_config_t* const config, rcal_correction_data_t* const data,
-                       factor_t* const f, step_info_t* const info)
+                       const rcal_real_t enorm2, const rcal_correction_config_t* const config,
+                       rcal_correction_data_t* const data, factor_t* const f, step_info_t* const info)
 {
     rcal_real_t* const M = data->scratch_normal; /* normal matrix (lower) and its factor (upper) */
     rcal_real_t* const pad = data->scratch_padded;
     info->sigma2 = RCAL_REAL_C(0.0);
     info->lambda2 = RCAL_REAL_C(0.0);
     info->damped = 0;
+    info->near_singular = 0;
     f->ok = 0;
     if ((g > DIM_MAX) || (n > (uint32_t)RCAL_MAX_JOINTS)) {
         return; /* unreachable; tells the compiler the bounds */
@@ -357,14 +363,24 @@ static void dls_factor(const rcal_real_t* const task[DIM_MAX], const uint32_t g,
     /* The identity rows add 1 each to the trace. */
     const rcal_real_t trace = ok ? (inverse_trace6(M, f->dinv) - (rcal_real_t)(DIM_MAX - m)) : RCAL_REAL_C(0.0);
     const rcal_real_t sigma2 = (trace > RCAL_REAL_C(0.0)) ? (RCAL_REAL_C(1.0) / trace) : RCAL_REAL_C(0.0);
-    const rcal_real_t eps2 = config->singular_threshold * config->singular_threshold;
+    /* Damping (Nakamura & Hanafusa 1986; Chiaverini 1997's smooth rule): lambda^2 =
+     * eps^2 - sigma^2 below eps, 0 above, so it grows smoothly from 0 to eps at a
+     * singularity, and a step's component along the weakest direction, e_s sigma /
+     * (sigma^2 + lambda^2) = e_s sigma / eps^2, is at most |e| / eps. eps follows the
+     * residual, eps = |e| / max_step: damping starts only where an undamped step would be
+     * longer than max_step [rad], and fades as |e| does, so near a singular but reachable
+     * target the iteration stays Newton's, quadratic (as the Levenberg-Marquardt rule
+     * lambda ~ |e| of Yamashita & Fukushima 2001 / Fan & Yuan 2005); singular_threshold
+     * is its floor, the regularisation at an exact singularity. Both in m/rad, as sigma of
+     * the weighted task Jacobian. */
+    const rcal_real_t floor2 = config->singular_threshold * config->singular_threshold;
+    const rcal_real_t step2 = config->max_step * config->max_step;
+    const rcal_real_t eps2 = (enorm2 > floor2 * step2) ? (enorm2 / step2) : floor2;
     info->sigma2 = sigma2;
     if (sigma2 < eps2) {
-        /* Damping that grows smoothly from 0 at epsilon to lambda_max at a singularity
-         * (Maciejewski/Chiaverini's sigma rule, with the bracket above for sigma^2). */
-        const rcal_real_t lmax2 = config->max_damping * config->max_damping;
-        info->lambda2 = lmax2 * (RCAL_REAL_C(1.0) - sigma2 / eps2);
+        info->lambda2 = eps2 - sigma2;
         info->damped = 1;
+        info->near_singular = sigma2 < floor2;
         ok = ldlt6(M, info->lambda2, f->dinv);
     }
     f->ok = ok;
@@ -449,6 +465,17 @@ static void task_rows(const rcal_data_t* const kin, const uint32_t g, const uint
     rows[5] = rot[2];
 }
 
+/* |et|^2, the weighted residual norm the correction minimises [m^2]. */
+static rcal_real_t norm2(const residual_t* const r)
+{
+    rcal_real_t s = RCAL_REAL_C(0.0);
+    RCAL_UNROLL
+    for (uint32_t i = 0U; i < DIM_MAX; ++i) {
+        s += r->et[i] * r->et[i];
+    }
+    return s;
+}
+
 static int within_tolerance(const residual_t* const r, const rcal_correction_config_t* const config,
                             const uint32_t g)
 {
@@ -522,13 +549,22 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
 
     rcal_real_t rot[3][RCAL_MAX_JOINTS];
     const rcal_real_t* rows[DIM_MAX];
-    step_info_t info = {RCAL_REAL_C(0.0), RCAL_REAL_C(0.0), 0};
+    step_info_t info = {RCAL_REAL_C(0.0), RCAL_REAL_C(0.0), 0, 0};
     factor_t factor;
+    rcal_real_t dq[RCAL_MAX_JOINTS];
+    rcal_real_t scale = RCAL_REAL_C(1.0); /* of dq, the step being tried */
+    int retry = 0;    /* the last trial was rejected: try half of it, same direction */
     int reusable = 0; /* the last step factorised afresh, undamped, G <= n */
-    int damped = 0; /* any step of this call: the singularity is the cause whatever came after */
-    int clamped = 0;
+    int singular = 0; /* any step of this call was near a singularity: the cause whatever came after */
+    int clamped = 0;  /* any step of this call was shortened to stay within the bound */
+    int limited = 0;  /* the last step was shortened (no chord step after it) */
     int converged = 0;
     uint32_t steps = 0U;
+    /* q is the best iterate so far by the weighted residual norm |r.et| (q_d is iterate
+     * 0): a trial is accepted only if it is no worse, so q_c can never be worse than q_d
+     * whatever the Jacobian or the linearisation did (a monotone safeguard, as the
+     * step-halving of damped Newton methods; Deuflhard, Newton Methods for Nonlinear
+     * Problems, Sec. 3.1). */
     for (uint32_t k = 0U; k <= (uint32_t)RCAL_CORRECTION_MAX_ITERATIONS; ++k) {
         if (within_tolerance(&r, config, g)) {
             converged = 1;
@@ -537,60 +573,86 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
         if (k >= config->max_iterations) {
             break;
         }
-        /* A chord step solves the last step's system again with the new residual: J
-         * and its factorisation are still in kin and data. Only after a fresh,
-         * undamped, unclamped step, where the residual left is the small second-order
-         * remainder that a chord step reduces as far as a Newton step would. */
-        const int chord = config->chord_steps && reusable && !clamped;
-        reusable = 0;
-        if (!chord) {
-            rcal_compute_jacobian_from_fk(&cal->calibrated, kin);
-            task_rows(kin, g, n, config->rotation_weight, rot, rows);
-            dls_factor(rows, g, n, config, data, &factor, &info);
-            damped |= info.damped;
-            /* G > n: the chord iteration would settle where J(q_first)^T e = 0, not at
-             * the least-squares optimum J(q)^T e = 0. */
-            reusable = !info.damped && (g <= n);
-        }
-        rcal_real_t dq[RCAL_MAX_JOINTS];
-        dls_solve(&factor, rows, g, n, r.et, data, dq);
-        if ((g > n) && !info.damped) {
-            rcal_real_t largest = RCAL_REAL_C(0.0);
+        if (retry) {
+            scale *= RCAL_REAL_C(0.5);
+        } else {
+            /* A chord step solves the last step's system again with the new residual: J
+             * and its factorisation are still in kin and data. Only after a fresh,
+             * undamped, full-length step, where the residual left is the small
+             * second-order remainder that a chord step reduces as far as a Newton step
+             * would. */
+            const int chord = config->chord_steps && reusable && !limited;
+            reusable = 0;
+            if (!chord) {
+                rcal_compute_jacobian_from_fk(&cal->calibrated, kin);
+                task_rows(kin, g, n, config->rotation_weight, rot, rows);
+                dls_factor(rows, g, n, norm2(&r), config, data, &factor, &info);
+                singular |= info.near_singular;
+                /* G > n: the chord iteration would settle where J(q_first)^T e = 0, not
+                 * at the least-squares optimum J(q)^T e = 0. */
+                reusable = !info.damped && (g <= n);
+            }
+            dls_solve(&factor, rows, g, n, r.et, data, dq);
+            if ((g > n) && !info.damped) {
+                rcal_real_t largest = RCAL_REAL_C(0.0);
+                for (uint32_t i = 0U; i < n; ++i) {
+                    const rcal_real_t a = RCAL_FABS(dq[i]);
+                    largest = (a > largest) ? a : largest;
+                }
+                if (largest <= config->step_tolerance) {
+                    converged = 1;
+                    break;
+                }
+            }
+            /* The bound as a uniform scale of the whole step: the largest t <= 1 that
+             * keeps every joint of q + t dq within it. Clipping joints one by one
+             * would turn the step away from the solve's direction, towards where the
+             * linearisation says nothing. q is within the bound, so 0 <= t <= 1. */
+            scale = RCAL_REAL_C(1.0);
             for (uint32_t i = 0U; i < n; ++i) {
-                const rcal_real_t a = RCAL_FABS(dq[i]);
-                largest = (a > largest) ? a : largest;
+                const rcal_real_t bound = cal->max_correction[i];
+                const rcal_real_t d = q[i] + dq[i] - q_d[i];
+                if (RCAL_FABS(d) > bound) {
+                    const rcal_real_t room = ((dq[i] > RCAL_REAL_C(0.0)) ? bound : -bound) - (q[i] - q_d[i]);
+                    const rcal_real_t t = room / dq[i];
+                    scale = (t < scale) ? t : scale;
+                }
             }
-            if (largest <= config->step_tolerance) {
-                converged = 1;
-                break;
-            }
+            scale = (scale > RCAL_REAL_C(0.0)) ? scale : RCAL_REAL_C(0.0);
+            limited = scale < RCAL_REAL_C(1.0);
+            clamped |= limited;
         }
-        clamped = 0;
+        rcal_real_t trial[RCAL_MAX_JOINTS];
         for (uint32_t i = 0U; i < n; ++i) {
+            /* The clip only catches rounding of t: the bound holds exactly. */
             const rcal_real_t bound = cal->max_correction[i];
-            const rcal_real_t next = q[i] + dq[i];
-            const rcal_real_t d = next - q_d[i];
-            if (d > bound) {
-                q[i] = q_d[i] + bound;
-                clamped = 1;
-            } else if (d < -bound) {
-                q[i] = q_d[i] - bound;
-                clamped = 1;
-            } else {
-                q[i] = next;
-            }
+            const rcal_real_t d = (q[i] + scale * dq[i]) - q_d[i];
+            trial[i] = q_d[i] + ((d > bound) ? bound : ((d < -bound) ? -bound : d));
         }
         steps++;
         /* The joint frames only if a Newton step may come next (it needs them for its
-         * Jacobian); the residual needs the tool alone. q is finite unless an absurd
-         * input overflowed. */
-        const int newton_next = (steps < config->max_iterations) && !(config->chord_steps && reusable && !clamped);
-        const rcal_status_t fk = newton_next ? rcal_compute_fk_near(&cal->calibrated, kin, q)
-                                             : rcal_compute_tool_near(&cal->calibrated, kin, q);
+         * Jacobian); the residual needs the tool alone. */
+        const int newton_next = (steps < config->max_iterations) && !(config->chord_steps && reusable && !limited);
+        const rcal_status_t fk = newton_next ? rcal_compute_fk_near(&cal->calibrated, kin, trial)
+                                             : rcal_compute_tool_near(&cal->calibrated, kin, trial);
         if (fk != RCAL_OK) {
-            return count(&data->counters, RCAL_E_NONFINITE);
+            retry = 1; /* an absurd input overflowed there: never returned */
+            reusable = 0;
+            continue;
         }
-        residual(&data->world_T_target, &kin->world_T_tool, g, config->rotation_weight, &r);
+        residual_t rt;
+        residual(&data->world_T_target, &kin->world_T_tool, g, config->rotation_weight, &rt);
+        /* Rejects NaN too. */
+        if (norm2(&rt) <= norm2(&r)) {
+            r = rt;
+            for (uint32_t i = 0U; i < n; ++i) {
+                q[i] = trial[i];
+            }
+            retry = 0;
+        } else {
+            retry = 1;
+            reusable = 0;
+        }
     }
     /* q is finite (the forward kinematics checked it); only an overflow (prismatic
      * values near the float range) makes the residual non-finite. */
@@ -612,7 +674,7 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
     if (converged) {
         return count(&data->counters, RCAL_OK);
     }
-    if (damped) {
+    if (singular) {
         return count(&data->counters, RCAL_E_SINGULAR);
     }
     return count(&data->counters, clamped ? RCAL_E_CLAMPED : RCAL_E_NOT_CONVERGED);

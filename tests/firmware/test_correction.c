@@ -22,6 +22,13 @@ typedef struct {
 static const arm_t puma6 = {rcal_test_puma560, 6, 0.05};
 static const arm_t seed5 = {rcal_test_seed5, 5, 0.161};
 static const arm_t iiwa7 = {rcal_test_iiwa7, 7, 0.1};
+/* Universal Robots' published standard D&H of the UR5 (tests/data/robots/ur5.yaml). */
+static const rcal_test_dh_t ur5_rows[6] = {
+    {RCAL_JOINT_REVOLUTE, 0.0, 0.089159, 0.0, PI / 2}, {RCAL_JOINT_REVOLUTE, 0.0, 0.0, -0.425, 0.0},
+    {RCAL_JOINT_REVOLUTE, 0.0, 0.0, -0.39225, 0.0},    {RCAL_JOINT_REVOLUTE, 0.0, 0.10915, 0.0, PI / 2},
+    {RCAL_JOINT_REVOLUTE, 0.0, 0.09465, 0.0, -PI / 2}, {RCAL_JOINT_REVOLUTE, 0.0, 0.0823, 0.0, 0.0},
+};
+static const arm_t ur5 = {ur5_rows, 6, 0.05};
 
 typedef struct {
     rcal_test_chain_t nominal;
@@ -223,11 +230,26 @@ static void truth_error(const rcal_real_t* q_d, const rcal_real_t* q_c, const ui
     *rotation = (g == 6U) ? rotation_angle(&promised, &reached) : (g == 5U) ? axis_angle(&promised, &reached) : 0.0;
 }
 
-/* Over `configs` random configurations whose smallest singular value is at least
- * min_sigma [m/rad] (so that no step is damped: the estimate is >= sigma / sqrt(6),
- * above the damping threshold), the correction converges and the true robot lands on
- * the nominal target: 1e-6 mm (double), 1e-2 mm (float). The default configuration,
- * except for small arms, whose threshold an integrator scales with the robot. */
+/* The weighted task-space error the correction minimises, measured on the TRUE robot
+ * by the independent product: |dp|^2 + w^2 sin^2(angle) [m^2] (sin(angle) is the norm
+ * of the rotation part the correction uses, for G = 5 and 6 alike). */
+static double truth_norm2(const rcal_real_t* q_d, const rcal_real_t* q_c, const uint32_t g)
+{
+    double p = 0.0;
+    double r = 0.0;
+    truth_error(q_d, q_c, g, &p, &r);
+    const double w = (double)fixture.config.rotation_weight * sin(r);
+    return p * p + w * w;
+}
+
+/* Over `configs` random configurations, every one, singular or not: q_c is finite,
+ * within the bound and never worse than q_d on the TRUE robot (the calibration is the
+ * truth); a converged row puts the true robot on the nominal target, 1e-6 mm (double) /
+ * 1e-2 mm (float); every row whose smallest singular value is at least min_sigma
+ * [m/rad] (an undamped correction of a few mm is then well within the 5 deg bound)
+ * converges; a row called singular has a Jacobian near a singularity. The default
+ * configuration, except for small arms, whose threshold an integrator scales with the
+ * robot. */
 typedef void adjust_fn(rcal_correction_config_t* config);
 
 static void check_against_truth_adjusted(const arm_t* arm, const uint32_t g, const uint64_t seed, const int configs,
@@ -244,54 +266,82 @@ static void check_against_truth_adjusted(const arm_t* arm, const uint32_t g, con
     uint64_t rng = seed * 7919U + 1U;
     const uint32_t n = arm->n;
     const double tol = RCAL_TOL(1e-9, 1e-5);
+    const double slack = RCAL_TOL(1e-24, 1e-13); /* rounding of |e|^2 near convergence */
     double worst_p = 0.0;
     double worst_r = 0.0;
     double worst_before = 0.0;
-    int accepted = 0;
-    int drawn = 0;
-    while ((accepted < configs) && (drawn < 3 * configs)) {
+    double worst_ratio = 0.0; /* |e(q_c)| / |e(q_d)| on the true robot */
+    int away = 0;             /* rows with sigma_min >= min_sigma */
+    int status_count[4] = {0, 0, 0, 0};
+    for (int k = 0; k < configs; ++k) {
         rcal_real_t q_d[RCAL_MAX_JOINTS];
         random_q(&rng, q_d);
-        ++drawn;
-        if (sigma_min(q_d, g) < min_sigma) {
-            continue;
-        }
+        const double sigma = sigma_min(q_d, g);
         out_t out;
         guard_out(&out, n);
         const rcal_status_t s = rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, out.q);
-        if (s != RCAL_OK) {
-            print_error("config %d: status %s, %u steps, position error %.3g m, sigma %.4g\n", accepted,
-                        rcal_status_str(s), fixture.data.iterations, (double)fixture.data.position_error,
-                        sigma_min(q_d, g));
-        }
-        assert_int_equal(s, RCAL_OK);
         check_out_guards(&out, n);
+        for (uint32_t i = 0; i < n; ++i) {
+            assert_true(isfinite((double)out.q[i]));
+            assert_true(fabs((double)out.q[i] - (double)q_d[i]) <=
+                        (double)fixture.cal.max_correction[i] + RCAL_TOL(1e-15, 4e-7)); /* q_d + bound, rounded */
+        }
+        const double before2 = truth_norm2(q_d, q_d, g);
+        const double after2 = truth_norm2(q_d, out.q, g);
+        if (!(after2 <= before2 + slack)) {
+            print_error("config %d: status %s, worse than q_d: %.6g > %.6g m\n", k, rcal_status_str(s), sqrt(after2),
+                        sqrt(before2));
+        }
+        assert_true(after2 <= before2 + slack);
+        worst_ratio = fmax(worst_ratio, sqrt(after2 / before2));
         double p = 0.0;
         double r = 0.0;
-        truth_error(q_d, out.q, g, &p, &r);
-        worst_p = fmax(worst_p, p);
-        worst_r = fmax(worst_r, r);
         truth_error(q_d, q_d, g, &p, &r);
         worst_before = fmax(worst_before, p);
-        ++accepted;
+        if (sigma >= min_sigma) {
+            ++away;
+            if (s != RCAL_OK) {
+                print_error("config %d: status %s, %u trials, position error %.3g m, sigma %.4g\n", k,
+                            rcal_status_str(s), fixture.data.iterations, (double)fixture.data.position_error, sigma);
+            }
+            assert_int_equal(s, RCAL_OK);
+        }
+        switch (s) {
+        case RCAL_OK:
+            truth_error(q_d, out.q, g, &p, &r);
+            worst_p = fmax(worst_p, p);
+            worst_r = fmax(worst_r, r);
+            status_count[0]++;
+            break;
+        case RCAL_E_SINGULAR:
+            /* the estimate <= singular_threshold somewhere within the bound of q_d */
+            assert_true(sigma < 0.05);
+            status_count[1]++;
+            break;
+        case RCAL_E_CLAMPED:
+            status_count[2]++;
+            break;
+        default:
+            assert_int_equal(s, RCAL_E_NOT_CONVERGED);
+            status_count[3]++;
+            break;
+        }
     }
-    if (accepted < configs) {
-        print_error("%u joints, G = %u: only %d of %d configurations qualified\n", n, g, accepted, drawn);
-    }
-    assert_int_equal(accepted, configs);
-    if (!(worst_before > 2.0 * error)) {
-        print_error("largest error before correction only %.3g m\n", worst_before);
-    }
-    print_message("    %u joints, G = %u, %d configurations (%d drawn): error before up to %.3g mm, after "
-                  "%.3g mm / %.3g mrad\n",
-                  n, g, configs, drawn, 1e3 * worst_before, 1e3 * worst_p, 1e3 * worst_r);
+    print_message("    %u joints, G = %u, %d configurations (%d with sigma >= %.3g, all converged): %d converged, "
+                  "%d singular, %d clamped, %d not converged; error before up to %.3g mm, after %.3g mm / "
+                  "%.3g mrad (converged), never worse than q_d (at most x%.3g)\n",
+                  n, g, configs, away, min_sigma, status_count[0], status_count[1], status_count[2], status_count[3],
+                  1e3 * worst_before, 1e3 * worst_p, 1e3 * worst_r, worst_ratio);
     RCAL_ASSERT_NEAR(worst_p, 0.0, tol, 0.0);
     RCAL_ASSERT_NEAR(worst_r, 0.0, tol, 0.0);
-    /* The errors were real (mm) and most of the workspace qualified. */
+    /* The errors were real (mm) and most of the workspace is away from singularities. */
     assert_true(worst_before > 2.0 * error);
+    assert_true(away > configs / 4);
+    assert_true(status_count[0] >= away);
 
     assert_int_equal(fixture.data.counters.corrections, (uint32_t)configs);
-    assert_int_equal(fixture.data.counters.converged, (uint32_t)configs);
+    assert_int_equal(fixture.data.counters.converged, (uint32_t)status_count[0]);
+    assert_int_equal(fixture.data.counters.singular, (uint32_t)status_count[1]);
 }
 
 static void check_against_truth_sigma(const arm_t* arm, const uint32_t g, const uint64_t seed, const int configs,
@@ -302,13 +352,26 @@ static void check_against_truth_sigma(const arm_t* arm, const uint32_t g, const 
 
 static void check_against_truth(const arm_t* arm, const uint32_t g, const uint64_t seed, const int configs)
 {
-    check_against_truth_sigma(arm, g, seed, configs, 0.08, 5e-4);
+    check_against_truth_sigma(arm, g, seed, configs, 0.05, 5e-4);
 }
 
 static void test_correct_puma560_pose_puts_true_robot_on_target(void** state)
 {
     (void)state;
     check_against_truth(&puma6, 6U, 101, 10000);
+}
+
+static void test_correct_ur5_pose_puts_true_robot_on_target(void** state)
+{
+    (void)state;
+    check_against_truth(&ur5, 6U, 151, 10000);
+}
+
+/* The auditor's case: 1 mm / 0.1 deg link errors on a 7-DOF arm. */
+static void test_correct_7dof_large_errors_never_worse_than_target(void** state)
+{
+    (void)state;
+    check_against_truth_sigma(&iiwa7, 6U, 152, 10000, 0.05, 1e-3);
 }
 
 static void test_correct_5dof_axis_puts_true_robot_on_target(void** state)
@@ -576,7 +639,7 @@ static void test_correct_wrist_singularity_is_damped_and_bounded(void** state)
         }
         for (int i = 0; i < 6; ++i) {
             assert_true(isfinite((double)out.q[i]));
-            assert_true(fabs((double)out.q[i] - (double)q_d[i]) <= (double)fixture.cal.max_correction[i] * (1 + 1e-6));
+            assert_true(fabs((double)out.q[i] - (double)q_d[i]) <= (double)fixture.cal.max_correction[i] + RCAL_TOL(1e-15, 4e-7));
         }
     }
     assert_true(singular > 150);
@@ -593,7 +656,7 @@ static void test_correct_damped_step_is_bounded_by_damping(void** state)
     for (int k = 0; k < 200; ++k) {
         rcal_real_t q_d[6];
         random_q(&rng, q_d);
-        q_d[4] = (rcal_real_t)rcal_test_uniform(&rng, -0.01, 0.01); /* at or near the wrist singularity */
+        q_d[4] = (rcal_real_t)rcal_test_uniform(&rng, -0.001, 0.001); /* at or near the wrist singularity */
         double before_p = 0.0;
         double before_r = 0.0;
         truth_error(q_d, q_d, 6U, &before_p, &before_r);
@@ -638,15 +701,11 @@ static void test_correct_elbow_stretched_is_damped_and_bounded(void** state)
         check_out_guards(&out, 6);
         for (int i = 0; i < 6; ++i) {
             assert_true(isfinite((double)out.q[i]));
-            assert_true(fabs((double)out.q[i] - (double)q_d[i]) <= (double)fixture.cal.max_correction[i] * (1 + 1e-6));
+            assert_true(fabs((double)out.q[i] - (double)q_d[i]) <= (double)fixture.cal.max_correction[i] + RCAL_TOL(1e-15, 4e-7));
         }
-        /* Damping still moved it closer; it did not run away. */
-        double before_p = 0.0;
-        double after_p = 0.0;
-        double r = 0.0;
-        truth_error(q_d, q_d, 6U, &before_p, &r);
-        truth_error(q_d, out.q, 6U, &after_p, &r);
-        assert_true(after_p < before_p);
+        /* It did not run away: never worse than q_d, and the damped steps still got
+         * closer (no solution exists, the true arm is too short). */
+        assert_true(truth_norm2(q_d, out.q, 6U) < truth_norm2(q_d, q_d, 6U));
     }
 }
 
@@ -711,8 +770,11 @@ static void test_correct_clamps_each_joint_to_its_bound(void** state)
             largest = fmax(largest, d);
         }
         if (s == RCAL_E_CLAMPED) {
+            /* the step was shortened as a whole: the joint that limits it at its bound,
+             * unless that trial was no better and the best iterate came before it */
             ++clamped;
-            RCAL_ASSERT_NEAR(largest, 2e-4, RCAL_TOL(1e-15, 1e-6), 0.0);
+            assert_true(largest <= 2e-4 + RCAL_TOL(1e-15, 1e-6));
+            assert_true(truth_norm2(q_d, out.q, 6U) <= truth_norm2(q_d, q_d, 6U));
         } else {
             assert_int_equal(s, RCAL_OK);
         }
@@ -871,11 +933,11 @@ static void test_correction_config_defaults_and_validation(void** state)
     rcal_correction_config_t c;
     memset(&c, 0xA5, sizeof(c));
     rcal_correction_config_init(&c);
-    assert_int_equal(c.max_iterations, 3);
+    assert_int_equal(c.max_iterations, 5);
     RCAL_ASSERT_NEAR(c.position_tolerance, RCAL_TOL(1e-10, 5e-6), 0.0, 1e-6);
     RCAL_ASSERT_NEAR(c.rotation_weight, 1.0, 0.0, 0.0);
-    RCAL_ASSERT_NEAR(c.singular_threshold, 0.01, 0.0, 1e-6);
-    RCAL_ASSERT_NEAR(c.max_damping, 0.01, 0.0, 1e-6);
+    RCAL_ASSERT_NEAR(c.singular_threshold, 0.002, 0.0, 1e-6);
+    RCAL_ASSERT_NEAR(c.max_step, 0.5, 0.0, 1e-6);
     assert_int_equal(c.chord_steps, RCAL_SINGLE_PRECISION ? true : false);
     assert_int_equal(rcal_correction_config_validate(&c), RCAL_OK);
     rcal_correction_config_t bad = c;
@@ -891,13 +953,16 @@ static void test_correction_config_defaults_and_validation(void** state)
         for (int v = 0; v < 2; ++v) {
             bad = c;
             rcal_real_t* const fields[6] = {&bad.position_tolerance, &bad.rotation_tolerance, &bad.step_tolerance,
-                                            &bad.rotation_weight,    &bad.singular_threshold, &bad.max_damping};
+                                            &bad.rotation_weight,    &bad.singular_threshold, &bad.max_step};
             *fields[f] = bad_values[v];
             assert_int_equal(rcal_correction_config_validate(&bad), RCAL_E_ARG);
         }
     }
     bad = c;
     bad.rotation_weight = RCAL_REAL_C(0.0);
+    assert_int_equal(rcal_correction_config_validate(&bad), RCAL_E_ARG);
+    bad = c;
+    bad.max_step = RCAL_REAL_C(0.0);
     assert_int_equal(rcal_correction_config_validate(&bad), RCAL_E_ARG);
 }
 
@@ -933,6 +998,8 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_correct_puma560_pose_puts_true_robot_on_target),
+        cmocka_unit_test(test_correct_ur5_pose_puts_true_robot_on_target),
+        cmocka_unit_test(test_correct_7dof_large_errors_never_worse_than_target),
         cmocka_unit_test(test_correct_5dof_axis_puts_true_robot_on_target),
         cmocka_unit_test(test_correct_7dof_pose_puts_true_robot_on_target),
         cmocka_unit_test(test_correct_other_task_spaces_put_true_robot_on_target),

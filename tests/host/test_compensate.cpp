@@ -113,8 +113,8 @@ double sigma_min(const rcal::Robot& robot, const Eigen::VectorXd& q)
 }
 
 // Random targets inside the joint limits, robot units (deg), away from singularities
-// (sigma_min >= 0.05 m/rad).
-std::vector<Eigen::VectorXd> targets(const rcal::Robot& robot, const int count)
+// (sigma_min >= min_sigma m/rad; 0: any).
+std::vector<Eigen::VectorXd> targets(const rcal::Robot& robot, const int count, const double min_sigma = 0.05)
 {
     std::mt19937_64 rng(5);
     std::vector<Eigen::VectorXd> out;
@@ -126,7 +126,7 @@ std::vector<Eigen::VectorXd> targets(const rcal::Robot& robot, const int count)
                                                      j.upper / robot.units.angle_to_si);
             q[i] = u(rng);
         }
-        if (sigma_min(robot, q) >= 0.05) {
+        if ((min_sigma <= 0.0) || (sigma_min(robot, q) >= min_sigma)) {
             out.push_back(q);
         }
     }
@@ -146,6 +146,10 @@ void truth_error(const Setup& s, const Eigen::VectorXd& q_d, const Eigen::Vector
     *axis = std::atan2(a.cross(b).norm(), a.dot(b));
 }
 
+// Every row, whatever its status: the command is within the record's bound and never
+// worse than q_d on the TRUE robot in the correction's norm (|dp|^2 + sin^2(axis
+// angle), rotation_weight 1 m/rad); converged rows are on target; every target away
+// from singularities (sigma_min >= 0.05 m/rad) converges.
 void test_compensate_puts_true_robot_on_nominal_targets(void**)
 {
     const Setup s = make_setup();
@@ -156,26 +160,44 @@ void test_compensate_puts_true_robot_on_nominal_targets(void**)
     double worst_p = 0.0;
     double worst_a = 0.0;
     double before = 0.0;
-    for (const Eigen::VectorXd& q_d : targets(s.robot, 2000)) {
+    double worst_ratio = 0.0;
+    size_t away = 0;
+    for (const Eigen::VectorXd& q_d : targets(s.robot, 2000, 0.0)) {
         const rcal::Compensated c = rcal::compensate(record, s.robot, q_d, data);
         rcal::tally(summary, s.robot, q_d, c);
+        double p0 = 0.0;
+        double a0 = 0.0;
+        truth_error(s, q_d, q_d, &p0, &a0);
+        before = std::max(before, p0);
         double p = 0.0;
         double a = 0.0;
-        truth_error(s, q_d, q_d, &p, &a);
-        before = std::max(before, p);
-        if (c.status != RCAL_OK) {
-            continue;
-        }
         truth_error(s, q_d, c.q, &p, &a);
-        worst_p = std::max(worst_p, p);
-        worst_a = std::max(worst_a, a);
+        const double before2 = p0 * p0 + std::sin(a0) * std::sin(a0);
+        const double after2 = p * p + std::sin(a) * std::sin(a);
+        assert_true(after2 <= before2 + 1e-24);
+        worst_ratio = std::max(worst_ratio, std::sqrt(after2 / before2));
+        const Eigen::VectorXd q_si = rcal::joints_to_si(s.robot, c.q) - rcal::joints_to_si(s.robot, q_d);
+        for (int i = 0; i < q_si.size(); ++i) {
+            assert_true(std::isfinite(c.q[i]));
+            assert_true(std::fabs(q_si[i]) <= record.max_correction[i] + 1e-15);
+        }
+        if (sigma_min(s.robot, q_d) >= 0.05) {
+            ++away;
+            assert_int_equal(c.status, RCAL_OK);
+        }
+        if (c.status == RCAL_OK) {
+            worst_p = std::max(worst_p, p);
+            worst_a = std::max(worst_a, a);
+        }
     }
-    std::printf("    2000 targets: %zu converged, %zu clamped, %zu singular, %zu not converged; error before "
-                "up to %.3g mm, after %.3g mm / %.3g mrad; corrections up to %.3g deg\n",
-                summary.converged, summary.clamped, summary.singular, summary.not_converged, 1e3 * before,
-                1e3 * worst_p, 1e3 * worst_a, summary.max_revolute);
+    std::printf("    2000 targets (%zu away from singularities): %zu converged, %zu clamped, %zu singular, %zu not "
+                "converged; error before up to %.3g mm, after %.3g mm / %.3g mrad (converged), never worse than "
+                "q_d (at most x%.3g); corrections up to %.3g deg\n",
+                away, summary.converged, summary.clamped, summary.singular, summary.not_converged, 1e3 * before,
+                1e3 * worst_p, 1e3 * worst_a, worst_ratio, summary.max_revolute);
     assert_true(before > 1e-3);                  // the errors were real
-    assert_true(summary.converged >= 1980U);     // away from singularities, all but a few
+    assert_true(away >= 1000U);
+    assert_true(summary.converged >= away);
     RCAL_ASSERT_NEAR(worst_p, 0.0, 1e-9, 0.0);   // 1e-6 mm
     RCAL_ASSERT_NEAR(worst_a, 0.0, 1e-9, 0.0);
 }

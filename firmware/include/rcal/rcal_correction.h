@@ -6,7 +6,8 @@
 /// desired pose; the real robot, whose geometry is the calibrated chain, would reach
 /// F_cal(q_d) instead of F_nom(q_d) (Eq. 3-4). rcal_correct_joints finds q_c with
 /// F_cal(q_c) = F_nom(q_d) in the measured task coordinates G of the calibration, by
-/// Newton steps with the calibrated geometric Jacobian, damped near singularities.
+/// Newton steps with the calibrated geometric Jacobian, damped near singularities, that
+/// never return a command worse than q_d (see rcal_correct_joints).
 ///
 /// Model/workspace split: the rcal_calibration_t and rcal_correction_config_t are
 /// const; an rcal_correction_data_t is caller-owned scratch plus diagnostics and
@@ -46,7 +47,9 @@ extern "C" {
 /// least-squares problem is in one unit (m); singular values of the weighted task
 /// Jacobian are in m/rad.
 typedef struct {
-    /// Steps (Newton and chord) at most, 1..RCAL_CORRECTION_MAX_ITERATIONS (default 3).
+    /// Trials (Newton, chord and halved steps) at most, 1..RCAL_CORRECTION_MAX_ITERATIONS
+    /// (default 5: ordinary targets converge in 2-3, the rest is for targets near a
+    /// singularity or the bound, which need more, shorter steps).
     uint32_t max_iterations;
     /// Converged when |e position| <= position_tolerance [m] ...
     rcal_real_t position_tolerance;
@@ -62,16 +65,21 @@ typedef struct {
     /// rotation counts like 1 mm of tool motion). Only changes the answer of
     /// under-actuated tasks and where damping starts.
     rcal_real_t rotation_weight;
-    /// epsilon [m/rad], >= 0: damping starts where the estimate of the smallest
+    /// epsilon_0 [m/rad], >= 0: "near a singularity" means the estimate of the smallest
     /// singular value of the weighted task Jacobian (rcal_correction_data_t.
-    /// sigma_estimate) drops below it (default 0.01, for arms of about 0.5-1 m reach;
-    /// scale it with the robot: an undamped step is up to |e| / sigma long, 5.7 deg for
-    /// 1 mm at the default, where the clamp takes over).
+    /// sigma_estimate, in [sigma / sqrt(m), sigma]) is below it; such a step makes an
+    /// unconverged result RCAL_E_SINGULAR. Also the floor of the damping threshold
+    /// epsilon below (default 0.002: there 1 mm of error along the weakest direction
+    /// needs at least 0.2 rad of joint motion, far beyond any calibration's bound).
     rcal_real_t singular_threshold;
-    /// lambda_max [m/rad], >= 0: the damping at an exact singularity (default 0.01).
-    /// Below epsilon lambda^2 = lambda_max^2 (1 - sigma_est^2 / epsilon^2), growing
-    /// smoothly from 0; a damped step is never longer than |e| / (2 lambda) [rad].
-    rcal_real_t max_damping;
+    /// theta [rad], > 0: the step length beyond which damping starts (default 0.5).
+    /// A step is damped when sigma_estimate < epsilon = max(epsilon_0, |e| / theta), for
+    /// the weighted residual |e| [m]: lambda^2 = epsilon^2 - sigma_estimate^2 (0 above
+    /// epsilon), which grows smoothly from 0 to epsilon at a singularity and keeps
+    /// the step along the weakest direction below |e| / epsilon <= theta. A damped
+    /// step is never longer than |e| / (2 lambda) [rad]. The threshold shrinks with
+    /// |e|, so near a singular but reachable target the last steps are Newton's.
+    rcal_real_t max_step;
     /// true: a step that follows a Newton step which was neither damped nor clamped
     /// is a chord (simplified Newton) step, for G <= joint_count: it solves that
     /// step's system again, same Jacobian and factorisation, with the new residual,
@@ -111,7 +119,7 @@ typedef struct {
     rcal_data_t kinematics;
     /// F_nom(q_d) of the last call, the pose the correction matched.
     rcal_transform_t world_T_target;
-    /// Steps (Newton and chord) the last call took, 0..max_iterations.
+    /// Trials (Newton, chord and halved steps) the last call took, 0..max_iterations.
     uint32_t iterations;
     /// |p_target - p_cal(q_c)| [m] at the q_c the last call returned.
     rcal_real_t position_error;
@@ -122,8 +130,8 @@ typedef struct {
     /// the last step's system (a chord step's is the Newton step's before it)
     /// [m/rad], from the normal matrix A: 1 / sqrt(trace(A^-1)), which
     /// always lies in [sigma / sqrt(m), sigma] (m = min(G, n)); 0 when singular or no
-    /// step was taken. So every step with sigma < singular_threshold is damped, and
-    /// none with sigma >= sqrt(m) * singular_threshold is.
+    /// step was taken. So every step with sigma < epsilon (see max_step) is damped, and
+    /// none with sigma >= sqrt(m) * epsilon is.
     rcal_real_t sigma_estimate;
     /// lambda of the last step [m/rad], 0 when undamped.
     rcal_real_t damping;
@@ -136,8 +144,8 @@ typedef struct {
 void rcal_correction_config_init(rcal_correction_config_t* config);
 
 /// Checks config: max_iterations in 1..RCAL_CORRECTION_MAX_ITERATIONS, tolerances
-/// finite and >= 0, rotation_weight finite and > 0, singular_threshold and max_damping
-/// finite and >= 0. Returns RCAL_OK or RCAL_E_ARG; changes nothing. Reentrant.
+/// finite and >= 0, rotation_weight finite and > 0, singular_threshold finite and >= 0,
+/// max_step finite and > 0. Returns RCAL_OK or RCAL_E_ARG; changes nothing. Reentrant.
 rcal_status_t rcal_correction_config_validate(const rcal_correction_config_t* config);
 
 /// Binds data to robot's joint count, clears diagnostics and counters.
@@ -151,30 +159,41 @@ void rcal_correction_data_init(rcal_correction_data_t* data, const rcal_model_t*
 ///   G = 5  tool point and tool z axis (5 equations);
 ///   G = 6  full tool pose (6 equations).
 /// q_d and q_c have joint_count entries [rad revolute, m prismatic]; q_c may be q_d
-/// (corrected in place). Starting at q_c = q_d, each Newton step solves the damped
+/// (corrected in place). Starting at q = q_d, each Newton step solves the damped
 /// least-squares system with a fixed-size LDL^T factorisation: of J J^T + lambda^2 I
 /// (G x G) when G <= joint_count, which gives the minimum-norm step of a redundant arm
 /// (e.g. 7-DOF and G = 6), or of J^T J + lambda^2 I (n x n) when G > joint_count, the
-/// least-squares step of an under-actuated one (e.g. 5-DOF and G = 6). With
-/// config->chord_steps (the default in float builds) and G <= joint_count, a step
-/// after a Newton step that was neither damped nor clamped is a chord step instead:
-/// that step's Jacobian and factorisation again, with the new residual. After each
-/// step every joint is clamped to |q_c[i] - q_d[i]| <= cal->max_correction[i].
+/// least-squares step of an under-actuated one (e.g. 5-DOF and G = 6); lambda as
+/// config->max_step says. With config->chord_steps (the default in float builds) and
+/// G <= joint_count, a step after a full-length undamped Newton step is a chord step
+/// instead: that step's Jacobian and factorisation again, with the new residual. A step
+/// that would take a joint beyond |q_c[i] - q_d[i]| <= cal->max_correction[i] is
+/// shortened as a whole (same direction) until it does not. A trial whose weighted
+/// residual is larger than the current one's is rejected, and half of it is tried next.
+///
+/// Guarantee: q_c is the best iterate by the weighted residual norm
+/// |e|^2 = |p_target - p|^2 + rotation_weight^2 |v|^2 (v the rotation part the
+/// correction uses: sin(angle) * axis for G = 6, the tool axis cross product for G = 5),
+/// and q_d is iterate 0; so F_cal(q_c) is never further from F_nom(q_d) in that norm
+/// than F_cal(q_d) is, whatever the status. q_c is always finite and within
+/// cal->max_correction of q_d. (Position or rotation alone may trade against the other
+/// by a little for G = 5, 6 when the residual cannot be cancelled.)
 ///
 /// Returns, with q_c written in every case but the last two:
 ///   RCAL_OK               converged: the residual at q_c is within the tolerances (or,
 ///                         G > n, the least-squares step fell below step_tolerance);
-///   RCAL_E_SINGULAR       a step was damped (near a singularity) and the residual is
-///                         not within tolerance: q_c is the last (damped, clamped) iterate;
-///   RCAL_E_CLAMPED        no step was damped, the last one hit a joint's bound: q_c is
-///                         the clamped iterate;
-///   RCAL_E_NOT_CONVERGED  max_iterations steps did not reach the tolerance: q_c is the
-///                         last iterate (normally far closer than q_d);
+///   RCAL_E_SINGULAR       not converged, and some step met a Jacobian near a
+///                         singularity (sigma_estimate < singular_threshold);
+///   RCAL_E_CLAMPED        not converged, not near a singularity, and some step was
+///                         shortened by the bound: the target needs more correction
+///                         than cal->max_correction allows (as far as the steps saw);
+///   RCAL_E_NOT_CONVERGED  none of these: max_iterations trials did not reach the
+///                         tolerance (q_c normally far closer than q_d);
 ///   RCAL_E_NONFINITE      a NaN/Inf in q_d (or an overflow from absurd prismatic
-///                         values): q_c untouched;
+///                         values at q_d): q_c untouched;
 ///   RCAL_E_ARG            cal->task_dim is not 3, 5 or 6: q_c untouched.
-/// Whenever q_c is written it is finite and within cal->max_correction of q_d, so it is
-/// a safe command whatever the status; it is never NaN.
+/// In the three non-converged cases q_c is still the best iterate (see the guarantee),
+/// a safe command: at worst q_d itself.
 /// Writes data's scratch, diagnostics and one counter (the returned status's) plus
 /// counters.corrections; nothing else.
 /// Requires cal to pass rcal_calibration_validate (the slot guarantees it), config to
@@ -182,9 +201,9 @@ void rcal_correction_data_init(rcal_correction_data_t* data, const rcal_model_t*
 /// count (asserted).
 /// Cost: 1 + (k + 1) forward kinematics (the first two share their sines and
 /// cosines) and k pairs of triangular solves for k <= max_iterations <=
-/// RCAL_CORRECTION_MAX_ITERATIONS steps, plus for each Newton step (all k at most; a
-/// chord step has none) one Jacobian and one 6 x 6 LDL^T factorisation (a second
-/// one in damped steps). A 6-DOF arm, G = 6, 2 steps: about 9 500 instructions and 1 us on a current
+/// RCAL_CORRECTION_MAX_ITERATIONS trials, plus for each Newton step (all k at most; a
+/// chord or halved step has none) one Jacobian and one 6 x 6 LDL^T factorisation (a
+/// second one in damped steps). A 6-DOF arm, G = 6, 2 steps: about 10 000 instructions and 1.3 us on a current
 /// x86-64 core (firmware/README.md has the measured figures, stack included; under
 /// 1 KiB of stack on a Cortex-M4F). No allocation; reentrant for distinct data.
 rcal_status_t rcal_correct_joints(const rcal_calibration_t* cal, const rcal_correction_config_t* config,
