@@ -540,12 +540,18 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
     }
     /* The iterate; q_c (which may be q_d) is written only at the end, so q_d stays
      * readable until then. */
-    rcal_real_t q[RCAL_MAX_JOINTS];
+    /* The current (best) iterate and the trial, swapped by pointer on acceptance. */
+    rcal_real_t q_store[2][RCAL_MAX_JOINTS];
+    residual_t r_store[2];
+    rcal_real_t* q = q_store[0];
+    rcal_real_t* trial = q_store[1];
+    residual_t* r = &r_store[0];
+    residual_t* rt = &r_store[1];
     for (uint32_t i = 0U; i < n; ++i) {
         q[i] = q_d[i];
     }
-    residual_t r;
-    residual(&data->world_T_target, &kin->world_T_tool, g, config->rotation_weight, &r);
+    residual(&data->world_T_target, &kin->world_T_tool, g, config->rotation_weight, r);
+    rcal_real_t best2 = norm2(r);
 
     rcal_real_t rot[3][RCAL_MAX_JOINTS];
     const rcal_real_t* rows[DIM_MAX];
@@ -566,7 +572,7 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
      * step-halving of damped Newton methods; Deuflhard, Newton Methods for Nonlinear
      * Problems, Sec. 3.1). */
     for (uint32_t k = 0U; k <= (uint32_t)RCAL_CORRECTION_MAX_ITERATIONS; ++k) {
-        if (within_tolerance(&r, config, g)) {
+        if (within_tolerance(r, config, g)) {
             converged = 1;
             break;
         }
@@ -586,13 +592,13 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
             if (!chord) {
                 rcal_compute_jacobian_from_fk(&cal->calibrated, kin);
                 task_rows(kin, g, n, config->rotation_weight, rot, rows);
-                dls_factor(rows, g, n, norm2(&r), config, data, &factor, &info);
+                dls_factor(rows, g, n, best2, config, data, &factor, &info);
                 singular |= info.near_singular;
                 /* G > n: the chord iteration would settle where J(q_first)^T e = 0, not
                  * at the least-squares optimum J(q)^T e = 0. */
                 reusable = !info.damped && (g <= n);
             }
-            dls_solve(&factor, rows, g, n, r.et, data, dq);
+            dls_solve(&factor, rows, g, n, r->et, data, dq);
             if ((g > n) && !info.damped) {
                 rcal_real_t largest = RCAL_REAL_C(0.0);
                 for (uint32_t i = 0U; i < n; ++i) {
@@ -622,7 +628,6 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
             limited = scale < RCAL_REAL_C(1.0);
             clamped |= limited;
         }
-        rcal_real_t trial[RCAL_MAX_JOINTS];
         for (uint32_t i = 0U; i < n; ++i) {
             /* The clip only catches rounding of t: the bound holds exactly. */
             const rcal_real_t bound = cal->max_correction[i];
@@ -640,14 +645,17 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
             reusable = 0;
             continue;
         }
-        residual_t rt;
-        residual(&data->world_T_target, &kin->world_T_tool, g, config->rotation_weight, &rt);
+        residual(&data->world_T_target, &kin->world_T_tool, g, config->rotation_weight, rt);
+        const rcal_real_t trial2 = norm2(rt);
         /* Rejects NaN too. */
-        if (norm2(&rt) <= norm2(&r)) {
+        if (trial2 <= best2) {
+            best2 = trial2;
+            rcal_real_t* const qs = q;
+            q = trial;
+            trial = qs;
+            residual_t* const rs = r;
             r = rt;
-            for (uint32_t i = 0U; i < n; ++i) {
-                q[i] = trial[i];
-            }
+            rt = rs;
             retry = 0;
         } else {
             retry = 1;
@@ -656,7 +664,7 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
     }
     /* q is finite (the forward kinematics checked it); only an overflow (prismatic
      * values near the float range) makes the residual non-finite. */
-    if (!real_is_finite(r.position2) || !real_is_finite(r.rotation2)) {
+    if (!real_is_finite(r->position2) || !real_is_finite(r->rotation2)) {
         return count(&data->counters, RCAL_E_NONFINITE);
     }
     rcal_real_t largest = RCAL_REAL_C(0.0);
@@ -666,8 +674,8 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
         q_c[i] = q[i];
     }
     data->iterations = steps;
-    data->position_error = RCAL_SQRT(r.position2);
-    data->rotation_error = RCAL_SQRT(r.rotation2);
+    data->position_error = RCAL_SQRT(r->position2);
+    data->rotation_error = RCAL_SQRT(r->rotation2);
     data->sigma_estimate = RCAL_SQRT(info.sigma2);
     data->damping = RCAL_SQRT(info.lambda2);
     data->max_correction = largest;
