@@ -294,6 +294,13 @@ $(B)/m4/m4_harness.o: tests/m4/m4_harness.c
 $(M4_ELF): $(B)/m4/m4_harness.o tests/m4/m4.ld $(M4_LIB)
 	$(call say,LD,$@)$(ARM_CC) $(ARM_M4F) -nostartfiles -T tests/m4/m4.ld -Wl,--gc-sections \
 	  -Wl,-Map,$(B)/m4/harness.map $< $(M4_LIB) -lm -o $@
+# The correction path alone, linked like the harness: its flash is what `make bench`
+# prints against the 16 KiB target.
+M4_FLASH_ELF := $(B)/m4/flash-correction.elf
+$(M4_FLASH_ELF): tests/m4/flash_correction.c tests/m4/m4.ld $(M4_LIB)
+	@mkdir -p $(@D)
+	$(call say,LD,$@)$(ARM_CC) $(FWV_FLAGS_cortex-m4f) $(FW_WARN) $(FW_INC) -nostartfiles -T tests/m4/m4.ld \
+	  -Wl,--gc-sections -Wl,--entry=harness_flash_correction $< $(M4_LIB) -lm -o $@
 $(B)/m4/m4-vectors: tests/m4/m4_vectors.c tests/m4/m4_harness.c tests/m4/m4_harness.h \
     tests/support/rcal_test_models.c tests/support/rcal_test_models.h $(B)/firmware/host-float/librcal.a
 	@mkdir -p $(@D)
@@ -444,12 +451,14 @@ test: $(TEST_BUILD)
 	$(RUN_LINT)
 	@echo "make test: all checks passed"
 
-bench: $(BENCH_host-double) $(BENCH_host-float) $(BENCH_host) $(BINS) $(B)/firmware/cortex-m4f/librcal.a \
+bench: $(BENCH_host-double) $(BENCH_host-float) $(BENCH_host) $(BINS) $(M4_FLASH_ELF) $(B)/firmware/cortex-m4f/librcal.a \
     $(B)/firmware/cortex-m7/librcal.a $(INTEGRATION)
 	@tools/bench --arm $(B)/firmware/cortex-m4f --arm $(B)/firmware/cortex-m7 $(BENCH_host-double) \
 	  $(BENCH_host-float) $(BENCH_host)
 	@tests/integration/controller_bench.sh $(B)
 	@tools/m4-estimate bench $(M4_ELF) $(M4_VECTORS) --lib $(M4_LIB) --su $(B)/firmware/cortex-m4f/obj
+	@printf 'm4f correction path alone (%s: slot + rcal_correct_joints, --gc-sections, newlib libm): %s B flash (target 16 KiB = 16384 B)\n' \
+	  $(M4_FLASH_ELF) $$($(ARM_SIZE) $(M4_FLASH_ELF) | awk 'NR == 2 { print $$1 + $$2 }')
 
 # The main job on built-in examples (tools/demo): seed5's dime experiment, the four
 # solvers, the report, the live LCM link to rcal-controller, the real UR10 data set.

@@ -11,14 +11,10 @@
 #include "rcal/rcal_model.h"
 
 #if RCAL_SINGLE_PRECISION
-#define RCAL_SIN sinf
-#define RCAL_COS cosf
 #define RCAL_SQRT sqrtf
 #define RCAL_ATAN2 atan2f
 #define RCAL_FABS fabsf
 #else
-#define RCAL_SIN sin
-#define RCAL_COS cos
 #define RCAL_SQRT sqrt
 #define RCAL_ATAN2 atan2
 #define RCAL_FABS fabs
@@ -66,7 +62,9 @@ static inline void vec3_cross(const rcal_real_t a[3], const rcal_real_t b[3], rc
  * pi/2 split into three constants (the first two have few enough bits that k * P1 and
  * k * P2 are exact for |x| <= SINCOS_LIMIT), then the Taylor series of sin and cos on
  * [-pi/4, pi/4], truncated where the next term is below half an ulp. Arguments beyond
- * the limit (never a joint angle) and NaN go to libm. */
+ * SINCOS_LIMIT (never a joint angle: callers reject them, see real_in_sincos_range),
+ * Inf and NaN give NaN, so no libm sin/cos is linked (newlib's sinf + cosf alone are
+ * about 5 KiB of Cortex-M4F flash). */
 #if RCAL_SINGLE_PRECISION
 #define SINCOS_LIMIT RCAL_REAL_C(4000.0)
 #define PIO2_1 RCAL_REAL_C(1.5703125)
@@ -85,11 +83,15 @@ static inline void vec3_cross(const rcal_real_t a[3], const rcal_real_t b[3], rc
 #define ROUND_MAGIC RCAL_REAL_C(6755399441055744.0)
 #endif
 
+/* Whether x is a value real_sincos takes: finite and within +-SINCOS_LIMIT (1e5 in
+ * double, 4000 in float builds, where a float's spacing is already 2.4e-4). */
+static inline int real_in_sincos_range(const rcal_real_t x) { return (RCAL_FABS(x) <= SINCOS_LIMIT) ? 1 : 0; }
+
 static inline void real_sincos(const rcal_real_t x, rcal_real_t* const s, rcal_real_t* const c)
 {
     if (!(RCAL_FABS(x) <= SINCOS_LIMIT)) {
-        *s = RCAL_SIN(x);
-        *c = RCAL_COS(x);
+        *s = (rcal_real_t)NAN;
+        *c = (rcal_real_t)NAN;
         return;
     }
     /* Nearest integer by the 1.5 * 2^(mantissa bits) trick: branch-free (a sign test
@@ -160,7 +162,10 @@ static inline int chain_within(const rcal_model_t* const nominal, const rcal_mod
                                const rcal_real_t max_translation, const rcal_real_t max_rotation)
 {
     const rcal_real_t max_t2 = max_translation * max_translation;
-    const rcal_real_t min_cos = RCAL_COS(max_rotation);
+    rcal_real_t sin_max; /* unused */
+    rcal_real_t min_cos;
+    real_sincos(max_rotation, &sin_max, &min_cos); /* NaN beyond the range: no link passes */
+    (void)sin_max;
     for (uint32_t i = 0U; i <= nominal->joint_count; ++i) {
         const rcal_transform_t* const n = &nominal->link[i];
         const rcal_transform_t* const c = &calibrated->link[i];

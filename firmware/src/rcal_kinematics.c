@@ -146,7 +146,7 @@ static int joints_finite(const rcal_real_t* const q, const uint32_t n)
 {
     int ok = 1;
     for (uint32_t i = 0U; i < n; ++i) {
-        ok &= real_is_finite(q[i]);
+        ok &= real_in_sincos_range(q[i]); /* also false for NaN / Inf */
     }
     return ok;
 }

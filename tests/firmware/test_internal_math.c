@@ -51,8 +51,16 @@ static void test_sincos_large_arguments_stay_accurate(void** state)
     for (int k = 0; k < 20000; ++k) {
         check_at(rcal_test_uniform(&rng, -lim, lim), RCAL_TOL(1e-12, 6e-5));
     }
-    /* Past the limit libm takes over. */
-    check_at(RCAL_TOL(1e7, 1e6), RCAL_TOL(1e-15, 1e-7));
+    /* Past the limit (no joint value; FK refuses it) the result is NaN: no libm. */
+    rcal_real_t s;
+    rcal_real_t c;
+    real_sincos((rcal_real_t)RCAL_TOL(1.0000001e5, 4000.5), &s, &c);
+    assert_true(isnan(s) && isnan(c));
+    real_sincos((rcal_real_t)INFINITY, &s, &c);
+    assert_true(isnan(s) && isnan(c));
+    assert_true(real_in_sincos_range((rcal_real_t)RCAL_TOL(1e5, 4000.0)));
+    assert_false(real_in_sincos_range((rcal_real_t)RCAL_TOL(1.0000001e5, 4000.5)));
+    assert_false(real_in_sincos_range((rcal_real_t)NAN));
 }
 
 static void test_sincos_nan_gives_nan(void** state)

@@ -478,8 +478,11 @@ static void test_fk_nonfinite_joint_returns_error_and_leaves_data_unchanged(void
     assert_int_equal(rcal_compute_jacobian(&fixture.model, &fixture.data, good), RCAL_OK);
     static rcal_data_t before;
     before = fixture.data;
-    const rcal_real_t bad_values[3] = {(rcal_real_t)NAN, (rcal_real_t)INFINITY, (rcal_real_t)-INFINITY};
-    for (int b = 0; b < 3; ++b) {
+    /* NaN, Inf, and finite values beyond the range of the real-time sincos (1e5 in
+     * double, 4000 in float builds): no joint value, and no libm fallback. */
+    const rcal_real_t beyond = (rcal_real_t)(RCAL_SINGLE_PRECISION ? 4000.5 : 1.0000001e5);
+    const rcal_real_t bad_values[5] = {(rcal_real_t)NAN, (rcal_real_t)INFINITY, (rcal_real_t)-INFINITY, beyond, -beyond};
+    for (int b = 0; b < 5; ++b) {
         for (int j = 0; j < 6; ++j) {
             rcal_real_t q[6] = {0};
             q[j] = bad_values[b];

@@ -189,7 +189,8 @@ void rcal_correction_data_init(rcal_correction_data_t* data, const rcal_model_t*
 ///                         than cal->max_correction allows (as far as the steps saw);
 ///   RCAL_E_NOT_CONVERGED  none of these: max_iterations trials did not reach the
 ///                         tolerance (q_c normally far closer than q_d);
-///   RCAL_E_NONFINITE      a NaN/Inf in q_d (or an overflow from absurd prismatic
+///   RCAL_E_NONFINITE      a NaN/Inf in q_d, a value beyond +-1e5 (double) /
+///                         +-4000 (float) (or an overflow from absurd prismatic
 ///                         values at q_d): q_c untouched;
 ///   RCAL_E_ARG            cal->task_dim is not 3, 5 or 6: q_c untouched.
 /// In the three non-converged cases q_c is still the best iterate (see the guarantee),

@@ -59,7 +59,8 @@ void rcal_data_init(rcal_data_t* data, const rcal_model_t* model);
 /// Writes data->world_T_joint[0..joint_count), data->world_T_tool, q, sin_q, cos_q,
 /// sets fk_valid and frames_valid and clears jacobian_valid; nothing else.
 /// Requires rcal_data_init(data, model) with this same model.
-/// Returns RCAL_OK, or RCAL_E_NONFINITE if any q[i] is NaN/Inf (data unchanged).
+/// Returns RCAL_OK, or RCAL_E_NONFINITE if any q[i] is NaN/Inf or
+/// beyond +-1e5 (double) / +-4000 (float builds) (data unchanged).
 /// Cost: one sin/cos pair per revolute joint and 63 flops per link transform, about
 /// 500 flops for 6 joints; no allocation.
 rcal_status_t rcal_compute_fk(const rcal_model_t* model, rcal_data_t* data, const rcal_real_t* q);
@@ -73,7 +74,7 @@ rcal_status_t rcal_compute_fk(const rcal_model_t* model, rcal_data_t* data, cons
 /// a few ulp (not bit for bit: it depends on the previous q) and is deterministic for
 /// a given sequence of calls.
 /// Writes what rcal_compute_fk writes. Returns RCAL_OK, or RCAL_E_NONFINITE if any q[i]
-/// is NaN/Inf (data unchanged). Cost: rcal_compute_fk minus about 40 instructions per
+/// is NaN/Inf or beyond +-1e5 (double) / +-4000 (float) (data unchanged). Cost: rcal_compute_fk minus about 40 instructions per
 /// near joint; no allocation.
 rcal_status_t rcal_compute_fk_near(const rcal_model_t* model, rcal_data_t* data, const rcal_real_t* q);
 
@@ -83,7 +84,8 @@ rcal_status_t rcal_compute_fk_near(const rcal_model_t* model, rcal_data_t* data,
 /// is cleared, so no Jacobian can follow before a full forward kinematics. For a pose
 /// that is only tested (a residual after a last Newton step).
 /// Writes world_T_tool, q, sin_q, cos_q, sets fk_valid, clears frames_valid and
-/// jacobian_valid. Returns RCAL_OK, or RCAL_E_NONFINITE if any q[i] is NaN/Inf (data
+/// jacobian_valid. Returns RCAL_OK, or RCAL_E_NONFINITE if any q[i] is NaN/Inf or
+/// beyond +-1e5 (double) / +-4000 (float builds) (data
 /// unchanged). Cost: rcal_compute_fk_near less the 12 stores of each joint frame; no
 /// allocation.
 rcal_status_t rcal_compute_tool_near(const rcal_model_t* model, rcal_data_t* data, const rcal_real_t* q);
@@ -96,7 +98,8 @@ rcal_status_t rcal_compute_tool_near(const rcal_model_t* model, rcal_data_t* dat
 /// Writes what rcal_compute_fk writes, and *other_world_T_tool; nothing else.
 /// Requires other->joint_count == model->joint_count and data bound to model
 /// (asserted); the joint types should agree (each chain applies its own).
-/// Returns RCAL_OK, or RCAL_E_NONFINITE if any q[i] is NaN/Inf (nothing written).
+/// Returns RCAL_OK, or RCAL_E_NONFINITE if any q[i] is NaN/Inf or
+/// beyond +-1e5 (double) / +-4000 (float builds) (nothing written).
 /// Cost: two forward kinematics without a second set of sin/cos (about 900 flops for
 /// 6 joints and 6 sin/cos pairs); no allocation.
 rcal_status_t rcal_compute_fk_pair(const rcal_model_t* model, rcal_data_t* data, const rcal_model_t* other,
@@ -106,7 +109,8 @@ rcal_status_t rcal_compute_fk_pair(const rcal_model_t* model, rcal_data_t* data,
 /// the tool point, world frame, for joint positions q (model->joint_count entries).
 /// Writes everything rcal_compute_fk writes plus columns 0..joint_count-1 of
 /// data->world_J_tool; sets fk_valid, frames_valid and jacobian_valid.
-/// Returns RCAL_OK, or RCAL_E_NONFINITE if any q[i] is NaN/Inf (data unchanged).
+/// Returns RCAL_OK, or RCAL_E_NONFINITE if any q[i] is NaN/Inf or
+/// beyond +-1e5 (double) / +-4000 (float builds) (data unchanged).
 /// Cost: rcal_compute_fk plus 9 flops per joint; no allocation.
 rcal_status_t rcal_compute_jacobian(const rcal_model_t* model, rcal_data_t* data, const rcal_real_t* q);
 
