@@ -194,7 +194,9 @@ int run(const std::vector<std::string>& argv)
                  "rcal-controller: %s (model hash %s), %d joints, %.0f Hz on LCM %s: calibrations on %s, status on %s, "
                  "commands %s%s; %s\n",
                  robot.name.c_str(), model_hash_text(controller.model_hash()).c_str(), controller.joint_count(),
-                 options.rate_hz, url.empty() ? "(default URL)" : url.c_str(), options.calibration_channel.c_str(),
+                 options.rate_hz, url.empty() ? (std::getenv("LCM_DEFAULT_URL") != nullptr ? std::getenv("LCM_DEFAULT_URL")
+                                                                        : "(LCM's default URL)")
+                                 : url.c_str(), options.calibration_channel.c_str(),
                  options.status_channel.c_str(),
                  options.command_channel.empty() ? "not published" : ("on " + options.command_channel).c_str(),
                  options.target_channel.empty() ? ", built-in trajectory"

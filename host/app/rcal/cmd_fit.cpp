@@ -626,6 +626,7 @@ int run(const std::vector<std::string>& argv)
     }
     if (report_dir) {
         render_report(*report_dir);  // before the output: a failure must not follow a JSON object
+        std::fprintf(stderr, "rcal: report written to %s/index.html\n", report_dir->c_str());
     }
     const double t_output = since(t_out);
     if (json) {
