@@ -94,7 +94,7 @@ static inline void real_sincos(const rcal_real_t x, rcal_real_t* const s, rcal_r
         *c = (rcal_real_t)NAN;
         return;
     }
-    /* Nearest integer by the 1.5 * 2^(mantissa bits) trick: branch-free (a sign test
+    /* Nearest integer by the 1.5 * 2^(mantissa bits) trick, without a branch (a sign test
      * mispredicts on random angles) and exact in round-to-nearest, the mode of every
      * FPU we target (SSE2, VFP); x87 excess precision would break it. */
     const rcal_real_t kf = (x * TWO_OVER_PI + ROUND_MAGIC) - ROUND_MAGIC;

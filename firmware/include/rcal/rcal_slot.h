@@ -129,7 +129,7 @@ void rcal_slot_release(rcal_slot_t* slot, const rcal_calibration_t* cal);
 /// The identity of the active record: its sequence number (both halves as one 64-bit
 /// number) and model hash ([0] high, [1] low 32 bits), read consistently from one
 /// record: no 64-bit atomics, the four words are copied while the record is held.
-/// Wait-free (acquire, copy four words, release); callable from any thread.
+/// Wait-free: acquire, copy four words, release; callable from any thread.
 /// Cannot fail by contract.
 void rcal_slot_identity(rcal_slot_t* slot, uint64_t* sequence, uint32_t model_hash[2]);
 
