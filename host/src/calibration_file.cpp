@@ -10,6 +10,7 @@
 #include <set>
 #include <sstream>
 
+#include "chain.hpp"
 #include "errors.hpp"
 #include "geometry.hpp"
 #include "io.hpp"
@@ -324,6 +325,22 @@ Calibration in_robot_frame(const Calibration& cal, const rcal_transform_t& robot
 Calibration in_robot_frame(const Calibration& cal)
 {
     return cal.robot_link0 ? in_robot_frame(cal, *cal.robot_link0) : cal;
+}
+
+Calibration calibration_for(const Robot& robot, const std::string& solver)
+{
+    Calibration cal;
+    cal.robot = robot.name;
+    cal.model_hash = model_hash(robot);
+    cal.joints = robot.joint_string();
+    cal.G = robot.G();
+    cal.solver = solver;
+    cal.created = utc_now();
+    cal.length_unit = robot.units.length;
+    cal.angle_unit = robot.units.angle;
+    cal.nominal = nominal_chain(robot).compile();
+    cal.calibrated = cal.nominal;
+    return cal;
 }
 
 std::string utc_now()

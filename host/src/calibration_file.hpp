@@ -75,6 +75,12 @@ Calibration in_robot_frame(const Calibration& cal, const rcal_transform_t& robot
 /// The same with cal.robot_link0 (cal unchanged when it has none).
 Calibration in_robot_frame(const Calibration& cal);
 
+/// The part of a calibration that comes from the robot it is made for: name, model
+/// hash, joint types, G, units, created = now, solver as given, and the robot's
+/// compiled nominal chain as both chains (no parameters, approach empty). Fits and
+/// simulations fill in the rest.
+Calibration calibration_for(const Robot& robot, const std::string& solver);
+
 /// The current time as ISO 8601 UTC ("2026-12-13T09:00:00Z").
 std::string utc_now();
 

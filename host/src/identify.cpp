@@ -273,16 +273,9 @@ CalibrationProblem Identification::problem_of(const size_t r) const
 Calibration calibration_of(const Identification& id, const Robot& described, const size_t r)
 {
     const IdentifyRun& run = id.runs[r];
-    Calibration cal;
-    cal.robot = described.name;
-    cal.model_hash = model_hash(described);
-    cal.joints = described.joint_string();
+    Calibration cal = calibration_for(described, solver_name(run.fit.solver));
     cal.G = id.model.G;
     cal.approach = approach_name(id.model.approach);
-    cal.solver = solver_name(run.fit.solver);
-    cal.created = utc_now();
-    cal.length_unit = described.units.length;
-    cal.angle_unit = described.units.angle;
     for (size_t j = 0; j < run.selected.size(); ++j) {
         const Parameter& p = id.model.params[static_cast<size_t>(run.selected[j])];
         const bool rotation = p.kind == ParamKind::Rotation;

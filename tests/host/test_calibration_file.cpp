@@ -30,17 +30,10 @@ measure: position
 rcal::Calibration sample()
 {
     const rcal::Robot robot = rcal::parse_robot(kRobot, "rp.yaml");
-    rcal::Calibration cal;
-    cal.robot = robot.name;
-    cal.model_hash = rcal::model_hash(robot);
-    cal.joints = robot.joint_string();
-    cal.G = robot.G();
+    rcal::Calibration cal = rcal::calibration_for(robot, "ipopt");
     cal.approach = "modinc";
-    cal.solver = "ipopt";
     cal.created = "2026-12-13T09:00:00Z";
     cal.parameters = {{"dq1", "rotation", 0.0123456789, 0.0004, "deg"}, {"da0", "translation", -0.25, 0.01, "mm"}};
-    cal.nominal = rcal::nominal_chain(robot).compile();
-    cal.calibrated = cal.nominal;
     cal.calibrated.link[1].p[0] += 1e-4 / 3.0;
     return cal;
 }

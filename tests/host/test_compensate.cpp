@@ -78,14 +78,9 @@ struct Setup {
 Setup make_setup()
 {
     Setup s{rcal::parse_robot(seed5_text(), "seed5.yaml"), rcal::parse_robot(kTrue, "true.yaml"), {}};
-    s.cal.robot = s.robot.name;
-    s.cal.model_hash = rcal::model_hash(s.robot);
-    s.cal.joints = s.robot.joint_string();
-    s.cal.G = s.robot.G();
+    s.cal = rcal::calibration_for(s.robot, "simulate");
     s.cal.approach = "modinc";
-    s.cal.solver = "simulate";
     s.cal.created = "2026-12-13T09:00:00Z";
-    s.cal.nominal = rcal::nominal_chain(s.robot).compile();
     s.cal.calibrated = rcal::nominal_chain(s.truth).compile();
     return s;
 }

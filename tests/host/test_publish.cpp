@@ -52,16 +52,9 @@ std::string write(const std::string& name, const std::string& text, const mode_t
 rcal::Calibration sample()
 {
     const rcal::Robot robot = rcal::load_robot("tests/data/robots/seed5.yaml");
-    rcal::Calibration cal;
-    cal.robot = robot.name;
-    cal.model_hash = rcal::model_hash(robot);
-    cal.joints = robot.joint_string();
-    cal.G = robot.G();
+    rcal::Calibration cal = rcal::calibration_for(robot, "simulate");
     cal.approach = "modinc";
-    cal.solver = "simulate";
     cal.created = "2026-12-13T09:00:00Z";
-    cal.nominal = rcal::nominal_chain(robot).compile();
-    cal.calibrated = cal.nominal;
     for (uint32_t i = 0; i <= cal.calibrated.joint_count; ++i) {
         cal.calibrated.link[i].p[0] += 2e-4 * std::cos(i);
         // a small turn about z: R <- R * Rz(1.7e-4 rad)

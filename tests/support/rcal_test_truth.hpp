@@ -21,18 +21,8 @@ inline rcal::Calibration simulated_truth(const rcal::Robot& robot, const std::ui
                                          const double max_translation, const double max_rotation)
 {
     rcal::Rng rng(seed);
-    rcal::Calibration cal;
-    cal.robot = robot.name;
-    cal.model_hash = rcal::model_hash(robot);
-    cal.joints = robot.joint_string();
-    cal.G = robot.G();
+    rcal::Calibration cal = rcal::calibration_for(robot, "simulate");
     cal.approach = "modinc";
-    cal.solver = "simulate";
-    cal.created = rcal::utc_now();
-    cal.length_unit = robot.units.length;
-    cal.angle_unit = robot.units.angle;
-    cal.nominal = rcal::nominal_chain(robot).compile();
-    cal.calibrated = cal.nominal;
     const double t = max_translation;
     const double r = max_rotation;
     for (std::uint32_t i = 0; i <= cal.nominal.joint_count; ++i) {

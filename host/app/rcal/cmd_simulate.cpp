@@ -98,16 +98,7 @@ int run(const std::vector<std::string>& argv)
     so.noise_position = option(args, "noise-position", 0.05, 1e-3);
     so.noise_angle = option(args, "noise-angle", 0.01, kDeg);
 
-    Calibration truth;
-    truth.robot = robot.name;
-    truth.model_hash = model_hash(robot);
-    truth.joints = robot.joint_string();
-    truth.G = robot.G();
-    truth.solver = "simulate";
-    truth.created = utc_now();
-    truth.length_unit = robot.units.length;
-    truth.angle_unit = robot.units.angle;
-    truth.nominal = nominal_chain(robot).compile();
+    Calibration truth = calibration_for(robot, "simulate");
     std::string what;
     if (const auto in = args.value("truth-in")) {
         if (args.value("error-length") || args.value("error-angle") || args.value("approach")) {
