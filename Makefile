@@ -14,8 +14,9 @@
 #   make install PREFIX=/usr/local
 #   make clean
 #
-# Sources are found by wildcard, so a new firmware/src/*.c, host/src/*.cpp or
-# tests/*/test_*.c[pp] needs no edit here.
+# Sources are found by wildcard, so a new firmware/src/*.c, host/src/<stage>/*.cpp or
+# tests/*/test_*.c[pp] needs no edit here. host/src has a folder per pipeline stage;
+# tools/check-layers (part of make test) keeps each stage to the stages before it.
 
 SHELL := /bin/bash
 .SHELLFLAGS := -eu -o pipefail -c
@@ -113,7 +114,7 @@ $(foreach v,$(FW_VARIANTS),$(eval $(call fw_lib,$(v))))
 # --- LCM message types: lcm-gen output, generated at build time, never committed ----
 # shared/lcm/rcalmsg/*.lcm -> build/gen/c/rcalmsg_*.{c,h} (C, --c-no-pubsub: LCM's own
 # encoder for the firmware tests, the benchmarks and the link probe) and
-# build/gen/rcalmsg/*.hpp (C++, for host/src/lcm_io.cpp and the host tests).
+# build/gen/rcalmsg/*.hpp (C++, for host/src/link/lcm_io.cpp and the host tests).
 # Both are included with -isystem: they are third-party code to our warnings.
 LCM_TYPES := $(wildcard shared/lcm/rcalmsg/*.lcm)
 LCM_GEN_TESTED := lcm-gen 1.3.1
@@ -134,7 +135,7 @@ $(GEN_C_SRCS): $(GEN_STAMP) ;
 GEN_INC := -isystem $(B)/gen/c
 # LCM's lcm_coretypes.h stores doubles through int64_t pointers, which breaks C's
 # strict aliasing: gcc -O2 then reads stale values from a just-decoded message
-# (seen in host/src/lcm_io.cpp). Everything that inlines it gets -fno-strict-aliasing.
+# (seen in host/src/link/lcm_io.cpp). Everything that inlines it gets -fno-strict-aliasing.
 LCM_ALIAS := -fno-strict-aliasing
 # lcm-gen's C has unused parameters; nothing else is relaxed.
 GEN_CFLAGS := -std=c99 -Wall -Wextra -Werror -Wno-unused-parameter -ffunction-sections -fdata-sections -ffp-contract=off \
@@ -184,7 +185,7 @@ endef
 $(foreach v,test-double test-float san-double san-float,$(eval $(call fw_tests,$(v))))
 
 # --- host (C++17): library of host/src, one program per host/app/<name>/ ----------
-HOST_SRCS := $(wildcard host/src/*.cpp)
+HOST_SRCS := $(wildcard host/src/*/*.cpp)
 HOST_APPS := $(notdir $(wildcard host/app/*))
 HOST_TEST_SRCS := $(wildcard tests/host/test_*.cpp)
 HOST_WARN := -std=c++17 -Wall -Wextra -Wpedantic -Werror -Wshadow -Wconversion -Wsign-conversion \
@@ -207,7 +208,7 @@ $(B)/host/$(1)/obj/%.o: host/src/%.cpp $(GEN_STAMP)
 	@mkdir -p $$(@D)
 	$$(call say,CXX,$$@)$(CXX) $$(HOSTV_FLAGS_$(1)) $$(HOST_WARN) $$(HOST_INC) $$(OBJ_FLAGS) -MMD -MP -c $$< -o $$@
 # The one host file that includes LCM (see LCM_ALIAS).
-$(B)/host/$(1)/obj/lcm_io.o: OBJ_FLAGS := $(LCM_ALIAS)
+$(B)/host/$(1)/obj/link/lcm_io.o: OBJ_FLAGS := $(LCM_ALIAS)
 $(B)/host/$(1)/librcalhost.a: $$(HOST_OBJS_$(1))
 	@rm -f $$@
 	$$(call say,AR,$$@)ar rcs $$@ $$^
@@ -371,7 +372,7 @@ SAN_FW_TESTS := $(FW_TESTS_san-double) $(FW_TESTS_san-float)
 ALL_HOST_TESTS := $(HOST_TESTS_rel)
 SAN_HOST_TESTS := $(HOST_TESTS_san)
 
-.PHONY: all firmware host tests unit sanitize lint lcm-check cross firmware-arm symbols fuzz test bench demo install clean
+.PHONY: all firmware host tests unit sanitize lint layers lcm-check cross firmware-arm symbols fuzz test bench demo install clean
 all: firmware host tests
 firmware: $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a
 host: $(BINS)
@@ -383,6 +384,10 @@ endef
 define RUN_SANITIZE
 	@ASAN_OPTIONS=detect_leaks=0:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1 \
 	  tools/run-tests sanitize $(SAN_FW_TESTS) $(SAN_HOST_TESTS)
+endef
+define RUN_LAYERS
+	@tools/check-layers host/src
+	@tools/check-layers --self-test
 endef
 define RUN_LINT
 	@echo "lint: cppcheck firmware/ tests/"
@@ -424,6 +429,8 @@ sanitize: $(SAN_FW_TESTS) $(SAN_HOST_TESTS)
 	$(RUN_SANITIZE)
 lint:
 	$(RUN_LINT)
+layers:
+	$(RUN_LAYERS)
 firmware-arm cross: $(B)/firmware/cortex-m4f/librcal.a $(B)/firmware/cortex-m7/librcal.a
 	$(RUN_ARM)
 symbols: $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a $(SYMBOL_PROBES) $(LINK_PROBES)
@@ -441,6 +448,7 @@ TEST_BUILD := $(ALL_FW_TESTS) $(ALL_HOST_TESTS) $(SAN_FW_TESTS) $(SAN_HOST_TESTS
   $(FUZZERS) $(B)/fuzz/seeds.stamp $(INTEGRATION)
 test: $(TEST_BUILD)
 	@tools/check-lcm $(LCM_TYPES)
+	$(RUN_LAYERS)
 	$(RUN_UNIT)
 	$(RUN_INTEGRATION)
 	$(RUN_SANITIZE)

@@ -34,15 +34,15 @@
 
 #include <nlohmann/json.hpp>
 
-#include "chain.hpp"
-#include "dataset.hpp"
-#include "error_model.hpp"
-#include "fit.hpp"
-#include "identify.hpp"
-#include "random.hpp"
-#include "robot.hpp"
-#include "simulate.hpp"
-#include "statistics.hpp"
+#include "data/dataset.hpp"
+#include "data/simulate.hpp"
+#include "fit/fit.hpp"
+#include "fit/identify.hpp"
+#include "fit/statistics.hpp"
+#include "model/chain.hpp"
+#include "model/error_model.hpp"
+#include "model/robot.hpp"
+#include "util/random.hpp"
 
 extern char** environ;
 

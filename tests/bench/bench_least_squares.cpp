@@ -11,8 +11,8 @@
 #include <cstdlib>
 #include <vector>
 
-#include "ipopt_adapter.hpp"
-#include "least_squares.hpp"
+#include "fit/ipopt_adapter.hpp"
+#include "fit/least_squares.hpp"
 
 namespace {
 

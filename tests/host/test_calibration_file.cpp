@@ -7,11 +7,11 @@
 
 #include <Eigen/Geometry>
 
-#include "calibration_file.hpp"
-#include "chain.hpp"
-#include "errors.hpp"
-#include "geometry.hpp"
-#include "robot.hpp"
+#include "calibration/calibration_file.hpp"
+#include "model/chain.hpp"
+#include "model/geometry.hpp"
+#include "model/robot.hpp"
+#include "util/errors.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {

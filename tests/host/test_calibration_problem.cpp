@@ -8,12 +8,12 @@
 #include <string>
 #include <vector>
 
-#include "calibration_problem.hpp"
-#include "chain.hpp"
-#include "error_model.hpp"
-#include "random.hpp"
-#include "robot.hpp"
-#include "simulate.hpp"
+#include "data/simulate.hpp"
+#include "fit/calibration_problem.hpp"
+#include "model/chain.hpp"
+#include "model/error_model.hpp"
+#include "model/robot.hpp"
+#include "util/random.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {

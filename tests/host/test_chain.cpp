@@ -3,9 +3,9 @@
 #include <cmath>
 #include <random>
 
-#include "chain.hpp"
+#include "model/chain.hpp"
+#include "model/robot.hpp"
 #include "rcal/rcal.h"
-#include "robot.hpp"
 #include "rcal_test_robots.hpp"
 #include "rcal_test.h"  // last: see its comment
 

@@ -12,11 +12,11 @@
 #include <fstream>
 #include <string>
 
-#include "calibration_file.hpp"
-#include "io.hpp"
-#include "robot.hpp"
+#include "calibration/calibration_file.hpp"
+#include "model/robot.hpp"
 #include "rcal_test_cli.hpp"
 #include "rcal_test_truth.hpp"
+#include "util/io.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {

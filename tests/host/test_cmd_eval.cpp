@@ -8,13 +8,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "calibration_file.hpp"
-#include "chain.hpp"
-#include "dataset.hpp"
-#include "io.hpp"
-#include "random.hpp"
-#include "robot.hpp"
+#include "calibration/calibration_file.hpp"
+#include "data/dataset.hpp"
+#include "model/chain.hpp"
+#include "model/robot.hpp"
 #include "rcal_test_cli.hpp"
+#include "util/io.hpp"
+#include "util/random.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {

@@ -12,11 +12,11 @@
 
 #include <nlohmann/json.hpp>
 
-#include "calibration_file.hpp"
-#include "dataset.hpp"
-#include "io.hpp"
-#include "robot.hpp"
+#include "calibration/calibration_file.hpp"
+#include "data/dataset.hpp"
+#include "model/robot.hpp"
 #include "rcal_test_cli.hpp"
+#include "util/io.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {

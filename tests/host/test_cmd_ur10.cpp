@@ -14,9 +14,9 @@
 
 #include <nlohmann/json.hpp>
 
-#include "io.hpp"
 #include "rcal_test_cli.hpp"
 #include "rcal_test_ur10.hpp"
+#include "util/io.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {

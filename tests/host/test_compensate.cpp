@@ -19,19 +19,20 @@
 #include <string>
 #include <vector>
 
-#include "calibration_file.hpp"
-#include "chain.hpp"
-#include "compensation.hpp"
-#include "csv.hpp"
-#include "errors.hpp"
-#include "geometry.hpp"
-#include "identify.hpp"
-#include "io.hpp"
-#include "key_file.hpp"
-#include "publish.hpp"
+#include "calibration/calibration_file.hpp"
+#include "calibration/calibration_of.hpp"
+#include "calibration/compensation.hpp"
+#include "data/simulate.hpp"
+#include "fit/identify.hpp"
+#include "link/key_file.hpp"
+#include "link/publish.hpp"
+#include "model/chain.hpp"
+#include "model/geometry.hpp"
+#include "model/robot.hpp"
 #include "rcal/rcal.h"
-#include "simulate.hpp"
-#include "robot.hpp"
+#include "util/csv.hpp"
+#include "util/errors.hpp"
+#include "util/io.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {

@@ -12,14 +12,14 @@
 #include <string>
 #include <vector>
 
-#include "calibration_file.hpp"
-#include "chain.hpp"
-#include "controller.hpp"
-#include "controller_runtime.hpp"
-#include "lcm_io.hpp"
-#include "publish.hpp"
+#include "calibration/calibration_file.hpp"
+#include "controller/controller.hpp"
+#include "controller/controller_runtime.hpp"
+#include "link/lcm_io.hpp"
+#include "link/publish.hpp"
+#include "model/chain.hpp"
+#include "model/robot.hpp"
 #include "rcal/rcal.h"
-#include "robot.hpp"
 #include "rcal_test_truth.hpp"
 #include "rcal_test.h"  // last: see its comment
 

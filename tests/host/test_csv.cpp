@@ -2,8 +2,8 @@
 #include <cstring>
 #include <string>
 
-#include "csv.hpp"
-#include "errors.hpp"
+#include "util/csv.hpp"
+#include "util/errors.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {

@@ -4,9 +4,9 @@
 #include <cstring>
 #include <string>
 
-#include "dataset.hpp"
-#include "errors.hpp"
-#include "robot.hpp"
+#include "data/dataset.hpp"
+#include "model/robot.hpp"
+#include "util/errors.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {

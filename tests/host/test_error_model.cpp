@@ -11,14 +11,14 @@
 #include <string>
 #include <vector>
 
-#include "chain.hpp"
-#include "error_model.hpp"
-#include "errors.hpp"
-#include "geometry.hpp"
+#include "model/chain.hpp"
+#include "model/error_model.hpp"
+#include "model/geometry.hpp"
+#include "model/robot.hpp"
 #include "rcal/rcal.h"
-#include "random.hpp"
-#include "robot.hpp"
 #include "rcal_test_ur10.hpp"
+#include "util/errors.hpp"
+#include "util/random.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {

@@ -12,16 +12,17 @@
 #include <string>
 #include <vector>
 
-#include "chain.hpp"
-#include "error_model.hpp"
-#include "errors.hpp"
-#include "fit.hpp"
-#include "geometry.hpp"
-#include "identify.hpp"
-#include "random.hpp"
-#include "robot.hpp"
-#include "simulate.hpp"
-#include "statistics.hpp"
+#include "calibration/calibration_of.hpp"
+#include "data/simulate.hpp"
+#include "fit/fit.hpp"
+#include "fit/identify.hpp"
+#include "fit/statistics.hpp"
+#include "model/chain.hpp"
+#include "model/error_model.hpp"
+#include "model/geometry.hpp"
+#include "model/robot.hpp"
+#include "util/errors.hpp"
+#include "util/random.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {

@@ -3,10 +3,10 @@
 // chain with known redundancy, and the deterministic sampling.
 #include <cmath>
 
-#include "chain.hpp"
-#include "identifiability.hpp"
+#include "model/chain.hpp"
+#include "model/identifiability.hpp"
+#include "model/robot.hpp"
 #include "rcal/rcal.h"
-#include "robot.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {

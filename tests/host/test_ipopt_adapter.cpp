@@ -9,7 +9,7 @@
 #include <utility>
 #include <vector>
 
-#include "ipopt_adapter.hpp"
+#include "fit/ipopt_adapter.hpp"
 #include "rcal_test_lsq.hpp"
 #include "rcal_test.h"  // last: see its comment
 

@@ -4,7 +4,7 @@
 #include <cstring>
 #include <vector>
 
-#include "lcm_io.hpp"
+#include "link/lcm_io.hpp"
 #include "rcal/rcal.h"
 #include "rcal_test_messages.h"
 extern "C" {

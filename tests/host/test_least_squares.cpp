@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "least_squares.hpp"
+#include "fit/least_squares.hpp"
 #include "rcal_test_lsq.hpp"
 #include "rcal_test.h"  // last: see its comment
 

@@ -5,7 +5,7 @@
 #include <cstdint>
 #include <thread>
 
-#include "lock_free.hpp"
+#include "controller/lock_free.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {

@@ -4,7 +4,7 @@
 #include <stdexcept>
 #include <string>
 
-#include "nlopt_adapter.hpp"
+#include "fit/nlopt_adapter.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {

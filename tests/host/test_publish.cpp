@@ -14,15 +14,15 @@
 #include <string>
 #include <vector>
 
-#include "calibration_file.hpp"
-#include "chain.hpp"
-#include "errors.hpp"
-#include "io.hpp"
-#include "key_file.hpp"
-#include "lcm_io.hpp"
-#include "publish.hpp"
+#include "calibration/calibration_file.hpp"
+#include "link/key_file.hpp"
+#include "link/lcm_io.hpp"
+#include "link/publish.hpp"
+#include "model/chain.hpp"
+#include "model/robot.hpp"
 #include "rcal/rcal.h"
-#include "robot.hpp"
+#include "util/errors.hpp"
+#include "util/io.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {

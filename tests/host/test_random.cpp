@@ -4,7 +4,7 @@
 #include <cstdint>
 #include <vector>
 
-#include "random.hpp"
+#include "util/random.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {

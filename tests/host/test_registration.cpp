@@ -4,13 +4,13 @@
 #include <cmath>
 #include <string>
 
-#include "chain.hpp"
-#include "dataset.hpp"
-#include "errors.hpp"
-#include "geometry.hpp"
-#include "random.hpp"
-#include "registration.hpp"
-#include "robot.hpp"
+#include "data/dataset.hpp"
+#include "data/registration.hpp"
+#include "model/chain.hpp"
+#include "model/geometry.hpp"
+#include "model/robot.hpp"
+#include "util/errors.hpp"
+#include "util/random.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {

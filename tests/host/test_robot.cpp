@@ -3,8 +3,8 @@
 #include <cmath>
 #include <string>
 
-#include "errors.hpp"
-#include "robot.hpp"
+#include "model/robot.hpp"
+#include "util/errors.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {

@@ -4,12 +4,12 @@
 #include <cmath>
 #include <string>
 
-#include "chain.hpp"
-#include "error_model.hpp"
-#include "geometry.hpp"
-#include "random.hpp"
-#include "robot.hpp"
-#include "simulate.hpp"
+#include "data/simulate.hpp"
+#include "model/chain.hpp"
+#include "model/error_model.hpp"
+#include "model/geometry.hpp"
+#include "model/robot.hpp"
+#include "util/random.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {

@@ -3,9 +3,9 @@
 // minimum-norm solution of an underdetermined system.
 #include <cmath>
 
-#include "errors.hpp"
-#include "random.hpp"
-#include "sparse.hpp"
+#include "util/errors.hpp"
+#include "util/random.hpp"
+#include "util/sparse.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {

@@ -5,9 +5,9 @@
 #include <functional>
 #include <string>
 
-#include "dataset.hpp"
-#include "errors.hpp"
-#include "split.hpp"
+#include "data/dataset.hpp"
+#include "data/split.hpp"
+#include "util/errors.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {

@@ -7,13 +7,13 @@
 
 #include <nlohmann/json.hpp>
 
-#include "chain.hpp"
-#include "dataset.hpp"
-#include "errors.hpp"
-#include "geometry.hpp"
-#include "robot.hpp"
-#include "statistics.hpp"
+#include "data/dataset.hpp"
+#include "fit/statistics.hpp"
+#include "model/chain.hpp"
+#include "model/geometry.hpp"
+#include "model/robot.hpp"
 #include "rcal_test_robots.hpp"
+#include "util/errors.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {

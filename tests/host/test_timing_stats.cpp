@@ -11,9 +11,9 @@
 #include <random>
 #include <vector>
 
-#include "errors.hpp"
-#include "rt_loop.hpp"
-#include "timing_stats.hpp"
+#include "controller/rt_loop.hpp"
+#include "controller/timing_stats.hpp"
+#include "util/errors.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {

@@ -35,15 +35,15 @@
 #include <utility>
 #include <vector>
 
-#include "calibration_file.hpp"
-#include "cli.hpp"
-#include "errors.hpp"
-#include "key_file.hpp"
-#include "lcm_io.hpp"
-#include "publish.hpp"
-#include "robot.hpp"
+#include "calibration/calibration_file.hpp"
+#include "controller/rt_loop.hpp"
+#include "link/key_file.hpp"
+#include "link/lcm_io.hpp"
+#include "link/publish.hpp"
+#include "model/robot.hpp"
 #include "rcal_test_truth.hpp"
-#include "rt_loop.hpp"
+#include "util/cli.hpp"
+#include "util/errors.hpp"
 
 namespace {
 

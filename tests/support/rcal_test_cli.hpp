@@ -10,7 +10,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "io.hpp"
+#include "util/io.hpp"
 
 namespace rcal_test {
 

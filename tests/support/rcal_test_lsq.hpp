@@ -13,8 +13,8 @@
 #include <Eigen/Dense>
 #include <Eigen/Sparse>
 
-#include "least_squares.hpp"
-#include "random.hpp"
+#include "fit/least_squares.hpp"
+#include "util/random.hpp"
 
 namespace rcal_test {
 

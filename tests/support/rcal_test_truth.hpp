@@ -5,11 +5,11 @@
 
 #include <cstdint>
 
-#include "calibration_file.hpp"
-#include "chain.hpp"
-#include "geometry.hpp"
-#include "random.hpp"
-#include "robot.hpp"
+#include "calibration/calibration_file.hpp"
+#include "model/chain.hpp"
+#include "model/geometry.hpp"
+#include "model/robot.hpp"
+#include "util/random.hpp"
 
 namespace rcal_test {
 

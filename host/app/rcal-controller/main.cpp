@@ -13,16 +13,16 @@
 #include <string>
 #include <vector>
 
-#include "calibration_file.hpp"
-#include "cli.hpp"
-#include "controller.hpp"
-#include "controller_runtime.hpp"
-#include "errors.hpp"
-#include "key_file.hpp"
-#include "lcm_io.hpp"
+#include "calibration/calibration_file.hpp"
+#include "controller/controller.hpp"
+#include "controller/controller_runtime.hpp"
+#include "controller/rt_loop.hpp"
+#include "link/key_file.hpp"
+#include "link/lcm_io.hpp"
+#include "model/robot.hpp"
 #include "rcal/rcal.h"
-#include "robot.hpp"
-#include "rt_loop.hpp"
+#include "util/cli.hpp"
+#include "util/errors.hpp"
 
 namespace rcal {
 namespace {

@@ -4,14 +4,14 @@
 #include <iostream>
 #include <sstream>
 
-#include "calibration_file.hpp"
-#include "cli.hpp"
+#include "calibration/calibration_file.hpp"
+#include "calibration/compensation.hpp"
 #include "command.hpp"
-#include "compensation.hpp"
-#include "csv.hpp"
-#include "errors.hpp"
-#include "io.hpp"
-#include "robot.hpp"
+#include "model/robot.hpp"
+#include "util/cli.hpp"
+#include "util/csv.hpp"
+#include "util/errors.hpp"
+#include "util/io.hpp"
 
 namespace rcal {
 namespace {

@@ -5,17 +5,17 @@
 
 #include <nlohmann/json.hpp>
 
-#include "calibration_file.hpp"
-#include "chain.hpp"
-#include "cli.hpp"
+#include "calibration/calibration_file.hpp"
 #include "command.hpp"
-#include "dataset.hpp"
-#include "errors.hpp"
-#include "geometry.hpp"
-#include "registration.hpp"
-#include "robot.hpp"
-#include "split.hpp"
-#include "statistics.hpp"
+#include "data/dataset.hpp"
+#include "data/registration.hpp"
+#include "data/split.hpp"
+#include "fit/statistics.hpp"
+#include "model/chain.hpp"
+#include "model/geometry.hpp"
+#include "model/robot.hpp"
+#include "util/cli.hpp"
+#include "util/errors.hpp"
 
 namespace rcal {
 namespace {

@@ -20,17 +20,18 @@
 
 #include <nlohmann/json.hpp>
 
-#include "calibration_file.hpp"
-#include "cli.hpp"
+#include "calibration/calibration_file.hpp"
+#include "calibration/calibration_of.hpp"
 #include "command.hpp"
-#include "dataset.hpp"
-#include "errors.hpp"
-#include "geometry.hpp"
-#include "identify.hpp"
-#include "io.hpp"
-#include "ipopt_adapter.hpp"
-#include "robot.hpp"
-#include "statistics.hpp"
+#include "data/dataset.hpp"
+#include "fit/identify.hpp"
+#include "fit/ipopt_adapter.hpp"
+#include "fit/statistics.hpp"
+#include "model/geometry.hpp"
+#include "model/robot.hpp"
+#include "util/cli.hpp"
+#include "util/errors.hpp"
+#include "util/io.hpp"
 
 namespace rcal {
 namespace {

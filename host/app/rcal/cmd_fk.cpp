@@ -3,13 +3,13 @@
 #include <cstdio>
 #include <iostream>
 
-#include "chain.hpp"
-#include "cli.hpp"
 #include "command.hpp"
-#include "errors.hpp"
-#include "geometry.hpp"
+#include "model/chain.hpp"
+#include "model/geometry.hpp"
+#include "model/robot.hpp"
 #include "rcal/rcal.h"
-#include "robot.hpp"
+#include "util/cli.hpp"
+#include "util/errors.hpp"
 
 namespace rcal {
 namespace {

@@ -9,11 +9,11 @@
 #include <sstream>
 #include <string>
 
-#include "cli.hpp"
 #include "command.hpp"
-#include "error_model.hpp"
-#include "errors.hpp"
-#include "robot.hpp"
+#include "model/error_model.hpp"
+#include "model/robot.hpp"
+#include "util/cli.hpp"
+#include "util/errors.hpp"
 
 namespace rcal {
 namespace {

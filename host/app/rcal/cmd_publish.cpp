@@ -4,14 +4,14 @@
 #include <cstdlib>
 #include <iostream>
 
-#include "calibration_file.hpp"
-#include "cli.hpp"
+#include "calibration/calibration_file.hpp"
 #include "command.hpp"
-#include "errors.hpp"
-#include "key_file.hpp"
-#include "lcm_io.hpp"
-#include "publish.hpp"
+#include "link/key_file.hpp"
+#include "link/lcm_io.hpp"
+#include "link/publish.hpp"
 #include "rcal/rcal_params.h"
+#include "util/cli.hpp"
+#include "util/errors.hpp"
 
 namespace rcal {
 namespace {

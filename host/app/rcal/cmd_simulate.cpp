@@ -7,16 +7,16 @@
 #include <string>
 #include <vector>
 
-#include "calibration_file.hpp"
-#include "chain.hpp"
-#include "cli.hpp"
+#include "calibration/calibration_file.hpp"
 #include "command.hpp"
-#include "dataset.hpp"
-#include "error_model.hpp"
-#include "errors.hpp"
-#include "random.hpp"
-#include "robot.hpp"
-#include "simulate.hpp"
+#include "data/dataset.hpp"
+#include "data/simulate.hpp"
+#include "model/chain.hpp"
+#include "model/error_model.hpp"
+#include "model/robot.hpp"
+#include "util/cli.hpp"
+#include "util/errors.hpp"
+#include "util/random.hpp"
 
 namespace rcal {
 namespace {

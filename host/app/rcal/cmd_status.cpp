@@ -7,14 +7,14 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
-#include "cli.hpp"
 #include "command.hpp"
-#include "controller.hpp"
-#include "errors.hpp"
-#include "lcm_io.hpp"
+#include "controller/controller.hpp"
+#include "controller/rt_loop.hpp"
+#include "link/lcm_io.hpp"
+#include "model/robot.hpp"
 #include "rcal/rcal.h"
-#include "robot.hpp"
-#include "rt_loop.hpp"
+#include "util/cli.hpp"
+#include "util/errors.hpp"
 
 namespace rcal {
 namespace {

@@ -10,8 +10,8 @@
 #include <nlohmann/json.hpp>
 
 #include "command.hpp"
-#include "errors.hpp"
 #include "rcal/rcal.h"
+#include "util/errors.hpp"
 
 namespace rcal {
 

@@ -1,0 +1,17 @@
+// Where a fit ends: the calibration record of one estimator's run.
+#pragma once
+
+#include <cstddef>
+
+#include "calibration/calibration_file.hpp"
+#include "fit/identify.hpp"
+#include "model/robot.hpp"
+
+namespace rcal {
+
+/// The calibration file of run r: the estimated parameters in the robot file's units
+/// with their std, the nominal chain with the measurement frame as fitted, and the
+/// calibrated chain. described: the robot description as the user gave it (its hash).
+Calibration calibration_of(const Identification& id, const Robot& described, size_t r = 0);
+
+}  // namespace rcal

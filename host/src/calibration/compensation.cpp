@@ -1,0 +1,96 @@
+#include "calibration/compensation.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "model/chain.hpp"
+#include "util/errors.hpp"
+
+namespace rcal {
+
+rcal_calibration_t calibration_record(const Calibration& cal_file_content, const Robot& robot,
+                                      const std::string& cal_file)
+{
+    check_calibration_matches(cal_file_content, robot, cal_file);
+    const rcal_model_t controller = nominal_chain(robot).compile();
+    // A fit that registered the measurement frame wrote both chains in that frame; the
+    // controller's targets are in the robot's own (its nominal chain's) frame.
+    const Calibration cal = in_robot_frame(cal_file_content, controller.link[0]);
+    const uint32_t hash[2] = {static_cast<uint32_t>(cal.model_hash >> 32U),
+                              static_cast<uint32_t>(cal.model_hash & 0xFFFFFFFFU)};
+    rcal_calibration_t record;
+    rcal_calibration_init(&record, &cal.nominal, hash);
+    record.calibrated = cal.calibrated;
+    record.task_dim = static_cast<uint32_t>(cal.G);
+    rcal_calibration_limits_t limits;
+    rcal_calibration_limits_init(&limits);
+    const rcal_status_t s = rcal_calibration_validate(&record, &controller, hash, &limits);
+    if (s == RCAL_E_BOUNDS) {
+        throw InputError(cal_file + ": a controller would reject this calibration: it moves a link by more than " +
+                         "25 mm or 3 deg from the nominal chain (rcal_calibration_validate: " + rcal_status_str(s) +
+                         ")");
+    }
+    if (s != RCAL_OK) {
+        throw InputError(cal_file + ": a controller would reject this calibration (rcal_calibration_validate: " +
+                         rcal_status_str(s) + ")");
+    }
+    return record;
+}
+
+Compensated compensate(const rcal_calibration_t& record, const Robot& robot, const Eigen::VectorXd& q_d,
+                       rcal_correction_data_t& data)
+{
+    rcal_correction_config_t config;
+    rcal_correction_config_init(&config);
+    const Eigen::VectorXd q_si = joints_to_si(robot, q_d);
+    const size_t n = static_cast<size_t>(q_si.size());
+    rcal_real_t in[RCAL_MAX_JOINTS];
+    rcal_real_t out[RCAL_MAX_JOINTS];
+    for (size_t i = 0; i < n; ++i) {
+        in[i] = static_cast<rcal_real_t>(q_si[static_cast<Eigen::Index>(i)]);
+    }
+    Compensated c;
+    c.status = rcal_correct_joints(&record, &config, &data, in, out);
+    if (c.status == RCAL_E_NONFINITE || c.status == RCAL_E_ARG) {
+        throw ComputeError(std::string("the correction failed: ") + rcal_status_str(c.status));
+    }
+    Eigen::VectorXd q_c_si(q_si.size());
+    for (size_t i = 0; i < n; ++i) {
+        q_c_si[static_cast<Eigen::Index>(i)] = static_cast<double>(out[i]);
+    }
+    c.q = joints_from_si(robot, q_c_si);
+    return c;
+}
+
+void tally(CompensationSummary& summary, const Robot& robot, const Eigen::VectorXd& q_d, const Compensated& c)
+{
+    ++summary.rows;
+    summary.converged += (c.status == RCAL_OK) ? 1U : 0U;
+    summary.clamped += (c.status == RCAL_E_CLAMPED) ? 1U : 0U;
+    summary.singular += (c.status == RCAL_E_SINGULAR) ? 1U : 0U;
+    summary.not_converged += (c.status == RCAL_E_NOT_CONVERGED) ? 1U : 0U;
+    for (int i = 0; i < robot.joint_count(); ++i) {
+        const double d = std::fabs(c.q[i] - q_d[i]);
+        double& worst = (robot.joints[static_cast<size_t>(i)].type == JointType::Revolute) ? summary.max_revolute
+                                                                                            : summary.max_prismatic;
+        worst = std::max(worst, d);
+    }
+}
+
+std::string status_word(const rcal_status_t status)
+{
+    switch (status) {
+    case RCAL_OK:
+        return "converged";
+    case RCAL_E_CLAMPED:
+        return "clamped";
+    case RCAL_E_SINGULAR:
+        return "singular";
+    case RCAL_E_NOT_CONVERGED:
+        return "not_converged";
+    default:
+        return "invalid";
+    }
+}
+
+}  // namespace rcal

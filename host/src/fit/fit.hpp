@@ -1,0 +1,163 @@
+// The estimators of Sec. 3.4 on a CalibrationProblem, the analysis of what the data
+// can resolve, and the forward selection of Sec. 11.3.
+//
+//   ipopt   Ipopt on the sparse least-squares problem (default): exact gradient,
+//           Gauss-Newton Hessian, bounds; with errors in variables in the full space
+//           (the arrowhead) or reduced (calibration_problem.hpp, EivForm).
+//   linear  iterative linearisation (Eq. 10): each step the least-squares solution of
+//           the linearised system by SuiteSparseQR (with EIV the sparse arrowhead
+//           Jacobian and its prior rows), until E_it = |b| / k is stable.
+//   amoeba  Nelder-Mead (NLopt) on E_op, the mean over poses of the weighted residual
+//           norm |r_k| (the chapter's mean Euclidean error, the angle rows weighted
+//           by sigma_position / sigma_angle); restarted from its best point until a
+//           restart gains nothing. No errors in variables (the joint corrections are
+//           not its variables).
+//   kalman  the extended Kalman filter of Sec. 3.4 over the poses in their order:
+//           state the scaled parameter errors, P0 = diag(bound^2), measurement noise
+//           R = I in weighted units (plus J_z J_z^T, the joints' noise carried to the
+//           pose, with EIV); Joseph-form covariance update. passes > 1 runs the poses
+//           again from the last estimate with P reset to P0.
+//
+// After any of them the same analysis (analyze) at the solution: the joint corrections
+// that fit best there (EIV), chi-square, the column-scaled Jacobian's condition
+// number, which selected parameters the data cannot resolve (a rank-revealing QR in
+// the parameters' order) and the standard deviations from the covariance, scaled by
+// the reduced chi-square.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "fit/calibration_problem.hpp"
+#include "fit/solve_report.hpp"
+
+namespace rcal {
+
+enum class Solver : unsigned char { Ipopt, Linear, Amoeba, Kalman };
+
+/// "ipopt", "linear", "amoeba", "kalman"; UsageError for anything else.
+Solver parse_solver(const std::string& text);
+const char* solver_name(Solver s);
+/// A comma list of solvers or "all" (ipopt,linear,amoeba,kalman); the first is the
+/// primary. UsageError for an unknown or repeated name.
+std::vector<Solver> parse_solver_list(const std::string& text);
+
+/// A parameter column within this normalised distance of the span of the others
+/// (its standard deviation 100 times what it would be alone) is reported as poorly
+/// resolved.
+constexpr double kPoorlyResolved = 1e-2;
+
+/// What one estimator run reports while it works.
+struct Progress {
+    Solver solver = Solver::Ipopt;
+    int iteration = 0;       ///< iteration (amoeba: evaluations, kalman: poses done)
+    double objective = 0.0;  ///< the solver's own objective (cost, E_it, E_op, residual)
+    double seconds = 0.0;    ///< since the run started
+};
+
+/// "ipopt   iter   3  objective 1.234567e-05  0.012 s"
+std::string format_progress(const Progress& p);
+
+struct FitOptions {
+    Solver solver = Solver::Ipopt;
+    EivForm eiv_form = EivForm::Auto;
+    int threads = 0;              ///< threads of the Jacobian assembly (0: every core)
+    bool verbose = false;         ///< Ipopt's own log on stderr
+    int max_iterations = 100;     ///< ipopt and linear
+    int max_evaluations = 0;      ///< amoeba's cap over all restarts (0: default_evaluations)
+    int kalman_passes = 1;
+    /// Called after every iteration (amoeba: every 2000 evaluations; kalman: every
+    /// 1000 poses); return false to stop the run.
+    std::function<bool(const Progress&)> on_progress;
+};
+
+/// What the data can resolve at a solution.
+struct Resolution {
+    int rows = 0;                 ///< residual rows (G per pose)
+    int dof = 0;                  ///< rows - parameters
+    double chi2 = 0.0;            ///< 2 x cost at the solution (with the joint corrections' priors)
+    double chi2_reduced = 0.0;    ///< chi2 / dof (NaN when dof <= 0)
+    /// Condition number of the weighted Jacobian (with EIV: its Schur complement) with
+    /// unit columns; +infinity when a column is zero.
+    double condition = 0.0;
+    /// Per selected parameter [SI]: sqrt(chi2_reduced * diag of the covariance);
+    /// NaN for unresolved ones or when dof <= 0.
+    Eigen::VectorXd std;
+    /// Per selected parameter: distance of its unit column from the span of all the
+    /// other resolved ones (1 alone, 0 dependent; 0 for unresolved ones).
+    Eigen::VectorXd independence;
+    /// Positions (into CalibrationProblem::selected) the data cannot resolve: a column
+    /// within kRankTolerance of the span of the columns before it, or without effect.
+    std::vector<int> unresolved;
+    /// Per unresolved parameter: positions of the resolved ones its column is made of,
+    /// largest share first (at most 4).
+    std::vector<std::vector<int>> partners;
+    std::vector<int> poor;        ///< resolved positions with independence < kPoorlyResolved
+};
+
+struct FitResult {
+    Solver solver = Solver::Ipopt;
+    SolveReport report;           ///< how the estimator ended (x: its own variables)
+    bool eiv = false;
+    bool reduced = false;         ///< ipopt ran on the reduced form
+    Eigen::VectorXd x;            ///< scaled selected values at the solution
+    Eigen::VectorXd delta;        ///< every parameter's error [SI]
+    Eigen::VectorXd z;            ///< scaled joint corrections, pose-major (EIV), else empty
+    Resolution resolution;
+    /// sqrt(chi2 / rows): the weighted rms residual, in sigmas; the selection criterion.
+    double residual = 0.0;
+    std::vector<std::string> warnings;
+    double seconds = 0.0;             ///< the whole run, analysis included
+    double evaluation_seconds = 0.0;  ///< of which residuals, Jacobians, J^T J (the assembly)
+    double analysis_seconds = 0.0;    ///< of which the analysis
+
+    /// The estimator ended well and every selected parameter is resolved.
+    bool meaningful() const { return report.success() && resolution.unresolved.empty(); }
+};
+
+/// Runs options.solver on problem (which must validate: ComputeError otherwise), then
+/// analyze. Never throws for a failed solve: see report and warnings.
+FitResult fit(const CalibrationProblem& problem, const FitOptions& options);
+
+/// The analysis at scaled selected values x; z (scaled joint corrections, pose-major)
+/// starts the inner solves, or is empty. Writes the best z there into *z_out if not
+/// null. threads as FitOptions. Cost: one reduced linearisation (threaded) and an
+/// eigendecomposition and a QR of parameters() x parameters().
+Resolution analyze(const CalibrationProblem& problem, const Eigen::VectorXd& x, const Eigen::VectorXd& z,
+                   int threads, Eigen::VectorXd* z_out = nullptr);
+
+/// One round of the forward selection.
+struct SelectionStep {
+    int added = -1;            ///< model parameter index of the best candidate (-1: none resolvable)
+    double before = 0.0;       ///< residual of the current set
+    double after = 0.0;        ///< residual with the candidate
+    double gain = 0.0;         ///< (before - after) / before
+    bool accepted = false;     ///< gain >= the threshold
+};
+
+struct SelectionResult {
+    FitResult fit;                    ///< the fit of the final set
+    std::vector<int> selected;        ///< the final set (model parameter indices, increasing)
+    std::vector<int> added;           ///< model parameter indices added, in order
+    std::vector<SelectionStep> steps;
+    int fits = 0;                     ///< fits run in all
+    double evaluation_seconds = 0.0;  ///< summed over every fit
+    double analysis_seconds = 0.0;    ///< summed over every fit
+};
+
+/// The forward selection of Sec. 11.3 from problem.selected: fits the set, then each
+/// set plus one of candidates (model parameter indices not selected), adds the one
+/// with the lowest residual if it lowers the residual by at least min_gain
+/// (relatively) and repeats; candidates the data cannot resolve are skipped. Throws
+/// ComputeError if the starting set's fit is not meaningful (naming the reason).
+SelectionResult forward_select(const CalibrationProblem& problem, const std::vector<int>& candidates,
+                               const FitOptions& options, double min_gain = 0.05);
+
+/// amoeba's default evaluation cap for m parameters: 2000 m^2, at least 200 000 (and at
+/// most 10^8): 1.25 million for 25.
+int default_evaluations(int parameters);
+
+}  // namespace rcal

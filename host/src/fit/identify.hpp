@@ -1,0 +1,122 @@
+// What `rcal fit` does between reading its files and printing: split the poses,
+// register the measurement frame where needed, build the error model, choose the
+// parameters, run one or more estimators (with the forward selection if asked), and
+// measure every result on the calibration, control and complete sets. The command
+// and the benchmarks share it, so the figures they print come from the same code.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "data/dataset.hpp"
+#include "data/registration.hpp"
+#include "data/split.hpp"
+#include "fit/calibration_problem.hpp"
+#include "fit/fit.hpp"
+#include "fit/statistics.hpp"
+#include "model/error_model.hpp"
+#include "model/robot.hpp"
+
+namespace rcal {
+
+/// Where the noise is (Sec. 3.1-3.3).
+enum class Mode : unsigned char {
+    Measuring,  ///< joints commanded exactly, pose measured with noise (Sec. 3.1)
+    Matching    ///< poses known (e.g. the dime), joints read with noise (Sec. 3.2-3.3)
+};
+/// "measuring", "matching"; UsageError otherwise.
+Mode parse_mode(const std::string& text);
+const char* mode_name(Mode m);
+
+struct IdentifyOptions {
+    Approach approach = Approach::ModInc;
+    std::vector<Solver> solvers = {Solver::Ipopt};  ///< the first is the primary
+    Mode mode = Mode::Measuring;
+    std::optional<bool> eiv;                         ///< errors in variables; default: on with Mode::Matching
+    /// Names of the parameters to estimate; empty = every parameter of the model.
+    std::vector<std::string> params;
+    bool select = false;                             ///< forward selection from params (Sec. 11.3)
+    double min_gain = 0.05;                          ///< its stopping threshold
+    std::optional<std::string> control;              ///< --control N|FRACTION
+    std::uint64_t seed = 1;                          ///< of the split
+    Sigmas sigma;
+    double bound_length = 0.05;                      ///< [m]
+    double bound_angle = 5.0 * 0.017453292519943295; ///< [rad]
+    double register_threshold = kRegisterAboveMeanError;
+    FitOptions fit;                                  ///< solver is set per run
+};
+
+/// The statistics of one chain on the three sets.
+struct SetStatistics {
+    Statistics calibration;
+    Statistics control;
+    Statistics complete;
+};
+SetStatistics set_statistics(const PoseErrors& errors, const Split& split);
+
+/// One estimator's outcome.
+struct IdentifyRun {
+    FitResult fit;
+    std::vector<int> selected;           ///< estimated parameters (model indices, increasing)
+    std::vector<int> added;              ///< by the forward selection, in order
+    std::vector<SelectionStep> steps;    ///< of the forward selection
+    int fits = 1;                        ///< fits run (more with the selection)
+    double seconds = 0.0;                ///< wall time of the run (selection included)
+    PoseErrors after_errors;             ///< the calibrated chain on every pose
+    SetStatistics after;
+};
+
+/// Wall time per stage [s].
+struct StageTimes {
+    double registration = 0.0;
+    double model = 0.0;
+    double assembly = 0.0;  ///< residuals, Jacobians and J^T J (every run)
+    double solve = 0.0;     ///< the solvers' own work (Ipopt/MUMPS, SPQR, Nelder-Mead, filter updates)
+    double analysis = 0.0;  ///< covariance, rank and condition
+    double statistics = 0.0;
+};
+
+struct Identification {
+    Robot robot;                     ///< as fitted: the measurement frame registered where it was
+    BaseRegistration registration;
+    ErrorModel model;                ///< ModelDetail::Parameters of robot
+    Split split;
+    Mode mode = Mode::Measuring;
+    bool eiv = false;
+    std::vector<int> initial;        ///< the parameters asked for (model indices)
+    PoseErrors before_errors;        ///< the nominal chain on every pose (registered with base: auto)
+    SetStatistics before;
+    std::vector<IdentifyRun> runs;   ///< one per solver, the primary first
+    StageTimes stages;
+    /// The problem of the runs before any selection. Its model pointer is set by
+    /// problem_of (an Identification may be moved); use that.
+    CalibrationProblem problem;
+    /// Joints that hardly move over the calibration poses ("joint 1 moves over 0 deg
+    /// only"), "" if none: said when parameters are unresolved.
+    std::string narrow_joints;
+
+    /// The problem of run r (its selected parameters), pointing at this->model.
+    CalibrationProblem problem_of(size_t r) const;
+};
+
+/// Runs the identification (see the file comment). Throws UsageError for an unknown
+/// parameter name (listing the valid ones) or a split that does not fit the data;
+/// ComputeError when the calibration poses have fewer residual rows than the
+/// parameters, when a registration or the model fails, or when --select cannot start.
+/// A run that does not converge or cannot resolve its parameters is returned as it is:
+/// see meaningless().
+Identification identify(const Robot& robot, const Dataset& data, const IdentifyOptions& options);
+
+/// Why run r of id is not a meaningful calibration ("" when it is): the solver's
+/// failure, or the parameters the data cannot resolve, named, with what they mix with
+/// and what to do.
+std::string meaningless(const Identification& id, size_t r = 0);
+
+/// The model indices of the names, in model order; UsageError naming an unknown one
+/// and listing the model's names.
+std::vector<int> parameter_indices(const ErrorModel& model, const std::vector<std::string>& names,
+                                   const std::string& robot_name);
+
+}  // namespace rcal

@@ -1,0 +1,56 @@
+// The calibration message `rcal publish` sends (INTERFACE §3, §6): built from a
+// calibration file, checked against the correction bounds it carries, tagged with
+// the pre-shared key by the firmware's own rcal_params_sign (so publisher and
+// controller share one definition of what is authenticated).
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "calibration/calibration_file.hpp"
+#include "link/lcm_io.hpp"
+
+namespace rcal {
+
+/// Correction bounds written into the message (SI). A controller applies the smaller
+/// of these and its own configured bounds.
+struct CorrectionBounds {
+    static constexpr double kFiveDegrees = 5.0 * 3.14159265358979323846 / 180.0;
+    double max_link_translation_m = 0.05;         ///< |p_cal - p_nom| per link
+    double max_link_rotation_rad = kFiveDegrees;  ///< angle of R_nom^T R_cal per link
+    double max_joint_step_rad = kFiveDegrees;     ///< |q_c - q_d|, revolute joints
+    double max_joint_step_m = 0.05;               ///< |q_c - q_d|, prismatic joints
+};
+
+/// The largest difference between the calibrated and the nominal chain, per link:
+/// translation |p_cal - p_nom| [m] and rotation angle of R_nom^T R_cal [rad], with the
+/// index of the link where each is largest (link 0 = world to joint 1).
+struct LinkDeviation {
+    double translation_m = 0.0;
+    int translation_link = 0;
+    double rotation_rad = 0.0;
+    int rotation_link = 0;
+};
+LinkDeviation link_deviation(const rcal_model_t& nominal, const rcal_model_t& calibrated);
+
+/// The message for cal (version RCAL_PARAMS_VERSION, utime from cal.created, tag
+/// zero), with the chains in the robot's own frame (in_robot_frame(cal): what the
+/// controller's nominal chain is, when the fit registered the measurement frame). Throws InputError naming cal_file when the calibration is further from its
+/// nominal chain than bounds allow (the controller would reject it), when a bound
+/// is not positive, or when cal.created is not an ISO 8601 UTC time.
+CalibrationMessage calibration_message(const Calibration& cal, std::int64_t sequence, const CorrectionBounds& bounds,
+                                       const std::string& cal_file);
+
+/// Encodes msg with LCM's encoder and writes its tag with key: the bytes to publish.
+std::vector<std::uint8_t> signed_calibration(const CalibrationMessage& msg, const std::vector<std::uint8_t>& key);
+
+/// The default sequence number: now [us since the Unix epoch, CLOCK_REALTIME], so a
+/// later publish wins as long as the publishing clocks do not step back.
+std::int64_t default_sequence();
+
+/// "2026-12-13T09:00:00Z" (fractional seconds allowed) as us since the Unix epoch;
+/// false if text is not such a time.
+bool parse_utc_time(const std::string& text, std::int64_t* utime_us);
+
+}  // namespace rcal

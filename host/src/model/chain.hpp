@@ -1,0 +1,66 @@
+// A kinematic chain as a product of elementary factors, some of which carry an error
+// parameter. Every model of the host (the nominal robot, and each error model of
+// Sec. 5-8 of the reference chapter) is one of these; compile() turns it, for given
+// parameter values, into the firmware's compiled chain (n+1 constant transforms).
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "model/geometry.hpp"
+#include "model/robot.hpp"
+#include "rcal/rcal_model.h"
+
+namespace rcal {
+
+/// One elementary factor of the product M = F_1 F_2 ... F_m.
+struct Factor {
+    enum class Kind : unsigned char {
+        Rot,    ///< R(axis, value + delta[param])
+        Trans,  ///< T(axis, value + delta[param])
+        Joint   ///< joint motion: Rz(q[joint]) for revolute, Tz(q[joint]) for prismatic
+    };
+    Kind kind = Kind::Rot;
+    Axis axis = Axis::Z;
+    double value = 0.0;  ///< nominal value [rad or m]
+    int param = -1;      ///< index into the parameter-error vector, or -1
+    int joint = -1;      ///< joint index (Kind::Joint only)
+
+    static Factor rot(Axis a, double v, int p = -1) { return {Kind::Rot, a, v, p, -1}; }
+    static Factor trans(Axis a, double v, int p = -1) { return {Kind::Trans, a, v, p, -1}; }
+    static Factor joint_motion(int j) { return {Kind::Joint, Axis::Z, 0.0, -1, j}; }
+};
+
+struct Chain {
+    std::vector<Factor> factors;
+    std::vector<JointType> joint_types;  ///< one per Joint factor, in chain order
+
+    int joint_count() const { return static_cast<int>(joint_types.size()); }
+    /// Largest param index + 1 (0 when no factor carries a parameter).
+    int param_count() const;
+
+    /// The elementary transform of factor k at joint values q and parameter errors delta
+    /// (delta may be empty: all zero).
+    Eigen::Isometry3d factor_transform(size_t k, const Eigen::VectorXd& q, const Eigen::VectorXd& delta) const;
+
+    /// Forward kinematics by the plain product of every factor (the host's reference,
+    /// independent of the firmware). q in SI; delta empty or param_count() long.
+    Eigen::Isometry3d fk(const Eigen::VectorXd& q, const Eigen::VectorXd& delta = Eigen::VectorXd()) const;
+
+    /// Folds the constant factors between joints into the n+1 transforms of the
+    /// firmware's compiled chain, for parameter errors delta.
+    rcal_model_t compile(const Eigen::VectorXd& delta = Eigen::VectorXd()) const;
+};
+
+/// The nominal chain of a robot description: base (xyz then rpy), each joint in its
+/// convention (dh: Rz(theta) Tz(d) Tx(a) Rx(alpha); mdh: Rx(alpha) Tx(a) Rz(theta)
+/// Tz(d)) with the joint motion on theta (R) or d (P), then the tool. No parameters.
+Chain nominal_chain(const Robot& robot);
+
+/// Joint readings in the robot file's units to SI, and back.
+Eigen::VectorXd joints_to_si(const Robot& robot, const Eigen::VectorXd& q_file);
+Eigen::VectorXd joints_from_si(const Robot& robot, const Eigen::VectorXd& q_si);
+
+}  // namespace rcal
