@@ -49,7 +49,10 @@ void rcal_calibration_init(rcal_calibration_t* const cal, const rcal_model_t* co
     cal->model_hash[0] = model_hash[0];
     cal->model_hash[1] = model_hash[1];
     for (uint32_t i = 0U; i < (uint32_t)RCAL_MAX_JOINTS; ++i) {
-        cal->max_correction[i] = (i < robot->joint_count) ? default_bound(robot->joint_type[i]) : RCAL_REAL_C(0.0);
+        const int used = i < robot->joint_count;
+        cal->max_correction[i] = used ? default_bound(robot->joint_type[i]) : RCAL_REAL_C(0.0);
+        cal->joint_min[i] = used ? -RCAL_JOINT_LIMIT_NONE : RCAL_REAL_C(0.0);
+        cal->joint_max[i] = used ? RCAL_JOINT_LIMIT_NONE : RCAL_REAL_C(0.0);
     }
 }
 
@@ -107,7 +110,8 @@ rcal_status_t rcal_calibration_validate(const rcal_calibration_t* const cal, con
     }
     const uint32_t n = robot->joint_count;
     for (uint32_t i = 0U; i < n; ++i) {
-        if (!real_is_finite(cal->max_correction[i])) {
+        if (!real_is_finite(cal->max_correction[i]) || !real_is_finite(cal->joint_min[i]) ||
+            !real_is_finite(cal->joint_max[i])) {
             return RCAL_E_NONFINITE;
         }
     }
@@ -123,7 +127,7 @@ rcal_status_t rcal_calibration_validate(const rcal_calibration_t* const cal, con
         return RCAL_E_ARG;
     }
     for (uint32_t i = 0U; i < n; ++i) {
-        if (!(cal->max_correction[i] > RCAL_REAL_C(0.0))) {
+        if (!(cal->max_correction[i] > RCAL_REAL_C(0.0)) || !(cal->joint_min[i] < cal->joint_max[i])) {
             return RCAL_E_ARG;
         }
     }

@@ -288,6 +288,9 @@ rcal_status_t rcal_params_to_calibration(const rcal_params_t* const params, cons
             bound = real_min(params->max_joint_step[i], ceiling);
         }
         cal->max_correction[i] = bound;
+        /* Message version 1 carries no joint limits. */
+        cal->joint_min[i] = (i < params->nominal.joint_count) ? -RCAL_JOINT_LIMIT_NONE : RCAL_REAL_C(0.0);
+        cal->joint_max[i] = (i < params->nominal.joint_count) ? RCAL_JOINT_LIMIT_NONE : RCAL_REAL_C(0.0);
     }
     return RCAL_OK;
 }

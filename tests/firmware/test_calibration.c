@@ -112,8 +112,14 @@ static void test_calibration_init_is_valid_identity(void** state)
     for (int i = 0; i < 6; ++i) {
         RCAL_ASSERT_NEAR(cal.max_correction[i], 5.0 * PI / 180.0, 0.0, 1e-7);
     }
+    for (int i = 0; i < 6; ++i) {
+        assert_true(cal.joint_min[i] == -RCAL_JOINT_LIMIT_NONE);
+        assert_true(cal.joint_max[i] == RCAL_JOINT_LIMIT_NONE);
+    }
     for (int i = 6; i < RCAL_MAX_JOINTS; ++i) {
         RCAL_ASSERT_NEAR(cal.max_correction[i], 0.0, 0.0, 0.0);
+        RCAL_ASSERT_NEAR(cal.joint_min[i], 0.0, 0.0, 0.0);
+        RCAL_ASSERT_NEAR(cal.joint_max[i], 0.0, 0.0, 0.0);
     }
     assert_int_equal(validate(&cal), RCAL_OK);
 }
@@ -182,7 +188,14 @@ static void test_validate_rejects_nonfinite_numbers(void** state)
     assert_int_equal(validate(&cal), RCAL_E_NONFINITE);
     /* Beyond joint_count nothing is looked at. */
     cal = fixture.good;
+    cal.joint_min[2] = (rcal_real_t)-INFINITY;
+    assert_int_equal(validate(&cal), RCAL_E_NONFINITE);
+    cal = fixture.good;
+    cal.joint_max[5] = (rcal_real_t)NAN;
+    assert_int_equal(validate(&cal), RCAL_E_NONFINITE);
+    cal = fixture.good;
     cal.max_correction[6] = (rcal_real_t)NAN;
+    cal.joint_min[6] = (rcal_real_t)NAN;
     cal.calibrated.link[7].p[0] = (rcal_real_t)NAN;
     assert_int_equal(validate(&cal), RCAL_OK);
 }
@@ -221,6 +234,14 @@ static void test_validate_rejects_bad_task_dim_and_bounds(void** state)
     assert_int_equal(validate(&cal), RCAL_E_ARG);
     cal = fixture.good;
     cal.max_correction[5] = RCAL_REAL_C(-0.01);
+    assert_int_equal(validate(&cal), RCAL_E_ARG);
+    /* Joint limits that leave no room: equal, or the wrong way round. */
+    cal = fixture.good;
+    cal.joint_min[1] = cal.joint_max[1];
+    assert_int_equal(validate(&cal), RCAL_E_ARG);
+    cal = fixture.good;
+    cal.joint_min[3] = RCAL_REAL_C(1.0);
+    cal.joint_max[3] = RCAL_REAL_C(-1.0);
     assert_int_equal(validate(&cal), RCAL_E_ARG);
     /* Asking for more correction than the controller allows (6 deg > 5 deg). */
     cal = fixture.good;

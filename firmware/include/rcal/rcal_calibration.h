@@ -31,6 +31,15 @@ extern "C" {
 /// Default per-joint correction bound of prismatic joints [m] (25 mm).
 #define RCAL_DEFAULT_MAX_CORRECTION_PRISMATIC RCAL_REAL_C(0.025)
 
+/// Joint limit rcal_calibration_init gives every joint, +-[rad or m]: the range of joint
+/// values the kinematics accepts (1e5 in double builds, 4000 in float builds), i.e. no
+/// limit of the robot's own.
+#if RCAL_SINGLE_PRECISION
+#define RCAL_JOINT_LIMIT_NONE RCAL_REAL_C(4000.0)
+#else
+#define RCAL_JOINT_LIMIT_NONE RCAL_REAL_C(1e5)
+#endif
+
 /// Largest difference of any rotation entry or translation [m] between a record's
 /// nominal chain and the controller's that still counts as the same robot: float
 /// rounding of the same chain, no more.
@@ -64,6 +73,10 @@ typedef struct {
     /// Per-joint bound on a correction, |q_c[i] - q_d[i]| <= max_correction[i]
     /// [rad revolute, m prismatic]; finite and > 0.
     rcal_real_t max_correction[RCAL_MAX_JOINTS];
+    /// The robot's joint limits [rad revolute, m prismatic]: a corrected command stays
+    /// within joint_min[i] <= q_c[i] <= joint_max[i]. Finite, joint_min[i] < joint_max[i].
+    rcal_real_t joint_min[RCAL_MAX_JOINTS];
+    rcal_real_t joint_max[RCAL_MAX_JOINTS];
 } rcal_calibration_t;
 
 /// What a controller accepts: bounds on how far a calibration may move its robot.
@@ -87,8 +100,8 @@ void rcal_calibration_limits_init(rcal_calibration_limits_t* limits);
 rcal_status_t rcal_calibration_limits_validate(const rcal_calibration_limits_t* limits);
 
 /// Makes cal the identity calibration of robot: nominal = calibrated = *robot, G = 6,
-/// sequence 0, the given model hash, and the default correction bound per joint type
-/// (RCAL_DEFAULT_MAX_CORRECTION_*). A correction with it returns q_d unchanged.
+/// sequence 0, the given model hash, the default correction bound per joint type
+/// (RCAL_DEFAULT_MAX_CORRECTION_*) and joint limits +-RCAL_JOINT_LIMIT_NONE. A correction with it returns q_d unchanged.
 /// Writes every field of cal. Requires robot to pass rcal_model_validate.
 /// Cannot fail by contract. No allocation, reentrant.
 void rcal_calibration_init(rcal_calibration_t* cal, const rcal_model_t* robot, const uint32_t model_hash[2]);
@@ -106,10 +119,12 @@ void rcal_calibration_set_sequence(rcal_calibration_t* cal, uint64_t sequence);
 /// their status, in this order (the first failure is returned):
 ///   RCAL_E_MISMATCH   model_hash differs, or either chain's joint count or any joint
 ///                     type differs from robot's;
-///   RCAL_E_NONFINITE  a NaN/Inf in either chain or in max_correction[0..n);
+///   RCAL_E_NONFINITE  a NaN/Inf in either chain, in max_correction[0..n), joint_min[0..n)
+///                     or joint_max[0..n);
 ///   RCAL_E_RANGE      a rotation of either chain not orthonormal within
 ///                     RCAL_ORTHONORMAL_TOL, or a reflection;
-///   RCAL_E_ARG        task_dim not 3, 5 or 6, or a max_correction[i] <= 0;
+///   RCAL_E_ARG        task_dim not 3, 5 or 6, a max_correction[i] <= 0, or a
+///                     joint_min[i] >= joint_max[i];
 ///   RCAL_E_MISMATCH   cal->nominal differs from *robot by more than
 ///                     RCAL_CHAIN_MATCH_TOL in any entry (another nominal model);
 ///   RCAL_E_BOUNDS     for some link i, D = nominal.link[i]^-1 * calibrated.link[i] moves
