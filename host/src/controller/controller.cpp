@@ -191,11 +191,13 @@ Controller::~Controller() = default;
 rcal_status_t Controller::receive_calibration(const std::uint8_t* const data, const std::size_t size)
 {
     State& s = *state_;
-    const std::int64_t cpu_start = thread_cpu_ns();
+    // The CPU window inside the wall window, so the CPU time can never include the
+    // wall clock's own reads (a syscall where the vDSO falls back on a busy VM).
     const std::int64_t start = monotonic_ns();
+    const std::int64_t cpu_start = thread_cpu_ns();
     const rcal_status_t st = rcal_link_receive(&s.link, data, size);
-    const std::int64_t took = monotonic_ns() - start;
     const std::int64_t cpu = thread_cpu_ns() - cpu_start;
+    const std::int64_t took = monotonic_ns() - start;
     const rcal_link_counters_t& c = s.link.counters;
     s.received.store(c.received, std::memory_order_relaxed);
     s.accepted.store(c.accepted, std::memory_order_relaxed);
