@@ -193,8 +193,11 @@ HOST_WARN := -std=c++17 -Wall -Wextra -Wpedantic -Werror -Wshadow -Wconversion -
 SYS_INC := -isystem /usr/include/eigen3 -isystem /usr/include/coin -isystem /usr/include/suitesparse \
   $(patsubst -I%,-isystem %,$(shell pkg-config --cflags-only-I lcm glib-2.0 2>/dev/null))
 HOST_INC := -Ihost/src -Ifirmware/include -isystem $(B)/gen $(SYS_INC) -DHAVE_CSTDDEF
-HOST_LIBS := -lipopt -lspqr -lcholmod -lsuitesparseconfig -lyaml-cpp -lnlopt \
+HOST_LIBS := -lipopt -lspqr -lcholmod -lsuitesparseconfig -lyaml-cpp -ltinyxml2 -lnlopt \
   $(shell pkg-config --libs lcm 2>/dev/null) -lpthread -lm
+
+# The host tests read URDFs with urdfdom too: ROS's own parser, independent of ours.
+TEST_HOST_LIBS := -lurdfdom_model
 
 HOSTV_FLAGS_rel := -O2 -g -pthread
 HOSTV_FLAGS_san := $(SAN) -pthread
@@ -218,7 +221,7 @@ $(B)/tests/host-$(1)/host/%: tests/host/%.cpp $(B)/host/$(1)/librcalhost.a \
 	@mkdir -p $$(@D)
 	$$(call say,LD,$$@)$(CXX) $$(HOSTV_FLAGS_$(1)) $$(HOST_WARN) $$(HOST_INC) -Itests/support $(GEN_INC) $(LCM_ALIAS) -MMD -MP $$< \
 	  $$(SUP_OBJS_$$(HOSTV_FW_$(1))) $(B)/host/$(1)/librcalhost.a $(B)/firmware/$$(HOSTV_FW_$(1))/librcal.a \
-	  $(B)/gen/$$(HOSTV_FW_$(1))/librcalmsg.a $$(HOST_LIBS) -lcmocka -o $$@
+	  $(B)/gen/$$(HOSTV_FW_$(1))/librcalmsg.a $$(HOST_LIBS) $(TEST_HOST_LIBS) -lcmocka -o $$@
 HOST_TESTS_$(1) := $$(patsubst tests/host/%.cpp,$(B)/tests/host-$(1)/host/%,$(HOST_TEST_SRCS))
 -include $$(HOST_OBJS_$(1):.o=.d) $$(addsuffix .d,$$(HOST_TESTS_$(1)))
 endef

@@ -1,6 +1,7 @@
 #include "model/chain.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 namespace rcal {
 
@@ -55,16 +56,61 @@ rcal_model_t Chain::compile(const Eigen::VectorXd& delta) const
     return m;
 }
 
+namespace {
+
+// T as Trans(x) Trans(y) Trans(z) Rz(yaw) Ry(pitch) Rx(roll); skip_zero leaves out the
+// factors whose value is exactly 0.
+void push_frame(std::vector<Factor>* out, const Eigen::Isometry3d& T, const bool skip_zero)
+{
+    const Eigen::Vector3d p = T.translation();
+    const Eigen::Vector3d rpy = matrix_to_rpy(T.linear());
+    const Factor all[6] = {Factor::trans(Axis::X, p.x()), Factor::trans(Axis::Y, p.y()),
+                           Factor::trans(Axis::Z, p.z()), Factor::rot(Axis::Z, rpy[2]),
+                           Factor::rot(Axis::Y, rpy[1]),  Factor::rot(Axis::X, rpy[0])};
+    for (const Factor& f : all) {
+        if (!skip_zero || f.value != 0.0) {
+            out->push_back(f);
+        }
+    }
+}
+
+// A URDF joint: its origin, then the motion about (along) its axis a as
+// A Rz(q) A^T (A Tz(q) A^T) with A = Rz(phi) Ry(theta), A e_z = a.
+void push_urdf_joint(Chain* c, const JointDesc& j, const int i)
+{
+    push_frame(&c->factors, j.origin, true);
+    const double phi = std::atan2(j.axis.y(), j.axis.x());
+    const double theta = std::atan2(std::hypot(j.axis.x(), j.axis.y()), j.axis.z());
+    const bool turn_z = phi != 0.0;
+    const bool turn_y = theta != 0.0;
+    if (turn_z) {
+        c->factors.push_back(Factor::rot(Axis::Z, phi));
+    }
+    if (turn_y) {
+        c->factors.push_back(Factor::rot(Axis::Y, theta));
+    }
+    c->factors.push_back(Factor::joint_motion(i));
+    if (turn_y) {
+        c->factors.push_back(Factor::rot(Axis::Y, -theta));
+    }
+    if (turn_z) {
+        c->factors.push_back(Factor::rot(Axis::Z, -phi));
+    }
+}
+
+}  // namespace
+
 Chain nominal_chain(const Robot& robot)
 {
     Chain c;
-    const Eigen::Vector3d p = robot.world_T_base.translation();
-    const Eigen::Vector3d rpy = matrix_to_rpy(robot.world_T_base.linear());
-    c.factors = {Factor::trans(Axis::X, p.x()), Factor::trans(Axis::Y, p.y()), Factor::trans(Axis::Z, p.z()),
-                 Factor::rot(Axis::Z, rpy[2]),  Factor::rot(Axis::Y, rpy[1]),  Factor::rot(Axis::X, rpy[0])};
+    push_frame(&c.factors, robot.world_T_base, false);
     for (int i = 0; i < robot.joint_count(); ++i) {
         const JointDesc& j = robot.joints[static_cast<size_t>(i)];
         c.joint_types.push_back(j.type);
+        if (robot.convention == Convention::URDF) {
+            push_urdf_joint(&c, j, i);
+            continue;
+        }
         std::vector<Factor> z_part = {Factor::rot(Axis::Z, j.theta), Factor::trans(Axis::Z, j.d)};
         // The joint moves theta (R) or d (P); Rz and Tz about the same axis commute,
         // so the motion can stand right before them.
@@ -79,12 +125,10 @@ Chain nominal_chain(const Robot& robot)
             c.factors.insert(c.factors.end(), z_part.begin(), z_part.end());
         }
     }
-    const Eigen::Vector3d tp = robot.flange_T_tool.translation();
-    const Eigen::Vector3d trpy = matrix_to_rpy(robot.flange_T_tool.linear());
-    const std::vector<Factor> tool = {Factor::trans(Axis::X, tp.x()), Factor::trans(Axis::Y, tp.y()),
-                                      Factor::trans(Axis::Z, tp.z()), Factor::rot(Axis::Z, trpy[2]),
-                                      Factor::rot(Axis::Y, trpy[1]),  Factor::rot(Axis::X, trpy[0])};
-    c.factors.insert(c.factors.end(), tool.begin(), tool.end());
+    if (robot.convention == Convention::URDF) {
+        push_frame(&c.factors, robot.last_T_tip, true);
+    }
+    push_frame(&c.factors, robot.flange_T_tool, false);
     return c;
 }
 

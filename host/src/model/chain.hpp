@@ -56,7 +56,11 @@ struct Chain {
 
 /// The nominal chain of a robot description: base (xyz then rpy), each joint in its
 /// convention (dh: Rz(theta) Tz(d) Tx(a) Rx(alpha); mdh: Rx(alpha) Tx(a) Rz(theta)
-/// Tz(d)) with the joint motion on theta (R) or d (P), then the tool. No parameters.
+/// Tz(d)) with the joint motion on theta (R) or d (P), then the tool. A URDF chain:
+/// each joint's origin (xyz, then rpy), then its motion about its axis as
+/// A Rz(q) A^T (prismatic: A Tz(q) A^T), A = Rz(phi) Ry(theta) turning z onto the axis,
+/// so the frame right before each motion has z on the joint axis; then the fixed
+/// transform to tip_link and the tool. No parameters.
 Chain nominal_chain(const Robot& robot);
 
 /// Joint readings in the robot file's units to SI, and back.

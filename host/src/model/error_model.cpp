@@ -161,6 +161,11 @@ Robot perturbed(const Robot& robot, const int level)
         shift(r.world_T_base);
         turn(r.world_T_base);
         for (JointDesc& j : r.joints) {
+            if (r.convention == Convention::URDF) {
+                j.origin.translation() += Eigen::Vector3d(small(0.01 * L), small(0.01 * L), small(0.01 * L));
+                j.origin.linear() = j.origin.linear() * rotation_exp(Eigen::Vector3d(small(0.01), small(0.01), 0.0));
+                continue;
+            }
             j.theta += small(0.01);
             j.alpha += small(0.01);
             j.d += small(0.01 * L);

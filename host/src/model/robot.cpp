@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "model/geometry.hpp"
+#include "model/urdf.hpp"
 #include "util/errors.hpp"
 #include "util/io.hpp"
 
@@ -134,6 +135,43 @@ private:
     std::string file_;
 };
 
+// `urdf: {file, base_link, tip_link}` and the optional `limits:` of a URDF robot.
+void read_urdf(const Reader& rd, const YAML::Node& root, const std::string& file, Robot* robot)
+{
+    const YAML::Node u = root["urdf"];
+    rd.keys(u, "urdf", {"file", "base_link", "tip_link"}, {});
+    robot->urdf.file = rd.text(u["file"], "urdf.file");
+    robot->urdf.base_link = rd.text(u["base_link"], "urdf.base_link");
+    robot->urdf.tip_link = rd.text(u["tip_link"], "urdf.tip_link");
+    // Relative to the YAML file's folder.
+    const size_t slash = file.rfind('/');
+    robot->urdf.path = (robot->urdf.file.empty() || robot->urdf.file[0] == '/' || slash == std::string::npos)
+                           ? robot->urdf.file
+                           : file.substr(0, slash + 1) + robot->urdf.file;
+    robot->joints = read_urdf_chain(robot->urdf.path, robot->urdf.base_link, robot->urdf.tip_link, &robot->last_T_tip);
+    const YAML::Node lim = root["limits"];
+    if (!lim) {
+        return;
+    }
+    if (!lim.IsSequence() || lim.size() != robot->joints.size()) {
+        rd.fail(lim, "limits must be a list of " + std::to_string(robot->joints.size()) +
+                         " [lower, upper] pairs, one per movable joint of the URDF chain");
+    }
+    for (size_t i = 0; i < lim.size(); ++i) {
+        const std::string where = "limits[" + std::to_string(i) + "]";
+        JointDesc& j = robot->joints[i];
+        const double scale = (j.type == JointType::Revolute) ? robot->units.angle_to_si : robot->units.length_to_si;
+        if (!lim[i].IsSequence() || lim[i].size() != 2) {
+            rd.fail(lim[i], where + " must be [lower, upper]");
+        }
+        j.lower = rd.number(lim[i][0], where + "[0]") * scale;
+        j.upper = rd.number(lim[i][1], where + "[1]") * scale;
+        if (!(j.lower < j.upper)) {
+            rd.fail(lim[i], where + ": lower must be below upper");
+        }
+    }
+}
+
 }  // namespace
 
 Robot parse_robot(const std::string& text, const std::string& file)
@@ -148,8 +186,13 @@ Robot parse_robot(const std::string& text, const std::string& file)
     if (!root.IsDefined() || root.IsNull()) {
         throw InputError(file, 1, "empty robot description");
     }
-    rd.keys(root, "the robot description", {"name", "units", "convention", "base", "joints", "tool", "measure"},
-            {});
+    const bool urdf = root.IsMap() && root["urdf"];
+    if (urdf) {
+        rd.keys(root, "the robot description", {"name", "units", "urdf", "base", "tool", "measure"}, {"limits"});
+    } else {
+        rd.keys(root, "the robot description", {"name", "units", "convention", "base", "joints", "tool", "measure"},
+                {});
+    }
 
     Robot robot;
     robot.source = file;
@@ -174,13 +217,17 @@ Robot parse_robot(const std::string& text, const std::string& file)
         rd.fail(units["angle"], "units.angle must be deg or rad, not '" + robot.units.angle + "'");
     }
 
-    const std::string conv = rd.text(root["convention"], "convention");
-    if (conv == "dh") {
-        robot.convention = Convention::DH;
-    } else if (conv == "mdh") {
-        robot.convention = Convention::MDH;
+    if (urdf) {
+        robot.convention = Convention::URDF;
     } else {
-        rd.fail(root["convention"], "convention must be dh or mdh, not '" + conv + "'");
+        const std::string conv = rd.text(root["convention"], "convention");
+        if (conv == "dh") {
+            robot.convention = Convention::DH;
+        } else if (conv == "mdh") {
+            robot.convention = Convention::MDH;
+        } else {
+            rd.fail(root["convention"], "convention must be dh or mdh, not '" + conv + "'");
+        }
     }
 
     const YAML::Node base = root["base"];
@@ -193,50 +240,54 @@ Robot parse_robot(const std::string& text, const std::string& file)
         robot.world_T_base = rd.frame(base, "base", robot.units);
     }
 
-    const YAML::Node joints = root["joints"];
-    if (!joints.IsSequence()) {
-        rd.fail(joints, "joints must be a list of joint rows");
-    }
-    if (joints.size() < 1 || joints.size() > 8) {
-        rd.fail(joints, "joints: a chain has 1 to 8 joints, this one has " + std::to_string(joints.size()));
-    }
-    for (size_t i = 0; i < joints.size(); ++i) {
-        const YAML::Node row = joints[i];
-        const std::string where = "joints[" + std::to_string(i) + "]";
-        rd.keys(row, where, {"type", "theta", "d", "a", "alpha"}, {"limits"});
-        JointDesc j;
-        j.line = row.Mark().line + 1;
-        const std::string type = rd.text(row["type"], where + ".type");
-        if (type == "R") {
-            j.type = JointType::Revolute;
-        } else if (type == "P") {
-            j.type = JointType::Prismatic;
-        } else {
-            rd.fail(row["type"], where + ".type must be R or P, not '" + type + "'");
+    if (urdf) {
+        read_urdf(rd, root, file, &robot);
+    } else {
+        const YAML::Node joints = root["joints"];
+        if (!joints.IsSequence()) {
+            rd.fail(joints, "joints must be a list of joint rows");
         }
-        j.theta = rd.number(row["theta"], where + ".theta") * robot.units.angle_to_si;
-        j.d = rd.number(row["d"], where + ".d") * robot.units.length_to_si;
-        j.a = rd.number(row["a"], where + ".a") * robot.units.length_to_si;
-        j.alpha = rd.number(row["alpha"], where + ".alpha") * robot.units.angle_to_si;
-        const double scale = (j.type == JointType::Revolute) ? robot.units.angle_to_si : robot.units.length_to_si;
-        if (row["limits"]) {
-            const YAML::Node lim = row["limits"];
-            if (!lim.IsSequence() || lim.size() != 2) {
-                rd.fail(lim, where + ".limits must be [lower, upper]");
-            }
-            j.lower = rd.number(lim[0], where + ".limits[0]") * scale;
-            j.upper = rd.number(lim[1], where + ".limits[1]") * scale;
-            if (!(j.lower < j.upper)) {
-                rd.fail(lim, where + ".limits: lower must be below upper");
-            }
-        } else if (j.type == JointType::Revolute) {
-            j.lower = -kDefaultAngleLimit;
-            j.upper = kDefaultAngleLimit;
-        } else {
-            j.lower = -kDefaultLengthLimit * robot.units.length_to_si;
-            j.upper = kDefaultLengthLimit * robot.units.length_to_si;
+        if (joints.size() < 1 || joints.size() > 8) {
+            rd.fail(joints, "joints: a chain has 1 to 8 joints, this one has " + std::to_string(joints.size()));
         }
-        robot.joints.push_back(j);
+        for (size_t i = 0; i < joints.size(); ++i) {
+            const YAML::Node row = joints[i];
+            const std::string where = "joints[" + std::to_string(i) + "]";
+            rd.keys(row, where, {"type", "theta", "d", "a", "alpha"}, {"limits"});
+            JointDesc j;
+            j.line = row.Mark().line + 1;
+            const std::string type = rd.text(row["type"], where + ".type");
+            if (type == "R") {
+                j.type = JointType::Revolute;
+            } else if (type == "P") {
+                j.type = JointType::Prismatic;
+            } else {
+                rd.fail(row["type"], where + ".type must be R or P, not '" + type + "'");
+            }
+            j.theta = rd.number(row["theta"], where + ".theta") * robot.units.angle_to_si;
+            j.d = rd.number(row["d"], where + ".d") * robot.units.length_to_si;
+            j.a = rd.number(row["a"], where + ".a") * robot.units.length_to_si;
+            j.alpha = rd.number(row["alpha"], where + ".alpha") * robot.units.angle_to_si;
+            const double scale = (j.type == JointType::Revolute) ? robot.units.angle_to_si : robot.units.length_to_si;
+            if (row["limits"]) {
+                const YAML::Node lim = row["limits"];
+                if (!lim.IsSequence() || lim.size() != 2) {
+                    rd.fail(lim, where + ".limits must be [lower, upper]");
+                }
+                j.lower = rd.number(lim[0], where + ".limits[0]") * scale;
+                j.upper = rd.number(lim[1], where + ".limits[1]") * scale;
+                if (!(j.lower < j.upper)) {
+                    rd.fail(lim, where + ".limits: lower must be below upper");
+                }
+            } else if (j.type == JointType::Revolute) {
+                j.lower = -kDefaultAngleLimit;
+                j.upper = kDefaultAngleLimit;
+            } else {
+                j.lower = -kDefaultLengthLimit * robot.units.length_to_si;
+                j.upper = kDefaultLengthLimit * robot.units.length_to_si;
+            }
+            robot.joints.push_back(j);
+        }
     }
 
     robot.flange_T_tool = rd.frame(root["tool"], "tool", robot.units);
@@ -274,11 +325,44 @@ void put_frame(std::ostringstream& out, const Eigen::Isometry3d& T)
     }
 }
 
+std::uint64_t fnv1a(const std::string& text)
+{
+    std::uint64_t h = 1469598103934665603ULL;
+    for (const char ch : text) {
+        h ^= static_cast<unsigned char>(ch);
+        h *= 1099511628211ULL;
+    }
+    return h;
+}
+
+// A URDF chain's geometry (robot.hpp): no file name, no link names.
+std::uint64_t urdf_hash(const Robot& robot)
+{
+    std::ostringstream out;
+    out << "rcal-robot-v1;" << robot.name << ";urdf;" << robot.joint_string() << ";" << robot.G() << ";"
+        << (robot.base_auto ? "auto;" : "");
+    if (!robot.base_auto) {
+        put_frame(out, robot.world_T_base);
+    }
+    for (const auto& j : robot.joints) {
+        put_frame(out, j.origin);
+        for (int k = 0; k < 3; ++k) {
+            put(out, j.axis[k]);
+        }
+    }
+    put_frame(out, robot.last_T_tip);
+    put_frame(out, robot.flange_T_tool);
+    return fnv1a(out.str());
+}
+
 }  // namespace
 
 std::uint64_t model_hash(const Robot& robot)
 {
     std::ostringstream out;
+    if (robot.convention == Convention::URDF) {
+        return urdf_hash(robot);
+    }
     out << "rcal-robot-v1;" << robot.name << ";" << (robot.convention == Convention::DH ? "dh" : "mdh") << ";"
         << robot.joint_string() << ";" << robot.G() << ";" << (robot.base_auto ? "auto;" : "");
     if (!robot.base_auto) {
@@ -291,12 +375,7 @@ std::uint64_t model_hash(const Robot& robot)
         put(out, j.alpha);
     }
     put_frame(out, robot.flange_T_tool);
-    std::uint64_t h = 1469598103934665603ULL;
-    for (const char ch : out.str()) {
-        h ^= static_cast<unsigned char>(ch);
-        h *= 1099511628211ULL;
-    }
-    return h;
+    return fnv1a(out.str());
 }
 
 std::string model_hash_text(const std::uint64_t hash)

@@ -11,7 +11,9 @@
 namespace rcal {
 
 enum class JointType : unsigned char { Revolute, Prismatic };
-enum class Convention : unsigned char { DH, MDH };
+/// dh, mdh: the joints are D&H rows; URDF: the chain of a URDF file (model/urdf.hpp),
+/// each joint an origin and an axis.
+enum class Convention : unsigned char { DH, MDH, URDF };
 
 /// Measured task coordinates: G = 3 (tool point), 5 (point + tool z axis), 6 (pose).
 enum class Measure : unsigned char { Position = 3, Axis = 5, Pose = 6 };
@@ -32,7 +34,22 @@ struct JointDesc {
     double alpha = 0.0;
     double lower = 0.0;
     double upper = 0.0;
-    int line = 0;  ///< line of this row in the source file, for messages
+    int line = 0;  ///< line of this row in the source file (the URDF's for convention URDF)
+    /// Convention URDF only (theta, d, a, alpha stay 0): the transform from the previous
+    /// movable joint's frame (base_link for the first) to this joint's frame at q = 0,
+    /// the fixed joints between folded in; the joint moves about (R) or along (P) axis,
+    /// a unit vector in its own frame: frame_i(q) = frame_{i-1} * origin * Motion(axis, q).
+    Eigen::Isometry3d origin = Eigen::Isometry3d::Identity();
+    Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
+    std::string name;  ///< the URDF joint's name ("" for a D&H row)
+};
+
+/// Where a URDF robot's chain comes from (`urdf: {file, base_link, tip_link}`).
+struct UrdfSource {
+    std::string file;  ///< as written in the YAML (relative to it)
+    std::string path;  ///< the path it was read from
+    std::string base_link;
+    std::string tip_link;
 };
 
 struct Robot {
@@ -43,7 +60,11 @@ struct Robot {
     bool base_auto = false;                                          ///< "base: auto"
     Eigen::Isometry3d world_T_base = Eigen::Isometry3d::Identity();  ///< frame 0 in G
     std::vector<JointDesc> joints;
-    Eigen::Isometry3d flange_T_tool = Eigen::Isometry3d::Identity();  ///< tool in last link frame
+    UrdfSource urdf;  ///< convention URDF only
+    /// Convention URDF: the last movable joint's frame to tip_link (the fixed joints
+    /// after it); identity otherwise.
+    Eigen::Isometry3d last_T_tip = Eigen::Isometry3d::Identity();
+    Eigen::Isometry3d flange_T_tool = Eigen::Isometry3d::Identity();  ///< tool in last link (URDF: tip_link) frame
     Measure measure = Measure::Pose;
 
     int joint_count() const { return static_cast<int>(joints.size()); }
@@ -58,7 +79,8 @@ struct Robot {
 
 /// Loads and validates a robot description. Throws InputError "FILE:LINE: what" for
 /// unknown, missing or repeated keys, wrong types, non-finite numbers, bad units,
-/// joint counts outside 1..8, or bad limits.
+/// joint counts outside 1..8, or bad limits; for a description with `urdf:`, also
+/// every error of its URDF's chain (read_urdf_chain: the URDF's file and line).
 Robot load_robot(const std::string& path);
 
 /// Parses a description from text; file is used in messages only.
@@ -67,6 +89,11 @@ Robot parse_robot(const std::string& text, const std::string& file);
 /// 64-bit FNV-1a hash of the description's canonical content (name, convention,
 /// joints, base, tool, measure, all numbers in SI at full precision). Identifies the
 /// robot a calibration was made for; the same description always gives the same hash.
+/// For a URDF chain it covers the chain's geometry as read (each movable joint's type,
+/// folded origin and axis, the tip's fixed transform), not the file's name, its link
+/// names or anything else in it: editing a visual keeps the hash, moving a joint
+/// changes it. A D&H table and a URDF of the same arm hash differently (the joint
+/// frames differ, and a hash cannot be tolerant of the rounding between the two).
 std::uint64_t model_hash(const Robot& robot);
 
 /// The hash as the 16-digit hex text used in files ("0x0123456789abcdef").
