@@ -1,11 +1,10 @@
-// The real UR10 measured by a Leica laser tracker (../shared/datasets/ur10-leica, MIT;
-// its README gives the figures used here as truth): `rcal fit` on cal.csv with the
+// The real UR10 measured by a Leica laser tracker (tests/data/ur10-leica, MIT; its
+// README gives the figures used here as truth): `rcal fit` on cal.csv with the
 // real report renderer, `rcal eval` on the separate ctl.csv. Known: the nominal model
 // errs 5.253 mm on average on ctl.csv; a complete model fitted on cal.csv reaches
 // about 0.435 mm there, a floor set by the robot itself (non-geometric errors), not
-// by the tracker's noise. The data set is looked for in $RCAL_UR10_DIR, then beside
-// the repository (../shared, or ../../shared from a git worktree); its absence FAILS
-// this test, saying where it looked: CI has it.
+// by the tracker's noise. The data set is the repository's own copy ($RCAL_UR10_DIR
+// overrides it); its absence FAILS this test, saying where it looked.
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
