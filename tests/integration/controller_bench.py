@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """make bench: rcal-controller at 1 kHz for 10 s while it receives 100 calibrations a
-second (two valid ones alternating, each with a newer sequence), inside a private
-network namespace (controller_bench.sh). Prints missed deadlines, loop jitter p50 / p99
+second (two valid ones alternating, each with a newer sequence), with LCM kept on the
+machine (controller_bench.sh, tests/integration/local_lcm). Prints missed deadlines, loop jitter p50 / p99
 / max, correction time, the receive path's time (decode + verify + install, measured
 in the controller), accepted / rejected counts, and the machine's own stalls on the
 controller's CPU (linktest.py's probe) that explain any missed deadline. Never fails on

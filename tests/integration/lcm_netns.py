@@ -1,8 +1,10 @@
 #!/usr/bin/env python3
-"""The LCM link end to end, with real processes and real LCM (UDP multicast), run by
-tests/integration/lcm_netns.sh INSIDE a private network namespace made for it
-(tests/integration/in_netns: only lo, a multicast route on lo, ttl=0: no packet leaves
-the machine).
+"""The LCM link end to end, with real processes and real LCM, run by
+tests/integration/lcm_netns.sh through tests/integration/local_lcm, which keeps every
+packet on the machine: UDP multicast inside a private network namespace made for it
+(only lo, a multicast route on lo, ttl=0; as root, or through a user namespace), or,
+where no namespace can be made, LCM's tcpq provider over 127.0.0.1. The test is the
+same on each; the first line of its output names the transport.
 
 rcal-controller (1 kHz, a simulated true robot) runs; `rcal publish` sends a
 calibration; `rcal status --json` reads the controller's own status. Checks:
@@ -17,7 +19,8 @@ calibration; `rcal status --json` reads the controller's own status. Checks:
   4. SIGTERM: exit 0 and a summary that agrees with the status.
 Missed deadlines must be zero unless the machine itself stalled (linktest.py: a probe
 loop on the same CPU sees every such stall); a miss without a stall of the CPU is the
-controller's fault and fails the test.
+controller's fault and fails the test. That check needs SCHED_FIFO (root, or an
+RLIMIT_RTPRIO); where the controller reports it refused, the count is printed instead.
 
 usage: lcm_netns.py --build BUILD_DIR [--url LCM_URL]   (default: $RCAL_TEST_LCM_URL)
 """
@@ -150,12 +153,18 @@ def test(p, url, w, procs):
     check(ticks is not None and int(ticks.group(1)) >= end["ticks"], "the summary counts the ticks")
     check(not re.search(r"error", log), "no error on the controller's stderr")
 
-    # missed deadlines: none, or each one a stall of the CPU the probe saw as well
+    # missed deadlines: none, or each one a stall of the CPU the probe saw as well. That
+    # needs a real-time loop: without SCHED_FIFO (an ordinary user without an RLIMIT_RTPRIO,
+    # a user namespace) the scheduler may delay the loop at will, so the count is
+    # reported, not judged; everything above was checked the same.
     missed = int(ticks.group(2))
     stalls, probe_line = stop_probe(probe)
     info(probe_line)
     events = missed_events(log)
-    if missed == 0:
+    if "SCHED_FIFO refused" in summary:
+        info(f"no real-time scheduling here (SCHED_FIFO refused): {missed} missed deadlines under normal scheduling "
+             f"are not judged; the deadline check runs where SCHED_FIFO is permitted (root, or RLIMIT_RTPRIO)")
+    elif missed == 0:
         check(True, "zero missed deadlines")
     else:
         for n, u, _ in events:
@@ -173,7 +182,7 @@ def main():
     ap.add_argument("--url", default=os.environ.get("RCAL_TEST_LCM_URL"))
     a = ap.parse_args()
     if not a.url:
-        print("lcm_netns: FAIL no LCM URL: run it through tests/integration/lcm_netns.sh (a network namespace)",
+        print("lcm_netns: FAIL no LCM URL: run it through tests/integration/lcm_netns.sh",
               file=sys.stderr)
         return 1
     started = time.monotonic()

@@ -3,7 +3,7 @@
 the background), and the machine-stall probe that tells the machine's missed deadlines
 from the controller's own.
 
-Both run inside a private network namespace (tests/integration/in_netns) and pin the
+Both run with LCM kept on the machine (tests/integration/local_lcm) and pin the
 controller and the probe to one CPU: a stall of that CPU (the hypervisor descheduling
 it, say) delays both loops, so every deadline the controller misses must coincide with
 a stall the idle probe saw too; one that does not is the controller's own fault.
