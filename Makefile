@@ -4,8 +4,9 @@
 #   make test           every check CI runs (unit tests, the LCM link integration
 #                       test, sanitizers, ARM build and symbol checks, static
 #                       analysis); what .ci/run calls
-#   make integration    rcal-controller, rcal publish and rcal status over real LCM in
-#                       a private network namespace (needs root: ip netns)
+#   make integration    rcal-controller, rcal publish and rcal status over real LCM,
+#                       kept on this machine: a private network namespace (as root,
+#                       or through a user namespace), else tcpq over 127.0.0.1
 #   make demo           the main job on built-in examples (tools/demo), about a minute
 #   make bench          benchmarks: print figures, never fail on time
 #   make fuzz           libFuzzer on the calibration decoder, FUZZ_SECONDS (60) in all
@@ -265,8 +266,9 @@ $(B)/bench/host/%: tests/bench/%.cpp $(B)/host/rel/librcalhost.a $(B)/firmware/h
 -include $(addsuffix .d,$(BENCH_host))
 
 # --- integration test and controller benchmark (tests/integration/) ------------------
-# Real processes and real LCM, UDP multicast only inside a private network namespace
-# that the scripts make and remove. rcal-test-link makes, encodes and sends test
+# Real processes and real LCM, kept on this machine by tests/integration/local_lcm:
+# UDP multicast only inside a private network namespace that it makes and removes (as
+# root, or through a user namespace), else LCM's tcpq over 127.0.0.1. rcal-test-link makes, encodes and sends test
 # messages (never installed).
 LINK_TOOL := $(B)/tests/integration/rcal-test-link
 $(LINK_TOOL): tests/integration/rcal_test_link.cpp $(B)/host/rel/librcalhost.a $(B)/firmware/host-double/librcal.a | gen
@@ -372,7 +374,7 @@ SAN_FW_TESTS := $(FW_TESTS_san-double) $(FW_TESTS_san-float)
 ALL_HOST_TESTS := $(HOST_TESTS_rel)
 SAN_HOST_TESTS := $(HOST_TESTS_san)
 
-.PHONY: all firmware host tests unit sanitize lint layers lcm-check cross firmware-arm symbols fuzz test bench demo install clean
+.PHONY: all firmware host tests unit sanitize lint layers standalone lcm-check cross firmware-arm symbols fuzz test bench demo install clean
 all: firmware host tests
 firmware: $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a
 host: $(BINS)
@@ -388,6 +390,16 @@ endef
 define RUN_LAYERS
 	@tools/check-layers host/src
 	@tools/check-layers --self-test
+endef
+# The repository stands alone: no tracked file names a folder beside the checkout.
+define RUN_STANDALONE
+	@tools/check-standalone
+	@tools/check-standalone --self-test
+endef
+# The demo's end: its UR10 step runs and prints before/after (tools/demo --steps 3).
+define RUN_DEMO_END
+	@/usr/bin/python3 tests/integration/demo_end.py --self-test
+	@/usr/bin/python3 tests/integration/demo_end.py --build $(B)
 endef
 define RUN_LINT
 	@echo "lint: cppcheck firmware/ tests/"
@@ -431,6 +443,8 @@ lint:
 	$(RUN_LINT)
 layers:
 	$(RUN_LAYERS)
+standalone:
+	$(RUN_STANDALONE)
 firmware-arm cross: $(B)/firmware/cortex-m4f/librcal.a $(B)/firmware/cortex-m7/librcal.a
 	$(RUN_ARM)
 symbols: $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a $(SYMBOL_PROBES) $(LINK_PROBES)
@@ -447,10 +461,12 @@ TEST_BUILD := $(ALL_FW_TESTS) $(ALL_HOST_TESTS) $(SAN_FW_TESTS) $(SAN_HOST_TESTS
   $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a $(SYMBOL_PROBES) $(LINK_PROBES) \
   $(FUZZERS) $(B)/fuzz/seeds.stamp $(INTEGRATION)
 test: $(TEST_BUILD)
+	$(RUN_STANDALONE)
 	@tools/check-lcm $(LCM_TYPES)
 	$(RUN_LAYERS)
 	$(RUN_UNIT)
 	$(RUN_INTEGRATION)
+	$(RUN_DEMO_END)
 	$(RUN_SANITIZE)
 	$(RUN_FUZZ_REPLAY)
 	$(RUN_ARM)
@@ -471,7 +487,8 @@ bench: $(BENCH_host-double) $(BENCH_host-float) $(BENCH_host) $(BINS) $(M4_FLASH
 # The main job on built-in examples (tools/demo): seed5's dime experiment, the four
 # solvers, the report, the live LCM link to rcal-controller, the real UR10 data set.
 demo: $(BINS)
-	@tools/demo
+	@tools/demo | tee $(B)/demo.log
+	@/usr/bin/python3 tests/integration/demo_end.py --build $(B) --log $(B)/demo.log
 
 install: $(BINS)
 	install -d $(PREFIX)/bin $(PREFIX)/share/rcal
