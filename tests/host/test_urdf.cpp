@@ -10,13 +10,13 @@
 #include <string>
 
 #include <nlohmann/json.hpp>
-#include <urdf_parser/urdf_parser.h>
 
 #include "model/chain.hpp"
 #include "model/error_model.hpp"
 #include "model/robot.hpp"
 #include "rcal/rcal_kinematics.h"
 #include "rcal_test_cli.hpp"
+#include "rcal_test_urdf.hpp"
 #include "util/errors.hpp"
 #include "util/io.hpp"
 #include "util/random.hpp"
@@ -30,50 +30,7 @@ const std::string& dir = rcal_test::scratch_dir();
 int setup(void**) { return rcal_test::make_scratch_dir("urdf"); }
 int teardown(void**) { return rcal_test::remove_scratch_dir(); }
 
-Eigen::Isometry3d from_pose(const urdf::Pose& p)
-{
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    T.translation() = Eigen::Vector3d(p.position.x, p.position.y, p.position.z);
-    T.linear() = Eigen::Quaterniond(p.rotation.w, p.rotation.x, p.rotation.y, p.rotation.z).toRotationMatrix();
-    return T;
-}
-
-// base_T_tip(q) of the URDF at path as urdfdom reads it: the joints from tip up to
-// base, each Origin * Motion(axis, q) (Rodrigues written out here), q per movable joint
-// in base-to-tip order.
-Eigen::Isometry3d urdfdom_fk(const std::string& path, const std::string& base, const std::string& tip,
-                             const Eigen::VectorXd& q)
-{
-    const urdf::ModelInterfaceSharedPtr model = urdf::parseURDFFile(path);
-    assert_non_null(model.get());
-    std::vector<urdf::JointConstSharedPtr> up;
-    for (urdf::LinkConstSharedPtr l = model->getLink(tip); l->name != base; l = l->getParent()) {
-        assert_non_null(l->parent_joint.get());
-        up.push_back(l->parent_joint);
-    }
-    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
-    Eigen::Index k = 0;
-    for (auto it = up.rbegin(); it != up.rend(); ++it) {
-        const urdf::Joint& j = **it;
-        T = T * from_pose(j.parent_to_joint_origin_transform);
-        if (j.type == urdf::Joint::FIXED) {
-            continue;
-        }
-        const Eigen::Vector3d a = Eigen::Vector3d(j.axis.x, j.axis.y, j.axis.z).normalized();
-        const double v = q[k++];
-        Eigen::Isometry3d M = Eigen::Isometry3d::Identity();
-        if (j.type == urdf::Joint::PRISMATIC) {
-            M.translation() = a * v;
-        } else {
-            Eigen::Matrix3d K;
-            K << 0, -a.z(), a.y(), a.z(), 0, -a.x(), -a.y(), a.x(), 0;
-            M.linear() = Eigen::Matrix3d::Identity() + std::sin(v) * K + (1 - std::cos(v)) * K * K;
-        }
-        T = T * M;
-    }
-    assert_int_equal(k, q.size());
-    return T;
-}
+using rcal_test::urdfdom_fk;
 
 Eigen::VectorXd random_q(const rcal::Robot& r, rcal::Rng& rng)
 {

@@ -56,6 +56,34 @@ rcal_model_t Chain::compile(const Eigen::VectorXd& delta) const
     return m;
 }
 
+std::vector<Eigen::Isometry3d> Chain::joint_frames_at_zero() const
+{
+    std::vector<Eigen::Isometry3d> out;
+    const Eigen::VectorXd q0 = Eigen::VectorXd::Zero(joint_count());
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    for (size_t k = 0; k < factors.size(); ++k) {
+        if (factors[k].kind == Factor::Kind::Joint) {
+            out.push_back(T);
+        }
+        T = T * factor_transform(k, q0, Eigen::VectorXd());
+    }
+    return out;
+}
+
+void axis_frame_angles(const Eigen::Vector3d& axis, double* phi, double* theta)
+{
+    *phi = std::atan2(axis.y(), axis.x());
+    *theta = std::atan2(std::hypot(axis.x(), axis.y()), axis.z());
+}
+
+Eigen::Matrix3d axis_frame(const Eigen::Vector3d& axis)
+{
+    double phi = 0.0;
+    double theta = 0.0;
+    axis_frame_angles(axis, &phi, &theta);
+    return rot(Axis::Z, phi) * rot(Axis::Y, theta);
+}
+
 namespace {
 
 // T as Trans(x) Trans(y) Trans(z) Rz(yaw) Ry(pitch) Rx(roll); skip_zero leaves out the
@@ -79,8 +107,9 @@ void push_frame(std::vector<Factor>* out, const Eigen::Isometry3d& T, const bool
 void push_urdf_joint(Chain* c, const JointDesc& j, const int i)
 {
     push_frame(&c->factors, j.origin, true);
-    const double phi = std::atan2(j.axis.y(), j.axis.x());
-    const double theta = std::atan2(std::hypot(j.axis.x(), j.axis.y()), j.axis.z());
+    double phi = 0.0;
+    double theta = 0.0;
+    axis_frame_angles(j.axis, &phi, &theta);
     const bool turn_z = phi != 0.0;
     const bool turn_y = theta != 0.0;
     if (turn_z) {

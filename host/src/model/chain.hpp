@@ -52,7 +52,17 @@ struct Chain {
     /// Folds the constant factors between joints into the n+1 transforms of the
     /// firmware's compiled chain, for parameter errors delta.
     rcal_model_t compile(const Eigen::VectorXd& delta = Eigen::VectorXd()) const;
+
+    /// At q = 0 and no parameter errors: each joint's frame right before its motion
+    /// (z on the joint axis), in the chain's base frame.
+    std::vector<Eigen::Isometry3d> joint_frames_at_zero() const;
 };
+
+/// The rotation A = Rz(phi) Ry(theta) with A e_z = axis (unit) that nominal_chain puts
+/// around a URDF joint's motion: Rot(axis, q) = A Rz(q) A^T. Identity for axis = z.
+Eigen::Matrix3d axis_frame(const Eigen::Vector3d& axis);
+/// Its two angles.
+void axis_frame_angles(const Eigen::Vector3d& axis, double* phi, double* theta);
 
 /// The nominal chain of a robot description: base (xyz then rpy), each joint in its
 /// convention (dh: Rz(theta) Tz(d) Tx(a) Rx(alpha); mdh: Rx(alpha) Tx(a) Rz(theta)

@@ -44,13 +44,6 @@ std::string link_of(const UrdfDocument& doc, const tinyxml2::XMLElement* joint, 
     return link;
 }
 
-std::string num(const double v)
-{
-    char buf[40];
-    std::snprintf(buf, sizeof(buf), "%.17g", v == 0.0 ? 0.0 : v);  // no "-0"
-    return buf;
-}
-
 }  // namespace
 
 UrdfDocument::UrdfDocument(const std::string& path) : path_(path)
@@ -221,15 +214,16 @@ Eigen::Isometry3d UrdfDocument::origin(const tinyxml2::XMLElement* joint) const
     return T;
 }
 
-Eigen::Vector3d UrdfDocument::axis(const tinyxml2::XMLElement* joint) const
+Eigen::Vector3d UrdfDocument::axis(const tinyxml2::XMLElement* joint, bool* written_unit) const
 {
     const tinyxml2::XMLElement* a = joint->FirstChildElement("axis");
-    if (a == nullptr) {
-        return Eigen::Vector3d::UnitX();  // the URDF default
-    }
-    const Eigen::Vector3d v = vector3(*this, a, "xyz", Eigen::Vector3d::UnitX());
+    const Eigen::Vector3d v =
+        a == nullptr ? Eigen::Vector3d::UnitX() : vector3(*this, a, "xyz", Eigen::Vector3d::UnitX());  // URDF default
     if (!(v.norm() > 1e-12)) {
         fail(a, "the axis of joint '" + attr(joint, "name") + "' is zero");
+    }
+    if (written_unit != nullptr) {
+        *written_unit = v == v.normalized();
     }
     return v.normalized();
 }
@@ -295,7 +289,17 @@ std::vector<JointDesc> read_urdf_chain(const std::string& path, const std::strin
     return joints;
 }
 
-std::string urdf_xyz(const Eigen::Vector3d& v) { return num(v.x()) + " " + num(v.y()) + " " + num(v.z()); }
+std::string urdf_number(const double v)
+{
+    char buf[40];
+    std::snprintf(buf, sizeof(buf), "%.17g", v == 0.0 ? 0.0 : v);  // no "-0"
+    return buf;
+}
+
+std::string urdf_xyz(const Eigen::Vector3d& v)
+{
+    return urdf_number(v.x()) + " " + urdf_number(v.y()) + " " + urdf_number(v.z());
+}
 
 std::string urdf_rpy(const Eigen::Matrix3d& R) { return urdf_xyz(matrix_to_rpy(R)); }
 

@@ -49,7 +49,8 @@ public:
     /// The joint's <origin> (identity when absent); bad numbers throw naming the element.
     Eigen::Isometry3d origin(const tinyxml2::XMLElement* joint) const;
     /// The joint's unit <axis> (1 0 0 when absent); a zero or bad axis throws.
-    Eigen::Vector3d axis(const tinyxml2::XMLElement* joint) const;
+    /// *written_unit (if given) tells whether the file wrote it as a unit vector.
+    Eigen::Vector3d axis(const tinyxml2::XMLElement* joint, bool* written_unit = nullptr) const;
     /// A number attribute of e; throws naming the element when absent (and required)
     /// or not a plain decimal.
     double number_attribute(const tinyxml2::XMLElement* e, const char* attribute, const std::string& where) const;
@@ -72,6 +73,8 @@ private:
 std::vector<JointDesc> read_urdf_chain(const std::string& path, const std::string& base_link,
                                        const std::string& tip_link, Eigen::Isometry3d* last_T_tip);
 
+/// A number as URDF attribute text, 17 significant digits (reads back the same double).
+std::string urdf_number(double v);
 /// "xyz" and "rpy" attribute text of a transform, 17 significant digits.
 std::string urdf_xyz(const Eigen::Vector3d& v);
 std::string urdf_rpy(const Eigen::Matrix3d& R);

@@ -1,0 +1,47 @@
+// `rcal export --urdf`: a calibration as a URDF, for the tools that read the robot's
+// description (ROS, Pinocchio, FIGAROH, robot_calibration's users).
+//
+// The calibrated chain (in the robot's own frame, calibration_file.hpp's in_robot_frame)
+// is world_T_tool(q) = L0 Rz|Tz(q1) L1 ... Rz|Tz(qn) Ln, joint offsets folded into the
+// L_i. A URDF's joint i turns its child frame K_i about axis a_i = A_i e_z (A_i of
+// model/chain.hpp's axis_frame; the identity for a D&H row). With C_i = L0 M1 ... L_{i-1}
+// the calibrated frame of joint i (z on its axis), any K_i = C_i Z_i A_i^T with Z_i
+// commuting with the joint's motion (Rz(phi) Tz(s) for R, Rz(phi) T(x, y, z) for P)
+// gives the same kinematics; Z_i is chosen so that K_i lies where the nominal URDF's
+// child frame does (the links' visuals stay on them). Then exactly
+//   origin_1     = K_0^-1 L0 Z_1 A_1^T                   (K_0: base_link = the robot's base)
+//   origin_i     = A_{i-1} Z_{i-1}^-1 L_{i-1} Z_i A_i^T  (i = 2..n)
+//   tip_link     = A_n Z_n^-1 L_n tool^-1                (from K_n; tool of the YAML)
+// and the URDF's forward kinematics, K_0 origin_1 Rot(a_1, q1) ... tip_link tool,
+// equals the calibrated chain for the same joint readings. The axes are kept (written
+// as unit vectors where the file did not: a prismatic joint's travel scales with it
+// in readers that do not normalise).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "calibration/calibration_file.hpp"
+#include "model/robot.hpp"
+
+namespace rcal {
+
+struct UrdfExport {
+    std::string text;                ///< the URDF document
+    std::vector<std::string> notes;  ///< what a user should know (added links, the tip)
+};
+
+/// The calibrated URDF of robot (made for it: check_calibration_matches first).
+/// A URDF robot: its own file with each movable joint's <origin> on the path rewritten
+/// (the fixed joints between them kept as they are) and the fixed joint into tip_link
+/// rewritten (when tip_link is the last movable joint's child, a fixed joint
+/// "rcal_tip_joint" to a new link "rcal_tip" carries the calibrated tip), everything
+/// else kept. A D&H robot: a URDF generated from the calibrated chain: links
+/// base_link (the description's frame 0), link1..linkn, flange (frame n) and tool0 (the
+/// tool). with_registration adds the measurement frame of the fit as a link "world" (or
+/// "tracker" when the file has a "world") with a fixed joint to the tree's root.
+/// calibration_file names the calibration in the header comment.
+UrdfExport export_urdf(const Robot& robot, const Calibration& cal, bool with_registration,
+                       const std::string& calibration_file);
+
+}  // namespace rcal
