@@ -109,7 +109,9 @@ void test_cmd_eval_uses_the_calibrated_chain_and_checks_the_robot(void**)
     cal.robot = robot.name;
     cal.model_hash = rcal::model_hash(robot);
     cal.joints = robot.joint_string();
-    cal.G = 3;
+    cal.task_dim = 3;
+    cal.joint_min.assign(robot.joints.size(), -3.0);
+    cal.joint_max.assign(robot.joints.size(), 3.0);
     cal.approach = "modinc";
     cal.solver = "simulate";
     cal.created = "2026-01-01T00:00:00Z";

@@ -263,9 +263,11 @@ void test_compensate_registered_fit_works_in_the_robot_frame(void**)
     // Through the file, as the commands see it.
     const rcal::Calibration cal =
         rcal::parse_calibration(rcal::format_calibration(rcal::calibration_of(id, robot)), "c.yaml");
-    assert_true(cal.robot_link0.has_value());
-    // The chains are in the tracker's frame: more than a metre from the robot's.
-    assert_true(std::hypot(cal.nominal.link[0].p[0], cal.nominal.link[0].p[1]) > 1.0);
+    // The chains are in the robot's frame; the registration puts them in the tracker's,
+    // more than a metre away.
+    const rcal_model_t own_nominal = rcal::nominal_chain(robot).compile();
+    assert_memory_equal(&cal.nominal, &own_nominal, sizeof(cal.nominal));
+    assert_true(std::hypot(cal.registration.p[0], cal.registration.p[1]) > 1.0);
 
     const rcal_calibration_t record = rcal::calibration_record(cal, robot, "c.yaml");
     static rcal_correction_data_t work;
@@ -311,15 +313,18 @@ void test_compensate_registered_fit_works_in_the_robot_frame(void**)
     assert_int_equal(rcal_slot_init(&slot, &controller, hash, nullptr), RCAL_OK);
     static rcal_link_t link;
     rcal_link_init(&link, &slot, &k, nullptr, nullptr);
-    // The file's chains sent as they are (what publish did): refused, robot mismatch.
+    // The chains in the measurement frame (what publish once sent): refused, robot mismatch.
     rcal::CalibrationMessage raw = rcal::calibration_message(cal, 7, rcal::CorrectionBounds{}, "c.yaml");
+    const rcal_transform_t nominal_in_G =
+        rcal::to_firmware(rcal::from_firmware(cal.registration) * rcal::from_firmware(cal.nominal.link[0]));
+    const rcal_transform_t calibrated_in_G = rcal::measurement_chain(cal).link[0];
     for (int e = 0; e < 9; ++e) {
-        raw.nominal_link[0][static_cast<size_t>(e)] = cal.nominal.link[0].R[e];
-        raw.calibrated_link[0][static_cast<size_t>(e)] = cal.calibrated.link[0].R[e];
+        raw.nominal_link[0][static_cast<size_t>(e)] = nominal_in_G.R[e];
+        raw.calibrated_link[0][static_cast<size_t>(e)] = calibrated_in_G.R[e];
     }
     for (int e = 0; e < 3; ++e) {
-        raw.nominal_link[0][static_cast<size_t>(9 + e)] = cal.nominal.link[0].p[e];
-        raw.calibrated_link[0][static_cast<size_t>(9 + e)] = cal.calibrated.link[0].p[e];
+        raw.nominal_link[0][static_cast<size_t>(9 + e)] = nominal_in_G.p[e];
+        raw.calibrated_link[0][static_cast<size_t>(9 + e)] = calibrated_in_G.p[e];
     }
     std::vector<uint8_t> bytes = rcal::signed_calibration(raw, key);
     assert_int_equal(rcal_link_receive(&link, bytes.data(), bytes.size()), RCAL_E_MISMATCH);

@@ -303,8 +303,12 @@ void test_fit_registers_an_unknown_measurement_frame(void**)
     // The registered nominal frame is within the errors' size of the true one.
     RCAL_ASSERT_NEAR((id.robot.world_T_base.translation() - tracked.world_T_base.translation()).norm(), 0, 0.01, 0);
     const rcal::Calibration cal = rcal::calibration_of(id, described);
-    const Eigen::Isometry3d nominal0 = rcal::from_firmware(cal.nominal.link[0]);
-    RCAL_ASSERT_NEAR((nominal0.translation() - id.robot.world_T_base.translation()).norm(), 0, 1e-9, 0);
+    // The record's chains are the described robot's frame; its registration puts the
+    // robot within the errors' size of where the fit's registration put it.
+    const rcal_model_t own_nominal = rcal::nominal_chain(described).compile();
+    assert_memory_equal(&cal.nominal, &own_nominal, sizeof(cal.nominal));
+    const Eigen::Isometry3d nominal0 = rcal::from_firmware(cal.registration) * rcal::from_firmware(cal.nominal.link[0]);
+    RCAL_ASSERT_NEAR((nominal0.translation() - id.robot.world_T_base.translation()).norm(), 0, 0.01, 0);
     // A base only roughly right (200 mm off) is registered too, with the reason.
     rcal::Robot rough = c.robot;
     rough.world_T_base.translation() += Eigen::Vector3d(0.2, 0, 0);

@@ -166,10 +166,8 @@ int run(const std::vector<std::string>& argv)
     if (const auto truth_file = args.value("truth")) {
         const Calibration cal = load_calibration(*truth_file);
         check_calibration_matches(cal, robot, *truth_file);
-        // In the robot's frame, where the loop's targets are (a fit that registered its
-        // measurement frame wrote the chains in that one).
-        truth = std::make_unique<ToolError>(controller.nominal(),
-                                            in_robot_frame(cal, controller.nominal().link[0]).calibrated);
+        // The record's chains are in the robot's frame, where the loop's targets are.
+        truth = std::make_unique<ToolError>(controller.nominal(), cal.calibrated);
     }
 
     // SIGINT and SIGTERM are taken by sigtimedwait below, on this thread only: every

@@ -65,7 +65,7 @@ int run(const std::vector<std::string>& argv)
     rcal_correction_data_init(&data, &record.nominal);
     std::ostringstream out;
     out << "# rcal compensate: corrected joint commands for " << robot.name << " (" << robot.joint_string()
-        << "), calibration " << cal_file << ", G = " << cal.G << "; units " << robot.units.length << ", "
+        << "), calibration " << cal_file << ", G = " << cal.task_dim << "; units " << robot.units.length << ", "
         << robot.units.angle << "\n";
     out << (id_col ? "id," : "");
     for (int i = 0; i < n; ++i) {

@@ -75,7 +75,7 @@ int run(const std::vector<std::string>& argv)
     } else {
         const Calibration cal = load_calibration(which);
         check_calibration_matches(cal, robot, which);
-        model = cal.calibrated;
+        model = measurement_chain(cal);
         label = "calibrated";
     }
     const PoseErrors errors = compute_pose_errors(model, data);

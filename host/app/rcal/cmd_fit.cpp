@@ -503,7 +503,7 @@ int run(const std::vector<std::string>& argv)
             "\n"
             "The measurement frame is registered first (Horn/Kabsch on the tool points) with\n"
             "base: auto or when the nominal mean error exceeds 20 mm; the calibration file's\n"
-            "nominal and calibrated chains then both carry the registered frame.\n"
+            "chains stay in the robot's frame, and its registration carries the measured one.\n"
             "--select: start from --params, add the parameter that lowers the weighted rms\n"
             "residual most, stop when the gain is under 5%.",
             specs);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "calibration/calibration_file.hpp"
+#include "calibration/robot_frame.hpp"
 #include "command.hpp"
 #include "data/dataset.hpp"
 #include "data/simulate.hpp"
@@ -99,6 +100,7 @@ int run(const std::vector<std::string>& argv)
     so.noise_angle = option(args, "noise-angle", 0.01, kDeg);
 
     Calibration truth = calibration_for(robot, "simulate");
+    rcal_model_t true_chain{};  // in the measurement frame
     std::string what;
     if (const auto in = args.value("truth-in")) {
         if (args.value("error-length") || args.value("error-angle") || args.value("approach")) {
@@ -109,6 +111,8 @@ int run(const std::vector<std::string>& argv)
         truth.approach = given.approach;
         truth.parameters = given.parameters;
         truth.calibrated = given.calibrated;
+        truth.registration = given.registration;
+        true_chain = measurement_chain(given);
         what = "true robot from " + *in;
     } else {
         const double error_length = option(args, "error-length", 0.5, 1e-3);
@@ -127,13 +131,14 @@ int run(const std::vector<std::string>& argv)
             c.unit = rotation ? robot.units.angle : robot.units.length;
             truth.parameters.push_back(c);
         }
-        truth.calibrated = model.chain.compile(delta);
+        true_chain = model.chain.compile(delta);
+        truth.calibrated = in_link_frames_of(true_chain, truth.nominal);
         char buf[160];
         std::snprintf(buf, sizeof(buf), "true robot: %s model, errors N(0, %g mm) and N(0, %g deg)", truth.approach.c_str(),
                       error_length * 1e3, error_angle / kDeg);
         what = buf;
     }
-    Dataset data = simulate_poses(robot, truth.calibrated, so);
+    Dataset data = simulate_poses(robot, true_chain, so);
     data.file = *out;
     char noise[200];
     std::snprintf(noise, sizeof(noise), "noise: joints %g deg / %g mm, position %g mm, angle %g deg (one sigma)",

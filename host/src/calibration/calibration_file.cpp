@@ -50,6 +50,15 @@ void put_chain(std::ostringstream& out, const char* key, const rcal_model_t& m)
     }
 }
 
+void put_numbers(std::ostringstream& out, const char* key, const std::vector<double>& v)
+{
+    out << key << ": [";
+    for (size_t i = 0; i < v.size(); ++i) {
+        out << (i ? ", " : "") << num(v[i]);
+    }
+    out << "]\n";
+}
+
 std::string std_text(const double v) { return std::isnan(v) ? ".nan" : short_num(v); }
 
 [[noreturn]] void fail(const std::string& file, const YAML::Node& n, const std::string& what)
@@ -144,6 +153,19 @@ rcal_transform_t read_transform(const std::string& file, const YAML::Node& node,
     return t;
 }
 
+std::vector<double> numbers(const std::string& file, const YAML::Node& seq, const std::string& field,
+                            const size_t count)
+{
+    if (!seq.IsSequence() || seq.size() != count) {
+        fail(file, seq, field + " must be a list of " + std::to_string(count) + " numbers, one per joint");
+    }
+    std::vector<double> v(count);
+    for (size_t i = 0; i < count; ++i) {
+        v[i] = number(file, seq[i], field + "[" + std::to_string(i) + "]");
+    }
+    return v;
+}
+
 rcal_model_t read_chain(const std::string& file, const YAML::Node& seq, const std::string& field,
                         const std::string& joints)
 {
@@ -176,15 +198,17 @@ std::string format_calibration(const Calibration& cal)
 {
     std::ostringstream out;
     out << "# rcal calibration file. parameters: identified errors in robot units with their\n"
-           "# standard deviations; chain: the compiled chains (SI: m, rad; R row-major) the\n"
-           "# firmware runs, link[0] = measurement frame to joint 1 ... link[n] = joint n to tool.\n";
+           "# standard deviations. The record a controller runs (SI: m, rad; R row-major): the\n"
+           "# joint limits and the compiled chains in the robot's own frame, link[0] = robot frame\n"
+           "# to joint 1 ... link[n] = joint n to tool, calibrated in the nominal link frames;\n"
+           "# registration = measurement frame <- robot frame (identity unless the fit registered it).\n";
     out << "format: " << Calibration::kFormat << "\n";
     out << "robot: \"" << cal.robot << "\"\n";
     char hash[24];
     std::snprintf(hash, sizeof(hash), "0x%016llx", static_cast<unsigned long long>(cal.model_hash));
     out << "model_hash: \"" << hash << "\"\n";
     out << "joints: " << cal.joints << "\n";
-    out << "G: " << cal.G << "\n";
+    out << "task_dim: " << cal.task_dim << "\n";
     out << "approach: " << cal.approach << "\n";
     out << "solver: " << cal.solver << "\n";
     out << "created: \"" << cal.created << "\"\n";
@@ -194,14 +218,12 @@ std::string format_calibration(const Calibration& cal)
         out << "  - {name: " << p.name << ", kind: " << p.kind << ", value: " << short_num(p.value)
             << ", std: " << std_text(p.std) << ", unit: " << p.unit << "}\n";
     }
+    put_numbers(out, "joint_min", cal.joint_min);
+    put_numbers(out, "joint_max", cal.joint_max);
     out << "chain:\n";
     put_chain(out, "nominal", cal.nominal);
     put_chain(out, "calibrated", cal.calibrated);
-    if (cal.robot_link0) {
-        out << "  # link[0] of the robot description's own nominal chain: the chains above are in\n"
-               "  # the measurement frame registered by the fit; a controller works in this one.\n";
-        out << "  robot_link0: " << transform_text(*cal.robot_link0) << "\n";
-    }
+    out << "registration: " << transform_text(cal.registration) << "\n";
     return out.str();
 }
 
@@ -221,14 +243,22 @@ Calibration parse_calibration(const std::string& text_in, const std::string& fil
     if (!root.IsMap()) {
         throw InputError(file, 1, "not an rcal calibration file");
     }
-    check_keys(file, root, "the calibration file",
-               {"format", "robot", "model_hash", "joints", "G", "approach", "solver", "created", "units",
-                "parameters", "chain"});
-    Calibration cal;
-    const double format = number(file, root["format"], "format");
-    if (format != Calibration::kFormat) {
-        fail(file, root["format"], "format " + short_num(format) + " is not supported (this rcal reads format 1)");
+    if (root["format"]) {
+        const double format = number(file, root["format"], "format");
+        if (format == 1) {
+            fail(file, root["format"],
+                 "calibration file format 1 is no longer read (its chains may be in the measurement frame, and it "
+                 "carries no joint limits): fit again to write format " + std::to_string(Calibration::kFormat));
+        }
+        if (format != Calibration::kFormat) {
+            fail(file, root["format"], "format " + short_num(format) + " is not supported (this rcal reads format " +
+                                           std::to_string(Calibration::kFormat) + ")");
+        }
     }
+    check_keys(file, root, "the calibration file",
+               {"format", "robot", "model_hash", "joints", "task_dim", "approach", "solver", "created", "units",
+                "parameters", "joint_min", "joint_max", "chain", "registration"});
+    Calibration cal;
     cal.robot = text(file, root["robot"], "robot");
     const std::string hash = text(file, root["model_hash"], "model_hash");
     char* end = nullptr;
@@ -240,11 +270,11 @@ Calibration parse_calibration(const std::string& text_in, const std::string& fil
     if (cal.joints.empty() || cal.joints.size() > 8 || cal.joints.find_first_not_of("RP") != std::string::npos) {
         fail(file, root["joints"], "joints must be 1 to 8 letters R or P");
     }
-    const double g = number(file, root["G"], "G");
+    const double g = number(file, root["task_dim"], "task_dim");
     if (g != 3 && g != 5 && g != 6) {
-        fail(file, root["G"], "G must be 3, 5 or 6");
+        fail(file, root["task_dim"], "task_dim must be 3, 5 or 6");
     }
-    cal.G = static_cast<int>(g);
+    cal.task_dim = static_cast<int>(g);
     cal.approach = text(file, root["approach"], "approach");
     cal.solver = text(file, root["solver"], "solver");
     cal.created = text(file, root["created"], "created");
@@ -271,17 +301,22 @@ Calibration parse_calibration(const std::string& text_in, const std::string& fil
         cal.parameters.push_back(p);
     }
     const YAML::Node chain = root["chain"];
-    check_keys(file, chain, "chain", {"nominal", "calibrated"}, {"robot_link0"});
+    check_keys(file, chain, "chain", {"nominal", "calibrated"});
     cal.nominal = read_chain(file, chain["nominal"], "chain.nominal", cal.joints);
     cal.calibrated = read_chain(file, chain["calibrated"], "chain.calibrated", cal.joints);
-    if (chain["robot_link0"]) {
-        const rcal_transform_t t = read_transform(file, chain["robot_link0"], "chain.robot_link0");
-        rcal_model_t probe = cal.nominal;
-        probe.link[0] = t;
-        if (rcal_model_validate(&probe) != RCAL_OK) {
-            fail(file, chain["robot_link0"], "chain.robot_link0 is not a valid transform (rotation not orthonormal)");
+    cal.joint_min = numbers(file, root["joint_min"], "joint_min", cal.joints.size());
+    cal.joint_max = numbers(file, root["joint_max"], "joint_max", cal.joints.size());
+    for (size_t i = 0; i < cal.joints.size(); ++i) {
+        if (!(cal.joint_min[i] < cal.joint_max[i])) {
+            fail(file, root["joint_min"][i],
+                 "joint_min[" + std::to_string(i) + "] must be below joint_max[" + std::to_string(i) + "]");
         }
-        cal.robot_link0 = t;
+    }
+    cal.registration = read_transform(file, root["registration"], "registration");
+    rcal_model_t probe = cal.nominal;
+    probe.link[0] = cal.registration;
+    if (rcal_model_validate(&probe) != RCAL_OK) {
+        fail(file, root["registration"], "registration is not a valid transform (rotation not orthonormal)");
     }
     return cal;
 }
@@ -301,30 +336,11 @@ void check_calibration_matches(const Calibration& cal, const Robot& robot, const
     }
 }
 
-Calibration in_robot_frame(const Calibration& cal, const rcal_transform_t& robot_link0)
+rcal_model_t measurement_chain(const Calibration& cal)
 {
-    if (std::memcmp(&robot_link0, &cal.nominal.link[0], sizeof(robot_link0)) == 0) {
-        Calibration same = cal;
-        same.robot_link0.reset();
-        return same;
-    }
-    // Everything in link 0 (base, and whatever the error model put before joint 1) is
-    // a rigid motion of the whole arm, which a fit in a registered frame cannot tell
-    // from that frame: in the robot's own frame, the calibrated frame 0 is taken where
-    // the nominal one is. (Left-multiplying by robot_link0 * inv(registered nominal
-    // link 0) instead would keep the registration's bias: the Kabsch fit of the
-    // nominal points absorbs part of the arm's errors, a rigid offset that depends on
-    // the calibration poses.)
-    Calibration out = cal;
-    out.nominal.link[0] = robot_link0;
-    out.calibrated.link[0] = robot_link0;
-    out.robot_link0.reset();
-    return out;
-}
-
-Calibration in_robot_frame(const Calibration& cal)
-{
-    return cal.robot_link0 ? in_robot_frame(cal, *cal.robot_link0) : cal;
+    rcal_model_t m = cal.calibrated;
+    m.link[0] = to_firmware(from_firmware(cal.registration) * from_firmware(cal.calibrated.link[0]));
+    return m;
 }
 
 Calibration calibration_for(const Robot& robot, const std::string& solver)
@@ -333,7 +349,11 @@ Calibration calibration_for(const Robot& robot, const std::string& solver)
     cal.robot = robot.name;
     cal.model_hash = model_hash(robot);
     cal.joints = robot.joint_string();
-    cal.G = robot.G();
+    cal.task_dim = robot.G();
+    for (const JointDesc& j : robot.joints) {
+        cal.joint_min.push_back(j.lower);
+        cal.joint_max.push_back(j.upper);
+    }
     cal.solver = solver;
     cal.created = utc_now();
     cal.length_unit = robot.units.length;

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "calibration/robot_frame.hpp"
 #include "model/chain.hpp"
 
 namespace rcal {
@@ -11,7 +12,7 @@ Calibration calibration_of(const Identification& id, const Robot& described, con
 {
     const IdentifyRun& run = id.runs[r];
     Calibration cal = calibration_for(described, solver_name(run.fit.solver));
-    cal.G = id.model.G;
+    cal.task_dim = id.model.G;
     cal.approach = approach_name(id.model.approach);
     for (size_t j = 0; j < run.selected.size(); ++j) {
         const Parameter& p = id.model.params[static_cast<size_t>(run.selected[j])];
@@ -28,15 +29,13 @@ Calibration calibration_of(const Identification& id, const Robot& described, con
         c.unit = rotation ? described.units.angle : described.units.length;
         cal.parameters.push_back(c);
     }
-    // The controller corrects towards the nominal chain in the measurement frame, so
-    // both chains carry the frame as fitted.
-    cal.nominal = nominal_chain(id.robot).compile();
-    cal.calibrated = id.model.chain.compile(run.fit.delta);
-    if (id.registration.registered) {
-        // What a controller of the described robot needs to re-express both chains in
-        // its own frame (in_robot_frame).
-        cal.robot_link0 = nominal_chain(described).compile().link[0];
-    }
+    // The one frame conversion: from the error model's link frames and the fit's
+    // measurement frame to the record's (robot frame, nominal link frames).
+    const RobotFrameChain chain =
+        to_robot_frame(id.model.chain.compile(run.fit.delta), nominal_chain(id.robot).compile(), cal.nominal,
+                       id.registration.registered);
+    cal.calibrated = chain.calibrated;
+    cal.registration = chain.registration;
     return cal;
 }
 

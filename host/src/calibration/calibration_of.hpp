@@ -10,8 +10,10 @@
 namespace rcal {
 
 /// The calibration file of run r: the estimated parameters in the robot file's units
-/// with their std, the nominal chain with the measurement frame as fitted, and the
-/// calibrated chain. described: the robot description as the user gave it (its hash).
+/// with their std, the described robot's nominal chain, the calibrated chain in the
+/// robot's frame and the nominal link frames, and the registration the fit found
+/// (to_robot_frame). described: the robot description as the user gave it (its hash,
+/// its nominal chain: the controller's).
 Calibration calibration_of(const Identification& id, const Robot& described, size_t r = 0);
 
 }  // namespace rcal

@@ -8,20 +8,20 @@
 
 namespace rcal {
 
-rcal_calibration_t calibration_record(const Calibration& cal_file_content, const Robot& robot,
-                                      const std::string& cal_file)
+rcal_calibration_t calibration_record(const Calibration& cal, const Robot& robot, const std::string& cal_file)
 {
-    check_calibration_matches(cal_file_content, robot, cal_file);
+    check_calibration_matches(cal, robot, cal_file);
     const rcal_model_t controller = nominal_chain(robot).compile();
-    // A fit that registered the measurement frame wrote both chains in that frame; the
-    // controller's targets are in the robot's own (its nominal chain's) frame.
-    const Calibration cal = in_robot_frame(cal_file_content, controller.link[0]);
     const uint32_t hash[2] = {static_cast<uint32_t>(cal.model_hash >> 32U),
                               static_cast<uint32_t>(cal.model_hash & 0xFFFFFFFFU)};
     rcal_calibration_t record;
     rcal_calibration_init(&record, &cal.nominal, hash);
     record.calibrated = cal.calibrated;
-    record.task_dim = static_cast<uint32_t>(cal.G);
+    record.task_dim = static_cast<uint32_t>(cal.task_dim);
+    for (size_t i = 0; i < cal.joint_min.size(); ++i) {
+        record.joint_min[i] = cal.joint_min[i];
+        record.joint_max[i] = cal.joint_max[i];
+    }
     rcal_calibration_limits_t limits;
     rcal_calibration_limits_init(&limits);
     const rcal_status_t s = rcal_calibration_validate(&record, &controller, hash, &limits);

@@ -17,11 +17,9 @@
 
 namespace rcal {
 
-/// The firmware calibration record a controller of robot would install for cal:
-/// both chains re-expressed in the robot's own frame (in_robot_frame with link[0] of
-/// robot's nominal chain: a fit that registered the measurement frame wrote them in
-/// that frame), G, the model hash in two halves, the default per-joint correction
-/// bounds. Throws InputError naming cal_file, with the firmware's reason, when
+/// The firmware calibration record a controller of robot would install for cal: its
+/// chains (already in the robot's frame), task_dim, joint limits, the model hash in two
+/// halves, the default per-joint correction bounds. Throws InputError naming cal_file, with the firmware's reason, when
 /// rcal_calibration_validate (what rcal_slot_install runs) rejects it against the
 /// chain compiled from robot and the default limits.
 rcal_calibration_t calibration_record(const Calibration& cal, const Robot& robot, const std::string& cal_file);

@@ -84,12 +84,9 @@ bool parse_utc_time(const std::string& text, std::int64_t* const utime_us)
     return true;
 }
 
-CalibrationMessage calibration_message(const Calibration& cal_file_content, const std::int64_t sequence,
+CalibrationMessage calibration_message(const Calibration& cal, const std::int64_t sequence,
                                        const CorrectionBounds& bounds, const std::string& cal_file)
 {
-    // The controller checks the nominal chain against its own: send the robot-frame
-    // chains when the fit registered the measurement frame.
-    const Calibration cal = in_robot_frame(cal_file_content);
     const double all[] = {bounds.max_link_translation_m, bounds.max_link_rotation_rad, bounds.max_joint_step_rad,
                           bounds.max_joint_step_m};
     for (const double b : all) {
@@ -123,7 +120,7 @@ CalibrationMessage calibration_message(const Calibration& cal_file_content, cons
         m.max_joint_step[i] =
             cal.nominal.joint_type[i] == RCAL_JOINT_PRISMATIC ? bounds.max_joint_step_m : bounds.max_joint_step_rad;
     }
-    m.task_dims = cal.G;
+    m.task_dims = cal.task_dim;
     put_chain(m.nominal_link, cal.nominal);
     put_chain(m.calibrated_link, cal.calibrated);
     m.max_link_translation_m = bounds.max_link_translation_m;

@@ -35,8 +35,8 @@ struct LinkDeviation {
 LinkDeviation link_deviation(const rcal_model_t& nominal, const rcal_model_t& calibrated);
 
 /// The message for cal (version RCAL_PARAMS_VERSION, utime from cal.created, tag
-/// zero), with the chains in the robot's own frame (in_robot_frame(cal): what the
-/// controller's nominal chain is, when the fit registered the measurement frame). Throws InputError naming cal_file when the calibration is further from its
+/// zero): the record's chains, in the robot's own frame. Throws InputError naming
+/// cal_file when the calibration is further from its
 /// nominal chain than bounds allow (the controller would reject it), when a bound
 /// is not positive, or when cal.created is not an ISO 8601 UTC time.
 CalibrationMessage calibration_message(const Calibration& cal, std::int64_t sequence, const CorrectionBounds& bounds,
