@@ -78,7 +78,7 @@ void check_export(const rcal::Robot& robot, const std::string& cal_file, const s
                   const std::string& base_link, const std::string& tip_link, const std::string& base,
                   const std::string& tool)
 {
-    const rcal::Calibration cal = rcal::in_robot_frame(rcal::load_calibration(cal_file));
+    const rcal::Calibration cal = rcal::load_calibration(cal_file);
     const std::string units = "{length: " + robot.units.length + ", angle: " + robot.units.angle + "}";
     const rcal::Robot back = rcal::load_robot(reimport(urdf, base_link, tip_link, base, tool, units));
     const rcal::Chain chain = rcal::nominal_chain(back);
@@ -171,12 +171,12 @@ void test_export_panda_and_registered_prismatic_chain(void**)
     run_ok("export " + rpr + " " + cal + " --urdf " + out + " --with-registration");
     const std::string tool = "{xyz: [0, 0, 50], rpy: [0, 0, 0]}";
     check_export(rcal::load_robot(rpr), cal, out, "base", "flange", "auto", tool);
-    const rcal::Calibration in_G = rcal::load_calibration(cal);
-    assert_true(in_G.robot_link0.has_value());
+    const rcal::Calibration fitted = rcal::load_calibration(cal);
+    assert_true(rcal::from_firmware(fitted.registration).translation().norm() > 1e-3);  // registered
     const rcal::Robot robot = rcal::load_robot(rpr);
     const Eigen::VectorXd q = Eigen::Vector3d(0.3, 0.4, -0.5);
-    expect_same_pose(urdfdom_fk(out, "world", "flange", q) * robot.flange_T_tool, chain_fk(in_G.calibrated, q), 1e-9,
-                     "from world");
+    expect_same_pose(urdfdom_fk(out, "world", "flange", q) * robot.flange_T_tool,
+                     chain_fk(rcal::measurement_chain(fitted), q), 1e-9, "from world");
 }
 
 // A D&H robot: a URDF generated from the calibrated chain.

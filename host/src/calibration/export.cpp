@@ -105,14 +105,8 @@ std::string header(const Robot& robot, const Calibration& cal, const std::string
            "kinematics; joint offsets are folded into the origins. ";
 }
 
-// The measurement frame G of the fit in the robot's frame W: G_T_W.
-Eigen::Isometry3d registration(const Calibration& cal)
-{
-    if (!cal.robot_link0) {
-        return Eigen::Isometry3d::Identity();
-    }
-    return from_firmware(cal.calibrated.link[0]) * from_firmware(*cal.robot_link0).inverse();
-}
+// The measurement frame G of the fit <- the robot's frame W.
+Eigen::Isometry3d registration(const Calibration& cal) { return from_firmware(cal.registration); }
 
 // Rewrites the robot's own URDF.
 UrdfExport rewrite_urdf(const Robot& robot, const Calibration& cal, const CalibratedFrames& f,
@@ -241,12 +235,11 @@ UrdfExport generate_urdf(const Robot& robot, const Calibration& cal, const Calib
 UrdfExport export_urdf(const Robot& robot, const Calibration& cal, const bool with_registration,
                        const std::string& calibration_file)
 {
-    const Calibration in_robot = in_robot_frame(cal);
-    if (static_cast<int>(in_robot.calibrated.joint_count) != robot.joint_count()) {
-        throw InputError(calibration_file + ": the calibration has " + std::to_string(in_robot.calibrated.joint_count) +
+    if (static_cast<int>(cal.calibrated.joint_count) != robot.joint_count()) {
+        throw InputError(calibration_file + ": the calibration has " + std::to_string(cal.calibrated.joint_count) +
                          " joints, " + robot.name + " has " + std::to_string(robot.joint_count()));
     }
-    const CalibratedFrames f = calibrated_frames(robot, in_robot.calibrated);
+    const CalibratedFrames f = calibrated_frames(robot, cal.calibrated);
     return robot.convention == Convention::URDF ? rewrite_urdf(robot, cal, f, with_registration, calibration_file)
                                                 : generate_urdf(robot, cal, f, with_registration, calibration_file);
 }

@@ -1,7 +1,7 @@
 // `rcal export --urdf`: a calibration as a URDF, for the tools that read the robot's
 // description (ROS, Pinocchio, FIGAROH, robot_calibration's users).
 //
-// The calibrated chain (in the robot's own frame, calibration_file.hpp's in_robot_frame)
+// The calibrated chain of the record (in the robot's own frame, calibration_file.hpp)
 // is world_T_tool(q) = L0 Rz|Tz(q1) L1 ... Rz|Tz(qn) Ln, joint offsets folded into the
 // L_i. A URDF's joint i turns its child frame K_i about axis a_i = A_i e_z (A_i of
 // model/chain.hpp's axis_frame; the identity for a D&H row). With C_i = L0 M1 ... L_{i-1}
