@@ -6,6 +6,7 @@
 // and fitted control error; malformed files are refused naming file, line and element.
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <memory>
 #include <string>
 
@@ -167,6 +168,13 @@ void test_urdf_commands_fit_like_the_dh_robot(void**)
                      0);
     assert_int_equal(rcal_test::run_rcal("model " + rpr + " --approach edh --json").status, 0);
     assert_int_equal(rcal_test::run_rcal("fk " + rpr + " 10 300 20").status, 0);
+    // rcal-controller runs its loop for the URDF robot (in-process LCM only).
+    rcal::write_file_atomic(dir + "/k.key", "00112233445566778899aabbccddeeff\n");
+    const std::string cmd = "env -u RCAL_KEY_FILE LCM_DEFAULT_URL=memq:// build/bin/rcal-controller " + rpr + " --key " +
+                            dir + "/k.key --duration 0.3 --priority 0 --no-mlock --truth " + dir +
+                            "/rpr-cal.yaml >" + dir + "/ctl.out 2>" + dir + "/ctl.err";
+    assert_int_equal(std::system(("chmod 600 " + dir + "/k.key && " + cmd).c_str()), 0);
+    assert_true(rcal::read_file(dir + "/ctl.out").find("rcal-controller summary: rpr") != std::string::npos);
 }
 
 void test_urdf_hash_covers_the_geometry_only(void**)
