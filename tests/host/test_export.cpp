@@ -219,6 +219,38 @@ void test_export_tip_without_fixed_joint_adds_one(void**)
                  "{xyz: [0, 80, 0], rpy: [-90, 0, 0]}");
 }
 
+// --dh: a standard D&H table of the calibrated chain where no consecutive axes are
+// parallel (the Panda, the RPR chain with its prismatic joint), read back by rcal to the calibrated poses;
+// the UR10's parallel axes need Hayati's beta: exit 1 naming them, no file.
+void test_export_dh_table_where_representable(void**)
+{
+    for (const char* name : {"panda_urdf", "rpr_urdf"}) {
+        const std::string robot_file = kRobots + name + ".yaml";
+        const std::string cal = truth_of(robot_file, std::string("dh-") + name);
+        const std::string out = dir + "/" + name + "-dh.yaml";
+        run_ok("export " + robot_file + " " + cal + " --dh " + out);
+        const rcal::Robot robot = rcal::load_robot(robot_file);
+        const rcal::Robot table = rcal::load_robot(out);
+        assert_true(table.convention == rcal::Convention::DH);
+        const rcal::Calibration c = rcal::load_calibration(cal);
+        rcal::Rng rng(5);
+        for (int k = 0; k < 10; ++k) {
+            Eigen::VectorXd q(robot.joint_count());
+            for (int i = 0; i < robot.joint_count(); ++i) {
+                const rcal::JointDesc& j = robot.joints[static_cast<size_t>(i)];
+                q[i] = j.lower + (j.upper - j.lower) * rng.uniform();
+            }
+            expect_same_pose(rcal::nominal_chain(table).fk(q), chain_fk(c.calibrated, q), 1e-9, out);
+        }
+    }
+    const std::string ur10 = kRobots + "ur10_urdf.yaml";
+    const std::string cal = truth_of(ur10, "dh-ur10");
+    const rcal_test::Run r = rcal_test::run_rcal("export " + ur10 + " " + cal + " --dh " + dir + "/ur10-dh.yaml");
+    assert_int_equal(r.status, 1);
+    assert_true(r.err.find("joints 2 and 3 are parallel") != std::string::npos);
+    assert_true(std::fopen((dir + "/ur10-dh.yaml").c_str(), "r") == nullptr);
+}
+
 void test_export_bad_usage_exits_2_and_writes_nothing(void**)
 {
     const std::string robot = kRobots + "ur10_urdf.yaml";
@@ -226,6 +258,7 @@ void test_export_bad_usage_exits_2_and_writes_nothing(void**)
     const std::string out = dir + "/never.urdf";
     assert_int_equal(rcal_test::run_rcal("export " + robot + " " + other + " --urdf " + out).status, 2);
     assert_int_equal(rcal_test::run_rcal("export " + robot + " " + other).status, 2);
+    assert_int_equal(rcal_test::run_rcal("export " + robot + " " + other + " --urdf " + out + " --dh " + out).status, 2);
     assert_true(std::fopen(out.c_str(), "r") == nullptr);
 }
 
@@ -239,6 +272,7 @@ int main()
         cmocka_unit_test(test_export_panda_and_registered_prismatic_chain),
         cmocka_unit_test(test_export_dh_robot_generates_a_urdf),
         cmocka_unit_test(test_export_tip_without_fixed_joint_adds_one),
+        cmocka_unit_test(test_export_dh_table_where_representable),
         cmocka_unit_test(test_export_bad_usage_exits_2_and_writes_nothing),
     };
     return cmocka_run_group_tests_name("export", tests, setup, teardown);

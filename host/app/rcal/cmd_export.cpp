@@ -12,12 +12,13 @@
 namespace rcal {
 namespace {
 
-const char* const kUsage = "rcal export ROBOT.yaml CALIB.yaml --urdf OUT.urdf [--with-registration]";
+const char* const kUsage = "rcal export ROBOT.yaml CALIB.yaml (--urdf OUT.urdf [--with-registration] | --dh OUT.yaml)";
 
 int run(const std::vector<std::string>& argv)
 {
     const std::vector<OptionSpec> specs = {
-        {"urdf", true, "write the calibrated URDF here (required)"},
+        {"urdf", true, "write the calibrated URDF here"},
+        {"dh", true, "write the calibrated chain as a D&H robot YAML here"},
         {"with-registration", false, "add the fit's measurement frame as a link 'world' with a fixed joint"}};
     const Args args("export", specs, argv);
     if (args.help()) {
@@ -27,19 +28,30 @@ int run(const std::vector<std::string>& argv)
             "on the chain base_link -> tip_link and the fixed joint into tip_link rewritten so that\n"
             "the URDF's forward kinematics equals the calibrated chain for the same joint readings\n"
             "(joint offsets folded in), everything else of the file kept. For a D&H description, a\n"
-            "URDF generated from the calibrated chain (base_link, link1..n, flange, tool0).",
+            "URDF generated from the calibrated chain (base_link, link1..n, flange, tool0).\n"
+            "--dh writes the calibrated chain as a standard D&H robot YAML instead, where no two\n"
+            "consecutive axes are parallel (those need Hayati's beta: exit 1, naming them).",
             specs);
         return 0;
     }
     args.expect_positional(2, 2, kUsage);
-    const auto out_path = args.value("urdf");
-    if (!out_path || out_path->empty()) {
-        throw UsageError("rcal export needs --urdf OUT.urdf; usage: " + std::string(kUsage));
+    const auto urdf_path = args.value("urdf");
+    const auto dh_path = args.value("dh");
+    if (static_cast<bool>(urdf_path) == static_cast<bool>(dh_path) || (urdf_path && urdf_path->empty()) ||
+        (dh_path && dh_path->empty()) || (dh_path && args.flag("with-registration"))) {
+        throw UsageError("rcal export needs one of --urdf OUT.urdf or --dh OUT.yaml; usage: " + std::string(kUsage));
     }
     const Robot robot = load_robot(args.positional()[0]);
     const std::string& cal_file = args.positional()[1];
     const Calibration cal = load_calibration(cal_file);
     check_calibration_matches(cal, robot, cal_file);
+    if (dh_path) {
+        write_file_atomic(*dh_path, export_dh(robot, cal, cal_file));
+        std::cout << "wrote " << *dh_path << ": " << robot.name << " (" << robot.joint_string()
+                  << ") as a D&H table with calibration " << cal_file << "\n";
+        return 0;
+    }
+    const std::string* out_path = &*urdf_path;
     const UrdfExport out = export_urdf(robot, cal, args.flag("with-registration"), cal_file);
     write_file_atomic(*out_path, out.text);
     std::cout << "wrote " << *out_path << ": " << robot.name << " (" << robot.joint_string() << ") with calibration "
@@ -50,7 +62,7 @@ int run(const std::vector<std::string>& argv)
     return 0;
 }
 
-const RegisterCommand reg({"export", "the calibrated robot as a URDF", 65, run});
+const RegisterCommand reg({"export", "the calibrated robot as a URDF (or a D&H table)", 65, run});
 
 }  // namespace
 }  // namespace rcal

@@ -1,8 +1,11 @@
 #include "calibration/export.hpp"
 
 #include <cmath>
+#include <cstdio>
+#include <sstream>
 
 #include "model/chain.hpp"
+#include "model/error_model.hpp"
 #include "model/geometry.hpp"
 #include "model/urdf.hpp"
 #include "rcal/rcal.h"
@@ -242,6 +245,146 @@ UrdfExport export_urdf(const Robot& robot, const Calibration& cal, const bool wi
     const CalibratedFrames f = calibrated_frames(robot, cal.calibrated);
     return robot.convention == Convention::URDF ? rewrite_urdf(robot, cal, f, with_registration, calibration_file)
                                                 : generate_urdf(robot, cal, f, with_registration, calibration_file);
+}
+
+}  // namespace rcal
+
+namespace rcal {
+
+namespace {
+
+std::string yaml_number(const double v)
+{
+    char buf[40];
+    std::snprintf(buf, sizeof(buf), "%.17g", v == 0.0 ? 0.0 : v);
+    return buf;
+}
+
+std::string yaml_frame(const Eigen::Isometry3d& T, const Units& u)
+{
+    const Eigen::Vector3d p = T.translation() / u.length_to_si;
+    const Eigen::Vector3d r = matrix_to_rpy(T.linear()) / u.angle_to_si;
+    return "{xyz: [" + yaml_number(p.x()) + ", " + yaml_number(p.y()) + ", " + yaml_number(p.z()) + "], rpy: [" +
+           yaml_number(r.x()) + ", " + yaml_number(r.y()) + ", " + yaml_number(r.z()) + "]}";
+}
+
+// A unit vector perpendicular to z, as near to want as there is.
+Eigen::Vector3d perpendicular(const Eigen::Vector3d& z, const Eigen::Vector3d& want)
+{
+    Eigen::Vector3d x = want - want.dot(z) * z;
+    if (x.norm() < 1e-6) {
+        x = z.unitOrthogonal();
+    }
+    return x.normalized();
+}
+
+double angle_about(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& n)
+{
+    return std::atan2(a.cross(b).dot(n), a.dot(b));
+}
+
+}  // namespace
+
+std::string export_dh(const Robot& robot, const Calibration& cal, const std::string& calibration_file)
+{
+    const size_t n = static_cast<size_t>(robot.joint_count());
+    // Joint axes at q = 0 in the robot frame: C_i's origin and z.
+    std::vector<Eigen::Vector3d> p, z;
+    Eigen::Isometry3d C = Eigen::Isometry3d::Identity();
+    for (size_t i = 0; i < n; ++i) {
+        C = C * from_firmware(cal.calibrated.link[i]);
+        p.push_back(C.translation());
+        z.push_back(C.linear().col(2));
+    }
+    const Eigen::Isometry3d tool0 = C * from_firmware(cal.calibrated.link[n]);
+    // Frames F_0..F_n: F_{i-1} has z on joint i's axis; o, x their origins and x axes.
+    std::vector<Eigen::Vector3d> o(n + 1), x(n + 1);
+    for (size_t i = 0; i + 1 < n; ++i) {
+        const Eigen::Vector3d c = z[i].cross(z[i + 1]);
+        if (c.norm() < kParallelTolerance) {
+            throw ComputeError("export --dh: the calibrated axes of joints " + std::to_string(i + 1) + " and " +
+                               std::to_string(i + 2) + " are parallel (within " +
+                               std::to_string(std::asin(kParallelTolerance) * 180.0 / M_PI).substr(0, 3) +
+                               " deg): that link needs Hayati's beta, which a D&H table cannot hold; "
+                               "export --urdf can");
+        }
+        // The common normal: feet on axis i+1 (and i): p_i + s z_i and p_{i+1} + t z_{i+1}.
+        const Eigen::Vector3d xi = c.normalized();
+        const Eigen::Vector3d w = p[i + 1] - p[i];
+        const double t = -w.dot(z[i].cross(xi)) / z[i + 1].dot(z[i].cross(xi));  // (w + t z_{i+1}) in span(z_i, x)
+        o[i + 1] = p[i + 1] + t * z[i + 1];
+        x[i + 1] = xi;
+    }
+    // F_0 on axis 1 nearest the robot frame's origin, x as near the frame's x as there is.
+    o[0] = p[0] - p[0].dot(z[0]) * z[0];
+    x[0] = perpendicular(z[0], n > 1 ? x[1] : Eigen::Vector3d::UnitX());
+    // F_n on axis n nearest the tool point, x toward it.
+    const Eigen::Vector3d tp = tool0.translation();
+    o[n] = p[n - 1] + (tp - p[n - 1]).dot(z[n - 1]) * z[n - 1];
+    x[n] = perpendicular(z[n - 1], tool0.linear().col(0));
+    const auto axis_of = [&](size_t k) { return z[std::min(k, n - 1)]; };  // z of F_k
+    const auto frame = [&](size_t k) {
+        Eigen::Isometry3d F = Eigen::Isometry3d::Identity();
+        const Eigen::Vector3d zk = axis_of(k);
+        F.linear().col(0) = x[k];
+        F.linear().col(1) = zk.cross(x[k]);
+        F.linear().col(2) = zk;
+        F.translation() = o[k];
+        return F;
+    };
+    const Units& u = robot.units;
+    std::ostringstream out;
+    out << "# " << robot.name << " calibrated by rcal " RCAL_VERSION_STRING ": calibration " << calibration_file
+        << " (" << cal.approach << ", " << cal.solver << ", " << cal.created << ")\n"
+        << "# as a standard D&H table (rcal export --dh): the calibrated kinematics in the robot's frame, joint\n"
+        << "# offsets in theta. A new description: its model hash is not the calibration's.\n"
+        << "name: " << robot.name << "\nunits: {length: " << u.length << ", angle: " << u.angle
+        << "}\nconvention: dh\nbase: " << yaml_frame(frame(0), u) << "\njoints:\n";
+    for (size_t i = 1; i <= n; ++i) {
+        const JointDesc& j = robot.joints[i - 1];
+        const Eigen::Vector3d zp = axis_of(i - 1);
+        const Eigen::Vector3d zi = axis_of(i);
+        const Eigen::Vector3d xp = x[i - 1];
+        const Eigen::Vector3d xi = x[i];
+        const Eigen::Vector3d step = o[i] - o[i - 1];
+        const double scale = j.type == JointType::Revolute ? u.angle_to_si : u.length_to_si;
+        out << "  - {type: " << (j.type == JointType::Revolute ? "R" : "P")
+            << ", theta: " << yaml_number(angle_about(xp, xi, zp) / u.angle_to_si)
+            << ", d: " << yaml_number(step.dot(zp) / u.length_to_si)
+            << ", a: " << yaml_number(step.dot(xi) / u.length_to_si)
+            << ", alpha: " << yaml_number(angle_about(zp, zi, xi) / u.angle_to_si) << ", limits: ["
+            << yaml_number(j.lower / scale) << ", " << yaml_number(j.upper / scale) << "]}\n";
+    }
+    out << "tool: " << yaml_frame(frame(n).inverse() * tool0, u) << "\nmeasure: "
+        << (robot.measure == Measure::Position ? "position" : robot.measure == Measure::Axis ? "axis" : "pose")
+        << "\n";
+    // The table must be the calibrated chain.
+    const Robot table = parse_robot(out.str(), "export --dh");
+    const Chain chain = nominal_chain(table);
+    for (int k = 0; k < 8; ++k) {
+        Eigen::VectorXd q(robot.joint_count());
+        for (Eigen::Index i = 0; i < q.size(); ++i) {
+            const JointDesc& j = robot.joints[static_cast<size_t>(i)];
+            q[i] = j.lower + (j.upper - j.lower) * (0.5 + 0.4 * std::sin(1.7 * k + 0.9 * static_cast<double>(i)));
+        }
+        const Eigen::Isometry3d a = chain.fk(q);
+        Eigen::Isometry3d b = from_firmware(cal.calibrated.link[0]);
+        for (size_t i = 0; i < n; ++i) {
+            const Eigen::Index qi = static_cast<Eigen::Index>(i);
+            Eigen::Isometry3d M = Eigen::Isometry3d::Identity();
+            if (robot.joints[i].type == JointType::Revolute) {
+                M.linear() = rot(Axis::Z, q[qi]);
+            } else {
+                M.translation().z() = q[qi];
+            }
+            b = b * M * from_firmware(cal.calibrated.link[i + 1]);
+        }
+        if ((a.translation() - b.translation()).norm() > 1e-9 || rotation_log(a.linear().transpose() * b.linear()).norm() > 1e-9) {
+            throw ComputeError("export --dh: internal: the D&H table of " + robot.name +
+                               " does not reproduce the calibrated chain");
+        }
+    }
+    return out.str();
 }
 
 }  // namespace rcal

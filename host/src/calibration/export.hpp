@@ -44,4 +44,15 @@ struct UrdfExport {
 UrdfExport export_urdf(const Robot& robot, const Calibration& cal, bool with_registration,
                        const std::string& calibration_file);
 
+/// The calibrated chain (record, robot frame) as an rcal robot YAML in standard D&H
+/// (convention dh, INTERFACE §1), in robot's units, with robot's name, measure and
+/// limits: frame i-1 on joint i's axis at q = 0, x_i along the common normal of axes
+/// i and i+1, theta_i the calibrated zero (offsets included); frame 0 on axis 1 nearest
+/// the robot frame's origin (base: its pose), frame n on axis n nearest the tool point
+/// (tool: the rest). Checked: the table's kinematics equal the calibrated chain to
+/// 1e-9 m / 1e-9 rad. Throws ComputeError naming the joints when two consecutive axes
+/// are parallel within kParallelTolerance: that link needs Hayati's beta, which the
+/// robot YAML cannot hold (the URDF export can).
+std::string export_dh(const Robot& robot, const Calibration& cal, const std::string& calibration_file);
+
 }  // namespace rcal
