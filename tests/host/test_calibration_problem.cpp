@@ -3,7 +3,8 @@
 // solution, where the rotation terms' exact derivatives matter) against central
 // differences of the residuals themselves; the reduced form's cost, gradient and
 // J^T J against the full space with its joint corrections at their inner minimum;
-// exact data giving zero residuals at the true errors.
+// exact data giving zero residuals at the true errors. The data's true poses come from
+// the tests' own FK (rcal_test_fk.hpp), not from the firmware FK the residuals use.
 #include <cmath>
 #include <string>
 #include <vector>
@@ -14,6 +15,7 @@
 #include "model/error_model.hpp"
 #include "model/robot.hpp"
 #include "util/random.hpp"
+#include "rcal_test_fk.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {
@@ -54,7 +56,7 @@ void make_fixture(Fixture& f, const std::string& name, const int G, const int po
     so.noise_position = noise_position;
     so.noise_angle = noise_angle;
     so.noise_joint = eiv ? 0.05 * kDeg : 0.0;
-    f.data = rcal::simulate_poses(f.robot, f.model.chain.compile(f.truth), so);
+    f.data = rcal_test::reference_poses(f.robot, f.model.chain.compile(f.truth), so);
     std::vector<size_t> all(static_cast<size_t>(poses));
     for (size_t k = 0; k < all.size(); ++k) {
         all[k] = k;

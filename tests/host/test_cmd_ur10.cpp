@@ -1,19 +1,26 @@
 // The real UR10 measured by a Leica laser tracker (tests/data/ur10-leica, MIT; its
-// README gives the figures used here as truth): `rcal fit` on cal.csv with the
-// real report renderer, `rcal eval` on the separate ctl.csv. Known: the nominal model
-// errs 5.253 mm on average on ctl.csv; a complete model fitted on cal.csv reaches
-// about 0.435 mm there, a floor set by the robot itself (non-geometric errors), not
-// by the tracker's noise. The data set is the repository's own copy ($RCAL_UR10_DIR
-// overrides it); its absence FAILS this test, saying where it looked.
+// README tells origin and conversion): `rcal fit` on cal.csv with the real report
+// renderer, `rcal eval` on the separate ctl.csv, checked against independent truth:
+//   - the nominal error on ctl.csv equals the one computed here, by the test's own
+//     reading of robot.yaml and ctl.csv (yaml-cpp and plain text, not rcal's readers)
+//     and its own D&H product (rcal_test_fk.hpp, not the firmware's FK), and the
+//     data set's README figure (5.253 mm, from the converter's own code);
+//   - the calibration reaches the chapter's claim for a complete model on real data:
+//     a control-set error at most a tenth of the nominal one.
+// The data set is the repository's own copy ($RCAL_UR10_DIR overrides it); its absence
+// FAILS this test, saying where it looked.
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
+#include <yaml-cpp/yaml.h>
 
 #include "rcal_test_cli.hpp"
+#include "rcal_test_fk.hpp"
 #include "rcal_test_ur10.hpp"
 #include "util/io.hpp"
 #include "rcal_test.h"  // last: see its comment
@@ -50,7 +57,75 @@ bool is_png(const std::string& path)
     return s.size() > 1000 && s.compare(0, 8, "\x89PNG\r\n\x1a\n") == 0;
 }
 
-void test_ur10_fit_on_cal_reaches_the_known_floor_on_ctl(void**)
+const double kDeg = 0.017453292519943295;
+
+Eigen::Vector3d vec3(const YAML::Node& n)
+{
+    return Eigen::Vector3d(n[0].as<double>(), n[1].as<double>(), n[2].as<double>());
+}
+
+// robot.yaml's D&H numbers read here (standard D&H, mm and deg: asserted), in SI.
+rcal_test::DhRobot read_dh(const std::string& path)
+{
+    const YAML::Node y = YAML::LoadFile(path);
+    assert_string_equal(y["convention"].as<std::string>().c_str(), "dh");
+    assert_string_equal(y["units"]["length"].as<std::string>().c_str(), "mm");
+    assert_string_equal(y["units"]["angle"].as<std::string>().c_str(), "deg");
+    rcal_test::DhRobot r;
+    r.base = rcal_test::ref_xyz_rpy(1e-3 * vec3(y["base"]["xyz"]), kDeg * vec3(y["base"]["rpy"]));
+    r.tool = rcal_test::ref_xyz_rpy(1e-3 * vec3(y["tool"]["xyz"]), kDeg * vec3(y["tool"]["rpy"]));
+    for (const YAML::Node& j : y["joints"]) {
+        assert_string_equal(j["type"].as<std::string>().c_str(), "R");
+        r.joints.push_back({false, kDeg * j["theta"].as<double>(), 1e-3 * j["d"].as<double>(),
+                            1e-3 * j["a"].as<double>(), kDeg * j["alpha"].as<double>()});
+    }
+    return r;
+}
+
+// The mean |measured - D&H product| over the rows of a data file (columns by header
+// name; '#' lines are comments) [mm].
+double independent_nominal_mean_mm(const rcal_test::DhRobot& robot, const std::string& csv)
+{
+    std::istringstream in(rcal::read_file(csv));
+    std::string line;
+    std::vector<std::string> header;
+    double sum = 0.0;
+    int rows = 0;
+    while (std::getline(in, line)) {
+        if (line.empty() || line[0] == '#') {
+            continue;
+        }
+        std::vector<std::string> cells;
+        std::stringstream ss(line);
+        for (std::string cell; std::getline(ss, cell, ',');) {
+            cells.push_back(cell);
+        }
+        if (header.empty()) {
+            header = cells;
+            continue;
+        }
+        const auto at = [&](const std::string& name) {
+            for (size_t c = 0; c < header.size(); ++c) {
+                if (header[c] == name) {
+                    return std::stod(cells.at(c));
+                }
+            }
+            fail_msg("%s: no column %s", csv.c_str(), name.c_str());
+            return 0.0;
+        };
+        Eigen::VectorXd q(6);
+        for (int i = 0; i < 6; ++i) {
+            q[i] = kDeg * at("q" + std::to_string(i + 1));
+        }
+        const Eigen::Vector3d measured(at("x"), at("y"), at("z"));
+        sum += (1e3 * rcal_test::dh_fk(robot, q).position() - measured).norm();
+        ++rows;
+    }
+    assert_int_equal(rows, 600);
+    return sum / rows;
+}
+
+void test_ur10_fit_on_cal_is_a_tenth_of_the_nominal_error_on_ctl(void**)
 {
     const std::string robot = ur10 + "/robot.yaml";
     const std::string calib = dir + "/ur10.cal.yaml";
@@ -62,10 +137,14 @@ void test_ur10_fit_on_cal_reaches_the_known_floor_on_ctl(void**)
 
     const double before = mean_mm(rcal_test::run_rcal("eval " + robot + " nominal " + ur10 + "/ctl.csv --json"));
     const double after = mean_mm(rcal_test::run_rcal("eval " + robot + " " + calib + " " + ur10 + "/ctl.csv --json"));
-    std::printf("UR10 on ctl.csv: nominal %.3f mm, calibrated on cal.csv %.3f mm\n", before, after);
-    RCAL_ASSERT_NEAR(before, 5.253, 0.0005, 0);
-    // 0.435 mm is the data set's known floor; 3% above it still counts as reached.
-    assert_true(after > 0.40 && after < 0.435 * 1.03);
+    const double truth = independent_nominal_mean_mm(read_dh(robot), ur10 + "/ctl.csv");
+    std::printf("UR10 on ctl.csv: nominal %.3f mm (computed here %.6f mm), calibrated on cal.csv %.3f mm\n", before,
+                truth, after);
+    RCAL_ASSERT_NEAR(before, truth, 1e-6, 0);
+    RCAL_ASSERT_NEAR(truth, 5.253, 0.0005, 0);  // the data set's README
+    // The chapter's claim for a complete model on real data: the calibrated error on
+    // poses it did not see is at most a tenth of the nominal one.
+    assert_true(after > 0.0 && after <= 0.1 * truth);
 
     // The real renderer (tools/report.py, matplotlib) ran: the page and its figures.
     const std::string html = rcal::read_file(report + "/index.html");
@@ -82,7 +161,7 @@ void test_ur10_fit_on_cal_reaches_the_known_floor_on_ctl(void**)
 int main()
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_ur10_fit_on_cal_reaches_the_known_floor_on_ctl),
+        cmocka_unit_test(test_ur10_fit_on_cal_is_a_tenth_of_the_nominal_error_on_ctl),
     };
     return cmocka_run_group_tests_name("cmd_ur10", tests, setup, teardown);
 }

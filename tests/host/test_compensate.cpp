@@ -33,6 +33,7 @@
 #include "util/csv.hpp"
 #include "util/errors.hpp"
 #include "util/io.hpp"
+#include "rcal_test_fk.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {
@@ -256,7 +257,8 @@ void test_compensate_registered_fit_works_in_the_robot_frame(void**)
     rcal::SimulationOptions so;
     so.poses = 60;
     so.seed = 11;
-    const rcal::Dataset data = rcal::simulate_poses(robot, truth_in_G, so);
+    // The true poses by the tests' own FK, not the firmware's.
+    const rcal::Dataset data = rcal_test::reference_poses(robot, truth_in_G, so);
     const rcal::Identification id = rcal::identify(robot, data, rcal::IdentifyOptions{});
     assert_true(id.registration.registered);
     assert_string_equal(rcal::meaningless(id).c_str(), "");

@@ -3,10 +3,14 @@
 // chapter's measuring robot (Sec. 11.2), Table 2's relation between a joint offset and
 // the terms of the next two links, and, for a family of arms, every approach and G:
 // exactly N parameters, full rank, nominal kinematics kept, and identification
-// columns equal to central finite differences of the host's own chain product.
+// columns equal to central finite differences of the host's own chain product;
+// golden listings of a few models (tests/data/models/), reviewed by hand.
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <fstream>
+#include <iterator>
 #include <set>
 #include <string>
 #include <vector>
@@ -414,6 +418,46 @@ void test_model_fit_detail_keeps_the_same_set(void**)
     }
 }
 
+// A model as a reviewable text: counts, every kept parameter (name, kind, frame,
+// class, nominal value to 6 digits), every eliminated candidate with what it is
+// redundant with and why, rank and condition number (3 digits): what must not change
+// from run to run, machine to machine, or between the optimised and the sanitizer build.
+std::string model_listing(const std::string& name, const rcal::ErrorModel& m)
+{
+    std::string out;
+    char line[256];
+    std::snprintf(line, sizeof(line), "# rcal model %s.yaml --approach %s (G = %d)\n", name.c_str(),
+                  rcal::approach_name(m.approach), m.G);
+    out += line;
+    std::snprintf(line, sizeof(line), "N = 4R + 2P + G = 4*%d + 2*%d + %d = %d; kept %zu; internal %d (Eq. 13: %d)\n",
+                  m.R, m.P, m.G, m.N, m.params.size(), m.N_internal, m.N_internal_eq13());
+    out += line;
+    std::snprintf(line, sizeof(line), "rank %d over %d configurations, condition %.3g\n", m.identifiability.rank,
+                  m.identifiability.configurations, m.identifiability.condition);
+    out += line;
+    for (size_t k = 0; k < m.params.size(); ++k) {
+        const rcal::Parameter& p = m.params[k];
+        // + 0.0: no "-0" for a nominal value that is zero.
+        std::snprintf(line, sizeof(line), "%3zu %-8s %-11s %-8s %-8s %.6g\n", k + 1, p.name.c_str(),
+                      rcal::kind_name(p.kind), p.frame.c_str(), p.external ? "external" : "internal", p.nominal + 0.0);
+        out += line;
+    }
+    for (const rcal::Elimination& e : m.eliminated) {
+        std::string with;
+        for (const std::string& w : e.redundant_with) {
+            with += (with.empty() ? "" : " ") + w;
+        }
+        std::snprintf(line, sizeof(line), "eliminated %-8s %-11s %s [%s]\n", e.name.c_str(), rcal::kind_name(e.kind),
+                      e.reason.c_str(), with.c_str());
+        out += line;
+    }
+    return out;
+}
+
+// The models against golden listings committed from a reviewed run
+// (tests/data/models/, see its README: each count checked by hand), for both build
+// types that run the tests; and two runs in one process give the same model.
+// RCAL_TEST_WRITE_MODELS=1 rewrites the listings instead (then review the diff).
 void test_model_same_answer_every_run(void**)
 {
     const rcal::Robot r = robot("mdh7");
@@ -425,6 +469,31 @@ void test_model_same_answer_every_run(void**)
         assert_int_equal(a.params[k].external, b.params[k].external);
     }
     assert_true(a.identifiability.condition == b.identifiability.condition);
+
+    const bool write = std::getenv("RCAL_TEST_WRITE_MODELS") != nullptr;
+    const std::pair<const char*, rcal::Approach> golden[] = {
+        {"mdh7", rcal::Approach::EDH},   {"mdh7", rcal::Approach::Inc},    {"mdh7", rcal::Approach::ModInc},
+        {"seed5", rcal::Approach::ModInc}, {"gantry", rcal::Approach::EDH}, {"scara", rcal::Approach::Inc},
+    };
+    for (const auto& [name, approach] : golden) {
+        const std::string got = model_listing(name, rcal::build_error_model(robot(name), approach));
+        const std::string path =
+            std::string("tests/data/models/") + name + "." + rcal::approach_name(approach) + ".txt";
+        if (write) {
+            std::ofstream(path) << got;
+            continue;
+        }
+        std::ifstream in(path);
+        if (!in) {
+            fail_msg("%s: missing (RCAL_TEST_WRITE_MODELS=1 writes it; review it before committing)", path.c_str());
+        }
+        const std::string want((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+        if (got != want) {
+            fail_msg("%s differs from this build's model:\n--- want\n%s--- got\n%s", path.c_str(), want.c_str(),
+                     got.c_str());
+        }
+    }
+    assert_false(write);  // a run that rewrote the listings has checked nothing
 }
 
 void test_model_bad_description_names_file_and_line(void**)

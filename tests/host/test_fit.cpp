@@ -1,11 +1,15 @@
-// The identification against known truth (simulated data, rcal's own generator):
-// for the arms of the error-model tests, every approach and G, the fit recovers the
-// true errors within 3 std and brings the control-set error to within 5% of the floor
-// (the true model's own error on the same data); the four estimators agree where they
-// minimise the same thing; the full-space and reduced EIV forms give the same
-// solution; errors in variables beat the plain fit with noisy encoders; dime-style
-// matching data; an unknown measurement frame (base: auto); data that cannot resolve
-// the parameters is named; the forward selection adds what is missing.
+// The identification against known truth: simulated data whose true poses the tests
+// compute with their own FK (rcal_test_fk.hpp: 4x4 products, not the firmware's FK
+// that the residuals use, so an error there cannot cancel). For the arms of the
+// error-model tests, every approach and G, the fit recovers the true errors within
+// 3 std and brings the control-set error to within 5% of the floor (the true robot's
+// own error on the same data, by the reference FK); a true robot given as a D&H table
+// of its own (no error model involved) is fitted to its floor by every approach; the
+// four estimators agree where they minimise the same thing; the full-space and
+// reduced EIV forms give the same solution; errors in variables beat the plain fit
+// with noisy encoders; dime-style matching data; an unknown measurement frame (base:
+// auto); data that cannot resolve the parameters is named; the forward selection adds
+// what is missing.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -23,6 +27,7 @@
 #include "model/robot.hpp"
 #include "util/errors.hpp"
 #include "util/random.hpp"
+#include "rcal_test_fk.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {
@@ -69,7 +74,7 @@ void make_case(Case& c, const rcal::Robot& robot, const rcal::Approach a, const 
     rcal::SimulationOptions so = noise;
     so.poses = cal + ctl;
     so.seed = seed;
-    c.data = rcal::simulate_poses(robot, c.true_chain, so);
+    c.data = rcal_test::reference_poses(robot, c.true_chain, so);
     c.data.file = robot.name + ".csv";
     c.data.has_set = true;
     for (int k = 0; k < cal + ctl; ++k) {
@@ -112,11 +117,11 @@ void compare_with_truth(const Case& c, const rcal::IdentifyRun& run, Tally& t, c
     }
 }
 
-// The control-set mean against the floor: the true chain's own error on the same poses.
+// The control-set mean against the floor: the true chain's own error on the same poses,
+// by the reference FK.
 void expect_near_floor(const Case& c, const rcal::Identification& id, const double within, const char* what)
 {
-    const rcal::PoseErrors floor = rcal::compute_pose_errors(c.true_chain, c.data);
-    const double f = rcal::summarize(floor, id.split.control).position_mm.mean;
+    const double f = rcal_test::reference_mean_mm(c.true_chain, c.data, id.split.control);
     const double got = id.runs[0].after.control.position_mm.mean;
     if (!(got <= (1.0 + within) * f)) {
         fail_msg("%s: control mean %.5f mm, floor %.5f mm (%.1f%% above)", what, got, f, 100.0 * (got / f - 1.0));
@@ -179,6 +184,79 @@ void test_fit_recovers_the_truth_every_arm_approach_and_g(void**)
     assert_true(t.beyond3 * 100 <= t.compared);
 }
 
+// A true robot given as a D&H table of its own: every D&H number, the base and the
+// tool off by N(0, 0.5 mm) / N(0, 0.05 deg), its poses by the reference D&H product
+// (no error model, no compiled chain, no firmware). Each approach's model is complete,
+// so it represents that robot: the fit reaches the floor, the measurement noise alone
+// as the same product sees it.
+void test_fit_reaches_the_floor_of_a_true_dh_table(void**)
+{
+    int fits = 0;
+    std::uint64_t seed = 600;
+    for (const char* name : {"puma560", "mdh7", "gantry", "seed5"}) {
+        for (const int G : {3, 6}) {
+            ++seed;
+            const rcal::Robot nominal = arm(name, G);
+            rcal_test::DhRobot truth = rcal_test::dh_of(nominal);
+            rcal::Rng rng(seed);
+            const double e = 0.5e-3;
+            const double w = 0.05 * kDeg;
+            const auto rigid = [&rng, e, w]() {
+                return rcal_test::ref_xyz_rpy(Eigen::Vector3d(e * rng.normal(), e * rng.normal(), e * rng.normal()),
+                                              Eigen::Vector3d(w * rng.normal(), w * rng.normal(), w * rng.normal()));
+            };
+            truth.base = truth.base * rigid();
+            for (rcal_test::DhJoint& j : truth.joints) {
+                j.theta += w * rng.normal();
+                j.d += e * rng.normal();
+                j.a += e * rng.normal();
+                j.alpha += w * rng.normal();
+            }
+            truth.tool = truth.tool * rigid();
+            const auto fk = [&truth](const Eigen::VectorXd& q) { return rcal_test::dh_fk(truth, q); };
+            const int N = 4 * nominal.revolute_count() + 2 * nominal.prismatic_count() + G;
+            const int cal = 40 * N / G;
+            rcal::SimulationOptions so = measuring_noise();
+            so.poses = cal + 300;
+            so.seed = seed;
+            Case c;
+            c.robot = nominal;
+            c.data = rcal_test::reference_poses(nominal, fk, so);
+            c.data.file = nominal.name + ".csv";
+            c.data.has_set = true;
+            for (int k = 0; k < so.poses; ++k) {
+                c.data.poses[static_cast<size_t>(k)].set =
+                    k < cal ? rcal::PoseSet::Calibration : rcal::PoseSet::Control;
+            }
+            for (const rcal::Approach a : {rcal::Approach::EDH, rcal::Approach::Inc, rcal::Approach::ModInc}) {
+                if (kSanitized && (static_cast<int>(a) + G + static_cast<int>(seed)) % 3 != 0) {
+                    continue;
+                }
+                rcal::IdentifyOptions o;
+                o.approach = a;
+                o.sigma.position = 0.02e-3;
+                o.sigma.angle = 0.005 * kDeg;
+                // Wider than the 5 deg default: Modified Incremental represents this PUMA
+                // 560 (tool tilted 0.2 rad off the flange axis, G = 6) with dq6 = 6.0 deg
+                // and dgamma6 = -5.9 deg (rotations about nearly parallel axes; the linear
+                // solver, unbounded, finds them and reaches the floor), so at the default
+                // bound Ipopt stops on it at 5x the floor (reduced chi-square 13).
+                o.bound_angle = 20.0 * kDeg;
+                const rcal::Identification id = run_fit(c, o);
+                const double floor = rcal_test::reference_mean_mm(fk, c.data, id.split.control);
+                const double before = id.before.control.position_mm.mean;
+                const double got = id.runs[0].after.control.position_mm.mean;
+                if (!(got <= 1.05 * floor && before > 20.0 * floor)) {
+                    fail_msg("%s %s G=%d: control mean %.5f mm (nominal %.4f mm), floor %.5f mm", name,
+                             rcal::approach_name(a), G, got, before, floor);
+                }
+                ++fits;
+            }
+        }
+    }
+    assert_true(fits >= (kSanitized ? 6 : 24));
+}
+
 // The estimators on one data set: linear (the same least squares) meets ipopt's
 // minimum, kalman comes within a fraction of a std, amoeba (another criterion, E_op)
 // within 3 std; all near the floor. Amoeba on a small arm: Nelder-Mead needs
@@ -205,8 +283,7 @@ void check_solvers(const rcal::Robot& robot, const std::vector<rcal::Solver>& so
         if (!(worst <= allowed)) {
             fail_msg("%s: %.3g std from ipopt's solution (allowed %g)", rcal::solver_name(f.solver), worst, allowed);
         }
-        const rcal::PoseErrors floor = rcal::compute_pose_errors(c.true_chain, c.data);
-        const double fl = rcal::summarize(floor, id.split.control).position_mm.mean;
+        const double fl = rcal_test::reference_mean_mm(c.true_chain, c.data, id.split.control);
         assert_true(id.runs[r].after.control.position_mm.mean <= 1.1 * fl);
     }
 }
@@ -263,7 +340,7 @@ void test_fit_errors_in_variables_beat_the_plain_fit(void**)
     rcal::SimulationOptions exact;
     exact.poses = 200;
     exact.seed = 99;
-    const rcal::Dataset check = rcal::simulate_poses(c.robot, c.true_chain, exact);
+    const rcal::Dataset check = rcal_test::reference_poses(c.robot, c.true_chain, exact);
     double error[2] = {0, 0};
     for (const bool eiv : {false, true}) {
         rcal::IdentifyOptions o;
@@ -378,7 +455,7 @@ void test_fit_forward_selection_adds_what_is_missing(void**)
     rcal::SimulationOptions so = measuring_noise();
     so.poses = 120;
     so.seed = 52;
-    const rcal::Dataset fresh = rcal::simulate_poses(c.robot, c.true_chain, so);
+    const rcal::Dataset fresh = rcal_test::reference_poses(c.robot, c.true_chain, so);
     for (size_t k = 0; k < fresh.poses.size(); ++k) {
         const rcal::PoseSet set = c.data.poses[k].set;
         c.data.poses[k] = fresh.poses[k];
@@ -403,6 +480,7 @@ int main()
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_fit_recovers_the_truth_every_arm_approach_and_g),
+        cmocka_unit_test(test_fit_reaches_the_floor_of_a_true_dh_table),
         cmocka_unit_test(test_fit_the_four_solvers_agree),
         cmocka_unit_test(test_fit_matching_mode_full_and_reduced_agree),
         cmocka_unit_test(test_fit_errors_in_variables_beat_the_plain_fit),
