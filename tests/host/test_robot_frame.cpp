@@ -22,6 +22,7 @@
 #include "model/geometry.hpp"
 #include "model/robot.hpp"
 #include "util/random.hpp"
+#include "rcal_test_fk.hpp"
 #include "rcal_test_truth.hpp"
 #include "rcal_test.h"  // last: see its comment
 
@@ -153,7 +154,8 @@ void fits_agree(const Case& c)
     so.seed = 5;
     so.noise_position = 0.01e-3;
     so.noise_angle = 0.001 * kDeg;
-    const rcal::Dataset data = rcal::simulate_poses(described, truth_in_G, so);
+    // The true poses by the tests' own FK, not the firmware's.
+    const rcal::Dataset data = rcal_test::reference_poses(described, truth_in_G, so);
 
     rcal::Rng rng(23);
     std::vector<Eigen::VectorXd> targets;
