@@ -17,17 +17,20 @@
 #define OFF_MODEL_HASH 28U
 #define OFF_JOINT_COUNT 36U
 #define OFF_JOINT_TYPE 37U
-#define OFF_TASK_DIMS 45U
+#define OFF_TASK_DIM 45U
 #define OFF_NOMINAL 46U
 #define LINK_BYTES (12U * 8U)
 #define CHAIN_BYTES ((RCAL_PARAMS_MESSAGE_JOINTS + 1U) * LINK_BYTES)
 #define OFF_CALIBRATED (OFF_NOMINAL + CHAIN_BYTES)
 #define OFF_MAX_TRANSLATION (OFF_CALIBRATED + CHAIN_BYTES)
 #define OFF_MAX_ROTATION (OFF_MAX_TRANSLATION + 8U)
-#define OFF_MAX_STEP (OFF_MAX_ROTATION + 8U)
+#define OFF_MAX_CORRECTION (OFF_MAX_ROTATION + 8U)
+#define JOINT_ROW_BYTES (8U * RCAL_PARAMS_MESSAGE_JOINTS)
+#define OFF_JOINT_MIN (OFF_MAX_CORRECTION + JOINT_ROW_BYTES)
+#define OFF_JOINT_MAX (OFF_JOINT_MIN + JOINT_ROW_BYTES)
 
 /* The layout adds up to the size lcm-gen reports (checked again by the tests). */
-typedef char layout_is_consistent[((OFF_MAX_STEP + 8U * RCAL_PARAMS_MESSAGE_JOINTS) == RCAL_PARAMS_TAG_OFFSET) ? 1 : -1];
+typedef char layout_is_consistent[((OFF_JOINT_MAX + JOINT_ROW_BYTES) == RCAL_PARAMS_TAG_OFFSET) ? 1 : -1];
 
 /* Most joints a message may carry on this build. */
 #if RCAL_MAX_JOINTS < 8
@@ -147,7 +150,7 @@ static void message_tag(const rcal_hmac_key_t* const key, const uint8_t* const m
     rcal_hmac_sha256_final(&ctx, tag);
 }
 
-/* Joint count and types, task dimensions, and the zeros the layout demands. */
+/* Joint count and types, task_dim, and the zeros the layout demands. */
 static rcal_status_t check_structure(const uint8_t* const msg)
 {
     const uint32_t n = msg[OFF_JOINT_COUNT];
@@ -160,7 +163,7 @@ static rcal_status_t check_structure(const uint8_t* const msg)
             return RCAL_E_ARG;
         }
     }
-    const uint8_t g = msg[OFF_TASK_DIMS];
+    const uint8_t g = msg[OFF_TASK_DIM];
     if ((g != 3U) && (g != 5U) && (g != 6U)) {
         return RCAL_E_ARG;
     }
@@ -169,7 +172,9 @@ static rcal_status_t check_structure(const uint8_t* const msg)
     if (!all_zero(&msg[OFF_JOINT_TYPE + n], unused) ||
         !all_zero(&msg[OFF_NOMINAL + (n + 1U) * LINK_BYTES], unused_links) ||
         !all_zero(&msg[OFF_CALIBRATED + (n + 1U) * LINK_BYTES], unused_links) ||
-        !all_zero(&msg[OFF_MAX_STEP + 8U * n], 8U * (size_t)unused)) {
+        !all_zero(&msg[OFF_MAX_CORRECTION + 8U * n], 8U * (size_t)unused) ||
+        !all_zero(&msg[OFF_JOINT_MIN + 8U * n], 8U * (size_t)unused) ||
+        !all_zero(&msg[OFF_JOINT_MAX + 8U * n], 8U * (size_t)unused)) {
         return RCAL_E_ARG;
     }
     return RCAL_OK;
@@ -190,7 +195,7 @@ static rcal_status_t check_bounds(const uint8_t* const msg, const uint32_t n)
         s = check_bound(load_real(&msg[OFF_MAX_ROTATION]));
     }
     for (uint32_t i = 0U; (i < n) && (s == RCAL_OK); ++i) {
-        s = check_bound(load_real(&msg[OFF_MAX_STEP + 8U * i]));
+        s = check_bound(load_real(&msg[OFF_MAX_CORRECTION + 8U * i]));
     }
     return s;
 }
@@ -244,13 +249,15 @@ rcal_status_t rcal_params_verify(const rcal_hmac_key_t* const key, const uint64_
     out->sequence = sequence;
     out->model_hash = model_hash;
     out->utime = load_i64(&msg[OFF_UTIME]);
-    out->task_dims = msg[OFF_TASK_DIMS];
+    out->task_dim = msg[OFF_TASK_DIM];
     out->calibrated = scratch;
     decode_chain(msg, OFF_NOMINAL, n, &out->nominal);
     out->max_link_translation = load_real(&msg[OFF_MAX_TRANSLATION]);
     out->max_link_rotation = load_real(&msg[OFF_MAX_ROTATION]);
     for (uint32_t i = 0U; i < n; ++i) {
-        out->max_joint_step[i] = load_real(&msg[OFF_MAX_STEP + 8U * i]);
+        out->max_correction[i] = load_real(&msg[OFF_MAX_CORRECTION + 8U * i]);
+        out->joint_min[i] = load_real(&msg[OFF_JOINT_MIN + 8U * i]);
+        out->joint_max[i] = load_real(&msg[OFF_JOINT_MAX + 8U * i]);
     }
     return RCAL_OK;
 }
@@ -275,7 +282,7 @@ rcal_status_t rcal_params_to_calibration(const rcal_params_t* const params, cons
     }
     cal->nominal = params->nominal;
     cal->calibrated = params->calibrated;
-    cal->task_dim = params->task_dims;
+    cal->task_dim = params->task_dim;
     rcal_calibration_set_sequence(cal, (uint64_t)params->sequence);
     cal->model_hash[0] = (uint32_t)(params->model_hash >> 32);
     cal->model_hash[1] = (uint32_t)(params->model_hash & 0xFFFFFFFFU);
@@ -285,12 +292,11 @@ rcal_status_t rcal_params_to_calibration(const rcal_params_t* const params, cons
             const rcal_real_t ceiling = (params->nominal.joint_type[i] == (uint8_t)RCAL_JOINT_REVOLUTE)
                                             ? limits->max_correction_revolute
                                             : limits->max_correction_prismatic;
-            bound = real_min(params->max_joint_step[i], ceiling);
+            bound = real_min(params->max_correction[i], ceiling);
         }
         cal->max_correction[i] = bound;
-        /* Message version 1 carries no joint limits. */
-        cal->joint_min[i] = (i < params->nominal.joint_count) ? -RCAL_JOINT_LIMIT_NONE : RCAL_REAL_C(0.0);
-        cal->joint_max[i] = (i < params->nominal.joint_count) ? RCAL_JOINT_LIMIT_NONE : RCAL_REAL_C(0.0);
+        cal->joint_min[i] = params->joint_min[i];
+        cal->joint_max[i] = params->joint_max[i];
     }
     return RCAL_OK;
 }

@@ -116,8 +116,13 @@ static void test_convert_copies_chains_and_splits_the_64_bit_numbers(void** stat
     for (int i = 0; i < 6; ++i) {
         RCAL_ASSERT_NEAR(cal->max_correction[i], 0.08726646259971647, 0.0, RCAL_TOL(1e-15, 1e-7));
     }
+    /* The robot's joint limits, as the message carries them (version 2). */
+    for (int i = 0; i < 6; ++i) {
+        assert_true(cal->joint_min[i] == RCAL_REAL_C(-3.0) && cal->joint_max[i] == RCAL_REAL_C(2.5));
+    }
     for (int i = 6; i < RCAL_MAX_JOINTS; ++i) {
         assert_true(cal->max_correction[i] == RCAL_REAL_C(0.0));
+        assert_true(cal->joint_min[i] == RCAL_REAL_C(0.0) && cal->joint_max[i] == RCAL_REAL_C(0.0));
     }
     /* The record passes the controller's own install validation. */
     assert_int_equal(rcal_calibration_validate(cal, &fx.robot, hash_halves, &limits), RCAL_OK);
@@ -126,8 +131,8 @@ static void test_convert_copies_chains_and_splits_the_64_bit_numbers(void** stat
 static void test_convert_takes_the_tighter_joint_bound(void** state)
 {
     (void)state;
-    fx.msg.max_joint_step[0] = 0.01;  /* tighter than the controller's 5 deg */
-    fx.msg.max_joint_step[3] = 0.3;   /* looser */
+    fx.msg.max_correction[0] = 0.01;  /* tighter than the controller's 5 deg */
+    fx.msg.max_correction[3] = 0.3;   /* looser */
     verified();
     rcal_calibration_limits_t limits;
     rcal_calibration_limits_init(&limits);
@@ -149,7 +154,7 @@ static void test_convert_prismatic_joints_use_the_length_ceiling(void** state)
     };
     rcal_test_model_from_dh(&fx.robot, scara, 4, NULL, NULL);
     rcal_test_message_fill(&fx.msg, &fx.robot, &fx.robot, 7, HASH);
-    fx.msg.max_joint_step[2] = 0.02;
+    fx.msg.max_correction[2] = 0.02;
     verified();
     rcal_calibration_limits_t limits;
     rcal_calibration_limits_init(&limits);
@@ -332,9 +337,9 @@ static void test_link_every_bad_class_is_counted_under_its_reason(void** state)
     encode(&fx.other_key);
     expect_rejected(RCAL_PARAMS_SIZE, RCAL_E_MSG_AUTH, RCAL_PARAMS_REJECT_AUTH, "wrong key");
     /* another version, correctly signed */
-    fx.msg.version = 2;
+    fx.msg.version = 1; /* the layout before joint limits */
     encode(&fx.key);
-    expect_rejected(RCAL_PARAMS_SIZE, RCAL_E_MSG_VERSION, RCAL_PARAMS_REJECT_VERSION, "version 2");
+    expect_rejected(RCAL_PARAMS_SIZE, RCAL_E_MSG_VERSION, RCAL_PARAMS_REJECT_VERSION, "version 1");
     /* replayed: the very message accepted before, and an older sequence */
     memcpy(fx.buf, old, sizeof(old));
     expect_rejected(RCAL_PARAMS_SIZE, RCAL_E_MSG_REPLAY, RCAL_PARAMS_REJECT_REPLAY, "replayed");
@@ -355,9 +360,18 @@ static void test_link_every_bad_class_is_counted_under_its_reason(void** state)
     expect_rejected(RCAL_PARAMS_SIZE, RCAL_E_MISMATCH, RCAL_PARAMS_REJECT_ROBOT, "other nominal chain");
     /* invalid content: a non-finite bound, a chain beyond the controller's limits */
     rcal_test_message_fill(&fx.msg, &fx.robot, &fx.calibrated2, T0 + 13, HASH);
-    fx.msg.max_joint_step[2] = NAN;
+    fx.msg.max_correction[2] = NAN;
     encode(&fx.key);
     expect_rejected(RCAL_PARAMS_SIZE, RCAL_E_NONFINITE, RCAL_PARAMS_REJECT_INVALID, "NaN bound");
+    /* joint limits the wrong way round, or not finite: refused at install */
+    rcal_test_message_fill(&fx.msg, &fx.robot, &fx.calibrated2, T0 + 13, HASH);
+    fx.msg.joint_min[1] = 2.5;
+    encode(&fx.key);
+    expect_rejected(RCAL_PARAMS_SIZE, RCAL_E_ARG, RCAL_PARAMS_REJECT_INVALID, "joint_min >= joint_max");
+    rcal_test_message_fill(&fx.msg, &fx.robot, &fx.calibrated2, T0 + 13, HASH);
+    fx.msg.joint_max[4] = INFINITY;
+    encode(&fx.key);
+    expect_rejected(RCAL_PARAMS_SIZE, RCAL_E_NONFINITE, RCAL_PARAMS_REJECT_INVALID, "infinite joint limit");
     rcal_test_message_fill(&fx.msg, &fx.robot, &fx.robot, T0 + 14, HASH);
     fx.msg.calibrated_link[3][11] += 0.03; /* 30 mm: within the message's 50, beyond the slot's 25 */
     encode(&fx.key);

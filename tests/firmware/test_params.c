@@ -106,7 +106,7 @@ static void expect_decoded(const rcal_params_t* out, const rcalmsg_calibration_t
     memcpy(&hash, &msg->model_hash, sizeof(hash));
     assert_true(out->model_hash == hash);
     assert_int_equal(out->utime, msg->utime);
-    assert_int_equal(out->task_dims, msg->task_dims);
+    assert_int_equal(out->task_dim, msg->task_dim);
     const uint32_t n = (uint32_t)msg->joint_count;
     const rcal_model_t* chains[2] = {&out->nominal, &out->calibrated};
     const double(*links[2])[12] = {msg->nominal_link, msg->calibrated_link};
@@ -125,7 +125,9 @@ static void expect_decoded(const rcal_params_t* out, const rcalmsg_calibration_t
     expect_real_from(out->max_link_translation, msg->max_link_translation_m);
     expect_real_from(out->max_link_rotation, msg->max_link_rotation_rad);
     for (uint32_t i = 0; i < RCAL_MAX_JOINTS; ++i) { /* the tests build with RCAL_MAX_JOINTS = 8 */
-        expect_real_from(out->max_joint_step[i], msg->max_joint_step[i]);
+        expect_real_from(out->max_correction[i], msg->max_correction[i]);
+        expect_real_from(out->joint_min[i], msg->joint_min[i]);
+        expect_real_from(out->joint_max[i], msg->joint_max[i]);
     }
 }
 
@@ -135,7 +137,7 @@ static void test_params_layout_matches_lcm_gen(void** state)
     /* The decoder's constants against lcm-gen's output (test_lcm_types pins both). */
     assert_true((uint64_t)__rcalmsg_calibration_t_get_hash() == RCAL_PARAMS_FINGERPRINT);
     assert_int_equal(rcalmsg_calibration_t_encoded_size(&fx.msg), RCAL_PARAMS_SIZE);
-    assert_int_equal(RCAL_PARAMS_VERSION, 1);
+    assert_int_equal(RCAL_PARAMS_VERSION, 2);
 }
 
 static void test_params_valid_message_round_trips_exactly(void** state)
@@ -185,11 +187,13 @@ static void test_params_random_messages_decode_as_lcm_encoded_them(void** state)
         const int64_t active = (int64_t)rcal_test_uniform(&rng, -1e18, 1e18);
         rcal_test_message_fill(&fx.msg, &fx.nominal, &fx.calibrated, active + 1 + (int64_t)trial, hash);
         fx.msg.utime = (int64_t)rcal_test_uniform(&rng, -9e18, 9e18);
-        fx.msg.task_dims = dims[trial % 3];
+        fx.msg.task_dim = dims[trial % 3];
         fx.msg.max_link_translation_m = rcal_test_uniform(&rng, 1e-6, 1.0);
         fx.msg.max_link_rotation_rad = rcal_test_uniform(&rng, 1e-6, 3.0);
         for (uint32_t i = 0; i < n; ++i) {
-            fx.msg.max_joint_step[i] = rcal_test_uniform(&rng, 1e-6, 1.0);
+            fx.msg.max_correction[i] = rcal_test_uniform(&rng, 1e-6, 1.0);
+            fx.msg.joint_min[i] = rcal_test_uniform(&rng, -100.0, 0.0);
+            fx.msg.joint_max[i] = rcal_test_uniform(&rng, 0.0, 100.0);
         }
         encode(&fx.key);
         assert_int_equal(verify_buf(RCAL_PARAMS_SIZE, hash, active), RCAL_OK);
@@ -303,7 +307,7 @@ static void test_params_another_type_is_a_format_error(void** state)
 static void test_params_other_version_is_rejected(void** state)
 {
     (void)state;
-    const int32_t versions[] = {0, 2, -1, INT32_MAX};
+    const int32_t versions[] = {0, 1, 3, -1, INT32_MAX};
     for (size_t i = 0; i < sizeof(versions) / sizeof(versions[0]); ++i) {
         fx.msg.version = versions[i];
         expect_signed_rejected_as(RCAL_E_MSG_VERSION, "version");
@@ -373,7 +377,7 @@ static void test_params_bad_structure_is_rejected(void** state)
     const int8_t dims[] = {0, 1, 2, 4, 7, -6};
     for (size_t i = 0; i < sizeof(dims) / sizeof(dims[0]); ++i) {
         fx.msg = good;
-        fx.msg.task_dims = dims[i];
+        fx.msg.task_dim = dims[i];
         expect_signed_rejected_as(RCAL_E_ARG, "task dims");
     }
     fx.msg = good;
@@ -393,8 +397,14 @@ static void test_params_bad_structure_is_rejected(void** state)
     fx.msg.calibrated_link[8][11] = -0.0;
     expect_signed_rejected_as(RCAL_E_ARG, "unused calibrated link");
     fx.msg = good;
-    fx.msg.max_joint_step[7] = 0.1;
+    fx.msg.max_correction[7] = 0.1;
     expect_signed_rejected_as(RCAL_E_ARG, "unused joint step");
+    fx.msg = good;
+    fx.msg.joint_min[7] = -0.0;
+    expect_signed_rejected_as(RCAL_E_ARG, "unused joint_min");
+    fx.msg = good;
+    fx.msg.joint_max[6] = 1.0;
+    expect_signed_rejected_as(RCAL_E_ARG, "unused joint_max");
 }
 
 static void test_params_bad_bounds_are_rejected(void** state)
@@ -402,7 +412,7 @@ static void test_params_bad_bounds_are_rejected(void** state)
     (void)state;
     const rcalmsg_calibration_t good = fx.msg;
     double* const bounds[] = {&fx.msg.max_link_translation_m, &fx.msg.max_link_rotation_rad,
-                              &fx.msg.max_joint_step[0], &fx.msg.max_joint_step[5]};
+                              &fx.msg.max_correction[0], &fx.msg.max_correction[5]};
     for (size_t i = 0; i < sizeof(bounds) / sizeof(bounds[0]); ++i) {
         const double nonfinite[] = {NAN, INFINITY, -INFINITY};
         for (size_t k = 0; k < 3; ++k) {
@@ -448,10 +458,10 @@ static void test_params_checks_run_in_the_documented_order(void** state)
     (void)state;
     /* Each message breaks two rules; the earlier check must report. */
     const double good_r = fx.msg.nominal_link[1][0];
-    fx.msg.version = 2;
+    fx.msg.version = 3;
     encode(&fx.other_key);
     expect_rejected_as(RCAL_PARAMS_SIZE, HASH, ACTIVE, RCAL_E_MSG_VERSION, "version before tag");
-    fx.msg.version = 1;
+    fx.msg.version = RCAL_PARAMS_VERSION;
     fx.msg.sequence = ACTIVE;
     encode(&fx.other_key);
     expect_rejected_as(RCAL_PARAMS_SIZE, HASH + 1U, ACTIVE, RCAL_E_MSG_AUTH, "tag before replay and robot");
@@ -462,10 +472,10 @@ static void test_params_checks_run_in_the_documented_order(void** state)
     encode(&fx.key);
     expect_rejected_as(RCAL_PARAMS_SIZE, HASH + 1U, ACTIVE, RCAL_E_MSG_ROBOT, "robot before structure");
     fx.msg.joint_count = 6;
-    fx.msg.task_dims = 4;
+    fx.msg.task_dim = 4;
     fx.msg.max_link_rotation_rad = NAN;
     expect_signed_rejected_as(RCAL_E_ARG, "structure before bounds");
-    fx.msg.task_dims = 6;
+    fx.msg.task_dim = 6;
     fx.msg.max_link_rotation_rad = -1.0;
     fx.msg.calibrated_link[1][0] = NAN;
     expect_signed_rejected_as(RCAL_E_RANGE, "bounds before chains");
@@ -490,7 +500,7 @@ static void test_params_one_and_eight_joints_are_accepted(void** state)
     rcal_test_model_from_dh(&fx.nominal, rcal_test_stanford + 2, 1, NULL, NULL);
     rcal_test_perturb_model(&fx.calibrated, &fx.nominal, &rng, 0.01, 0.002);
     rcal_test_message_fill(&fx.msg, &fx.nominal, &fx.calibrated, ACTIVE + 1, HASH);
-    fx.msg.task_dims = 3;
+    fx.msg.task_dim = 3;
     encode(&fx.key);
     assert_int_equal(verify_buf(RCAL_PARAMS_SIZE, HASH, ACTIVE), RCAL_OK);
     expect_decoded(&fx.result.out, &fx.msg);

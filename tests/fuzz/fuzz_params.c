@@ -42,14 +42,14 @@ static void verify_one(const rcal_hmac_key_t* key, const uint8_t* msg, const siz
     check(size == RCAL_PARAMS_SIZE);
     check(out.sequence > FUZZ_ACTIVE_SEQUENCE);
     check(out.model_hash == FUZZ_MODEL_HASH);
-    check((out.task_dims == 3U) || (out.task_dims == 5U) || (out.task_dims == 6U));
+    check((out.task_dim == 3U) || (out.task_dim == 5U) || (out.task_dim == 6U));
     check(rcal_model_validate(&out.nominal) == RCAL_OK);
     check(rcal_model_validate(&out.calibrated) == RCAL_OK);
     check(out.nominal.joint_count == out.calibrated.joint_count);
     check(memcmp(out.nominal.joint_type, out.calibrated.joint_type, sizeof(out.nominal.joint_type)) == 0);
     check((out.max_link_translation > 0) && (out.max_link_rotation > 0));
     for (uint32_t i = 0; i < RCAL_MAX_JOINTS; ++i) {
-        check((i < out.nominal.joint_count) ? (out.max_joint_step[i] > 0) : (out.max_joint_step[i] == 0));
+        check((i < out.nominal.joint_count) ? (out.max_correction[i] > 0) : (out.max_correction[i] == 0));
     }
     memset(&again, 0, sizeof(again));
     check(rcal_params_verify(key, FUZZ_MODEL_HASH, FUZZ_ACTIVE_SEQUENCE, msg, size, &again) == RCAL_OK);

@@ -64,7 +64,7 @@ int main(int argc, char** argv)
         rcal_test_model_from_dh(&nominal, robots[r].rows, robots[r].n, NULL, NULL);
         rcal_test_perturb_model(&calibrated, &nominal, &rng, 0.01, 0.002);
         rcal_test_message_fill(&msg, &nominal, &calibrated, FUZZ_ACTIVE_SEQUENCE + 1 + (int64_t)r, FUZZ_MODEL_HASH);
-        msg.task_dims = robots[r].g;
+        msg.task_dim = robots[r].g;
         bad |= put_msg(robots[r].name, &msg, &key);
     }
     /* The puma560 message once more, broken one way at a time. */
@@ -84,7 +84,7 @@ int main(int argc, char** argv)
     rcal_hmac_key_init(&other, (const uint8_t*)"another key", 11);
     bad |= put_msg("wrong-key", &good, &other);
     msg = good;
-    msg.version = 2;
+    msg.version = 1;
     bad |= put_msg("wrong-version", &msg, &key);
     msg = good;
     msg.sequence = FUZZ_ACTIVE_SEQUENCE;

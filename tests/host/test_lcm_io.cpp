@@ -38,9 +38,11 @@ rcalmsg::calibration_t from_params(const rcal_params_t& p, const uint8_t* tag)
     c.joint_count = static_cast<int8_t>(p.nominal.joint_count);
     for (uint32_t i = 0; i < 8; ++i) {
         c.joint_type[i] = static_cast<int8_t>(p.nominal.joint_type[i]);
-        c.max_joint_step[i] = p.max_joint_step[i];
+        c.max_correction[i] = p.max_correction[i];
+        c.joint_min[i] = p.joint_min[i];
+        c.joint_max[i] = p.joint_max[i];
     }
-    c.task_dims = static_cast<int8_t>(p.task_dims);
+    c.task_dim = static_cast<int8_t>(p.task_dim);
     put_chain(c.nominal_link, p.nominal);
     put_chain(c.calibrated_link, p.calibrated);
     c.max_link_translation_m = p.max_link_translation;
@@ -59,7 +61,7 @@ std::vector<uint8_t> lcm_encode(const rcalmsg::calibration_t& c)
 void test_lcm_fingerprints_are_pinned(void**)
 {
     const rcal::LcmFingerprints f = rcal::lcm_fingerprints();
-    assert_true(f.calibration == UINT64_C(0x35b1ebb44b40aaba));
+    assert_true(f.calibration == UINT64_C(0xd6057012c01f5154));
     assert_true(f.controller_status == UINT64_C(0xa33d728713f90d1a));
     assert_true(f.joint_command == UINT64_C(0x4cc8291b9433a8fa));
     assert_true(f.joint_target == UINT64_C(0xb6e89ea3ac9a76ea));
@@ -87,10 +89,12 @@ void test_lcm_random_messages_round_trip_byte_for_byte(void**)
         c.joint_count = static_cast<int8_t>(n);
         for (uint32_t i = 0; i < n; ++i) {
             c.joint_type[i] = static_cast<int8_t>(nominal.joint_type[i]);
-            c.max_joint_step[i] = rcal_test_uniform(&rng, 1e-9, 10.0);
+            c.max_correction[i] = rcal_test_uniform(&rng, 1e-9, 10.0);
+            c.joint_min[i] = rcal_test_uniform(&rng, -10.0, 0.0);
+            c.joint_max[i] = rcal_test_uniform(&rng, 0.0, 10.0);
         }
         const int8_t dims[3] = {3, 5, 6};
-        c.task_dims = dims[trial % 3];
+        c.task_dim = dims[trial % 3];
         put_chain(c.nominal_link, nominal);
         put_chain(c.calibrated_link, calibrated);
         c.max_link_translation_m = rcal_test_uniform(&rng, 1e-9, 10.0);

@@ -117,14 +117,17 @@ void test_publish_message_arrives_and_verifies_against_the_file(void**)
     assert_int_equal(rcal_params_verify(&k, cal.model_hash, 0, bytes.data(), bytes.size(), &out), RCAL_OK);
     assert_int_equal(out.sequence, 4242);
     assert_true(out.model_hash == cal.model_hash);
-    assert_int_equal(out.task_dims, 5);
+    assert_int_equal(out.task_dim, 5);
     assert_int_equal(out.utime, INT64_C(1797152400) * 1000000);  // 2026-12-13T09:00:00Z
     expect_chain(out.nominal, cal.nominal);
     expect_chain(out.calibrated, cal.calibrated);
     RCAL_ASSERT_NEAR(out.max_link_translation, 0.05, 0, 0);
     RCAL_ASSERT_NEAR(out.max_link_rotation, 5 * M_PI / 180, 1e-17, 0);
     for (uint32_t i = 0; i < 5; ++i) {
-        RCAL_ASSERT_NEAR(out.max_joint_step[i], 5 * M_PI / 180, 1e-17, 0);
+        RCAL_ASSERT_NEAR(out.max_correction[i], 5 * M_PI / 180, 1e-17, 0);
+        // The robot's joint limits, from the calibration file, bit for bit.
+        assert_true(out.joint_min[i] == cal.joint_min[i] && out.joint_max[i] == cal.joint_max[i]);
+        assert_true(out.joint_min[i] < out.joint_max[i]);
     }
     // LCM's own decoder reads the same message.
     const rcal::CalibrationMessage m = rcal::decode_calibration(bytes);

@@ -41,9 +41,11 @@ void rcal_test_message_fill(rcalmsg_calibration_t* const msg, const rcal_model_t
     msg->joint_count = (int8_t)nominal->joint_count;
     for (uint32_t i = 0U; i < nominal->joint_count; ++i) {
         msg->joint_type[i] = (int8_t)nominal->joint_type[i];
-        msg->max_joint_step[i] = 0.1;
+        msg->max_correction[i] = 0.1;
+        msg->joint_min[i] = -3.0;
+        msg->joint_max[i] = 2.5;
     }
-    msg->task_dims = 6;
+    msg->task_dim = 6;
     put_chain(msg->nominal_link, nominal);
     put_chain(msg->calibrated_link, calibrated);
     msg->max_link_translation_m = 0.05;

@@ -26,12 +26,12 @@ extern "C" {
 #endif
 
 /// The calibration_t protocol version this library decodes (the message's `version`).
-#define RCAL_PARAMS_VERSION 1
+#define RCAL_PARAMS_VERSION 2
 /// LCM fingerprint of rcalmsg.calibration_t: the first 8 bytes of every encoding,
 /// big-endian. Pinned here and checked against lcm-gen's getHash() by the tests.
-#define RCAL_PARAMS_FINGERPRINT UINT64_C(0x35b1ebb44b40aaba)
+#define RCAL_PARAMS_FINGERPRINT UINT64_C(0xd6057012c01f5154)
 /// Bytes of every encoded calibration_t (it has no variable-length fields).
-#define RCAL_PARAMS_SIZE 1886U
+#define RCAL_PARAMS_SIZE 2014U
 /// Joints the message has room for.
 #define RCAL_PARAMS_MESSAGE_JOINTS 8U
 /// Offset of auth_tag, the message's last RCAL_SHA256_SIZE bytes.
@@ -43,14 +43,19 @@ typedef struct {
     int64_t sequence;      ///< the message's sequence number (> the active one when verified)
     uint64_t model_hash;   ///< robot model hash (== this robot's when verified)
     int64_t utime;         ///< time of the fit [us since the Unix epoch, UTC]
-    uint32_t task_dims;    ///< task coordinates G the calibration was identified in: 3, 5 or 6
+    uint32_t task_dim;     ///< task coordinates G the calibration was identified in: 3, 5 or 6
     rcal_model_t nominal;  ///< nominal compiled chain; passes rcal_model_validate
     rcal_model_t calibrated; ///< calibrated compiled chain, same joints; passes rcal_model_validate
     rcal_real_t max_link_translation; ///< bound on |p_cal - p_nom| per link [m], > 0
     rcal_real_t max_link_rotation;    ///< bound on the angle of R_nom^T R_cal per link [rad], > 0
     /// Bound on |q_corrected - q_target| per joint [rad revolute, m prismatic], > 0 for
     /// the first joint_count entries, 0 for the rest.
-    rcal_real_t max_joint_step[RCAL_MAX_JOINTS];
+    rcal_real_t max_correction[RCAL_MAX_JOINTS];
+    /// The robot's joint limits [rad revolute, m prismatic], as the message carries
+    /// them (checked finite and joint_min < joint_max by rcal_calibration_validate at
+    /// install); 0 beyond joint_count.
+    rcal_real_t joint_min[RCAL_MAX_JOINTS];
+    rcal_real_t joint_max[RCAL_MAX_JOINTS];
 } rcal_params_t;
 
 /// Decodes and verifies one received calibration message of size bytes, for a
@@ -65,11 +70,11 @@ typedef struct {
 ///   RCAL_E_MSG_REPLAY   sequence <= active_sequence;
 ///   RCAL_E_MSG_ROBOT    model_hash differs from this robot's;
 ///   RCAL_E_ARG          joint_count outside 1..min(8, RCAL_MAX_JOINTS), a joint type
-///                       other than 0/1, task_dims not 3/5/6, or a nonzero byte where
+///                       other than 0/1, task_dim not 3/5/6, or a nonzero byte where
 ///                       the layout demands zeros (unused joints and links);
 ///   RCAL_E_NONFINITE, RCAL_E_RANGE
 ///                       a bound that is NaN/Inf or <= 0 (translation, rotation, then
-///                       each joint step);
+///                       each max_correction);
 ///   rcal_model_validate of the nominal, then of the calibrated chain
 ///                       (RCAL_E_NONFINITE for NaN/Inf, RCAL_E_RANGE for a rotation not
 ///                       orthonormal or a reflection).
@@ -88,9 +93,10 @@ rcal_status_t rcal_params_verify(const rcal_hmac_key_t* key, uint64_t model_hash
 /// bounds and the controller's limits (normally the ones given to rcal_slot_init):
 ///   nominal, calibrated, task_dim    from the message;
 ///   sequence, model_hash             the message's 64-bit numbers in two halves;
-///   max_correction[i]                min(params->max_joint_step[i], the limits'
+///   max_correction[i]                min(params->max_correction[i], the limits'
 ///                                    max_correction_revolute or _prismatic for joint
-///                                    i's type), 0 for i >= joint_count.
+///                                    i's type), 0 for i >= joint_count;
+///   joint_min, joint_max             from the message.
 /// Checks, in this order:
 ///   RCAL_E_STALE   params->sequence <= 0: not newer than the identity record a slot
 ///                  starts with (sequence 0), and not a valid 64-bit record sequence;

@@ -116,8 +116,8 @@ int run(const std::vector<std::string>& argv)
         bounds.max_link_rotation_rad = *v * angle;
     }
     if (const auto v = args.number("max-joint-step")) {
-        bounds.max_joint_step_rad = *v * angle;
-        bounds.max_joint_step_m = *v * length;
+        bounds.max_correction_rad = *v * angle;
+        bounds.max_correction_m = *v * length;
     }
     const CalibrationMessage msg = calibration_message(cal, sequence, bounds, cal_file);
     const std::vector<std::uint8_t> bytes = signed_calibration(msg, key);

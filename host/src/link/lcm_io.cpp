@@ -49,9 +49,11 @@ std::vector<std::uint8_t> encode_calibration(const CalibrationMessage& m)
     c.joint_count = to_int8(m.joint_count, "joint_count");
     for (size_t i = 0; i < 8; ++i) {
         c.joint_type[i] = to_int8(m.joint_type[i], "joint_type");
-        c.max_joint_step[i] = m.max_joint_step[i];
+        c.max_correction[i] = m.max_correction[i];
+        c.joint_min[i] = m.joint_min[i];
+        c.joint_max[i] = m.joint_max[i];
     }
-    c.task_dims = to_int8(m.task_dims, "task_dims");
+    c.task_dim = to_int8(m.task_dim, "task_dim");
     for (size_t i = 0; i < 9; ++i) {
         for (size_t k = 0; k < 12; ++k) {
             c.nominal_link[i][k] = m.nominal_link[i][k];
@@ -84,9 +86,11 @@ CalibrationMessage decode_calibration(const std::vector<std::uint8_t>& bytes)
     m.joint_count = c.joint_count;
     for (size_t i = 0; i < 8; ++i) {
         m.joint_type[i] = c.joint_type[i];
-        m.max_joint_step[i] = c.max_joint_step[i];
+        m.max_correction[i] = c.max_correction[i];
+        m.joint_min[i] = c.joint_min[i];
+        m.joint_max[i] = c.joint_max[i];
     }
-    m.task_dims = c.task_dims;
+    m.task_dim = c.task_dim;
     for (size_t i = 0; i < 9; ++i) {
         for (size_t k = 0; k < 12; ++k) {
             m.nominal_link[i][k] = c.nominal_link[i][k];

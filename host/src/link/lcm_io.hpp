@@ -31,12 +31,14 @@ struct CalibrationMessage {
     std::uint64_t model_hash = 0; ///< robot model hash (carried as int64 bits)
     int joint_count = 0;          ///< 1..8
     std::array<int, 8> joint_type{};
-    int task_dims = 0;            ///< G = 3, 5, 6
+    int task_dim = 0;             ///< G = 3, 5, 6
     std::array<std::array<double, 12>, 9> nominal_link{};    ///< R row-major [-], p [m]
     std::array<std::array<double, 12>, 9> calibrated_link{}; ///< same layout
     double max_link_translation_m = 0.0;
     double max_link_rotation_rad = 0.0;
-    std::array<double, 8> max_joint_step{}; ///< [rad revolute, m prismatic]
+    std::array<double, 8> max_correction{}; ///< [rad revolute, m prismatic]
+    std::array<double, 8> joint_min{};      ///< joint limits, same units
+    std::array<double, 8> joint_max{};
     std::array<std::uint8_t, 32> auth_tag{};
 };
 

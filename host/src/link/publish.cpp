@@ -87,8 +87,8 @@ bool parse_utc_time(const std::string& text, std::int64_t* const utime_us)
 CalibrationMessage calibration_message(const Calibration& cal, const std::int64_t sequence,
                                        const CorrectionBounds& bounds, const std::string& cal_file)
 {
-    const double all[] = {bounds.max_link_translation_m, bounds.max_link_rotation_rad, bounds.max_joint_step_rad,
-                          bounds.max_joint_step_m};
+    const double all[] = {bounds.max_link_translation_m, bounds.max_link_rotation_rad, bounds.max_correction_rad,
+                          bounds.max_correction_m};
     for (const double b : all) {
         if (!(b > 0.0) || !std::isfinite(b)) {
             throw InputError("correction bounds must be positive and finite");
@@ -117,10 +117,12 @@ CalibrationMessage calibration_message(const Calibration& cal, const std::int64_
     m.joint_count = static_cast<int>(cal.nominal.joint_count);
     for (uint32_t i = 0; i < cal.nominal.joint_count; ++i) {
         m.joint_type[i] = cal.nominal.joint_type[i];
-        m.max_joint_step[i] =
-            cal.nominal.joint_type[i] == RCAL_JOINT_PRISMATIC ? bounds.max_joint_step_m : bounds.max_joint_step_rad;
+        m.max_correction[i] =
+            cal.nominal.joint_type[i] == RCAL_JOINT_PRISMATIC ? bounds.max_correction_m : bounds.max_correction_rad;
+        m.joint_min[i] = cal.joint_min[i];
+        m.joint_max[i] = cal.joint_max[i];
     }
-    m.task_dims = cal.task_dim;
+    m.task_dim = cal.task_dim;
     put_chain(m.nominal_link, cal.nominal);
     put_chain(m.calibrated_link, cal.calibrated);
     m.max_link_translation_m = bounds.max_link_translation_m;

@@ -19,8 +19,8 @@ struct CorrectionBounds {
     static constexpr double kFiveDegrees = 5.0 * 3.14159265358979323846 / 180.0;
     double max_link_translation_m = 0.05;         ///< |p_cal - p_nom| per link
     double max_link_rotation_rad = kFiveDegrees;  ///< angle of R_nom^T R_cal per link
-    double max_joint_step_rad = kFiveDegrees;     ///< |q_c - q_d|, revolute joints
-    double max_joint_step_m = 0.05;               ///< |q_c - q_d|, prismatic joints
+    double max_correction_rad = kFiveDegrees;     ///< |q_c - q_d|, revolute joints
+    double max_correction_m = 0.05;               ///< |q_c - q_d|, prismatic joints
 };
 
 /// The largest difference between the calibrated and the nominal chain, per link:
