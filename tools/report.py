@@ -23,8 +23,8 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-SET_COLOURS = {"cal": "#1f77b4", "ctl": "#ff7f0e"}
-SET_NAMES = {"cal": "calibration", "ctl": "control"}
+SET_COLOURS = {"cal": "#1f77b4", "ctl": "#ff7f0e", "out": "#d62728"}
+SET_NAMES = {"cal": "calibration", "ctl": "control", "out": "removed outliers"}
 DPI = 110
 
 
@@ -178,6 +178,31 @@ def stats_rows(block):
     return "".join(cells)
 
 
+def outliers_section(o):
+    """The outlier rule and the removed poses (report.json "outliers")."""
+    if not o or o["mode"] == "off":
+        return ""
+    e = html.escape
+    if o["mode"] == "auto" and not o["tested"]:
+        return f"<h2>Outliers</h2><p>not tested: {e(o['skipped'] or '')}</p>"
+    if o["mode"] == "auto":
+        rule = (f"robust fit (IRLS, Huber then Cauchy), robust scale {o['scale']:.3g}; a pose whose standardised "
+                f"residual with its leverage exceeds {o['threshold']:.3g} (chi-square, 1 - {o['alpha']:g}) is "
+                f"removed, at most {o['max_share'] * 100:g}% of the {o['tested_poses']} calibration poses")
+    else:
+        rule = "the poses named by --outliers"
+
+    def number(v):
+        return "" if v is None else f"{v:.4g}"
+
+    rows = "".join(
+        f"<tr><td>{e(str(r['id']))}</td><td>{r['line']}</td><td>{r['residual_mm']:.3f}</td>"
+        f"<td>{number(r['standardised'])}</td></tr>" for r in o["removed"])
+    table = ("<table><tr><th>id</th><th>line</th><th>residual [mm]</th><th>standardised</th></tr>" + rows +
+             "</table>") if o["removed"] else "<p>none removed</p>"
+    return f"<h2>Outliers</h2><p>{e(rule)}.</p>{table}"
+
+
 def page(rep, figures):
     e = html.escape
     primary = rep["runs"][rep.get("primary", 0)]
@@ -189,6 +214,7 @@ def page(rep, figures):
         f"<tr><td>{e(p['name'])}</td><td>{e(p['kind'])}</td><td>{p['value']:.6g}</td>"
         f"<td>{p['std']:.3g}</td><td>{e(p['unit'])}</td></tr>" for p in rep["parameters"])
     warnings = "".join(f"<li>{e(w)}</li>" for w in rep.get("warnings", []))
+    outliers = outliers_section(rep.get("outliers"))
     imgs = "".join(f'<h2>{e(title)}</h2><img src="{name}" alt="{e(title)}">' for name, title in figures)
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>rcal report: {e(rep['robot'])}</title>
@@ -207,6 +233,7 @@ img {{ max-width: 100%; border: 1px solid #ddd; }} .warn {{ color: #a40; }}
 <th colspan=4>complete set</th></tr>
 <tr><th></th><th>model</th>{'<th>poses</th><th>average</th><th>s.dev.</th><th>max</th>' * 3}</tr>
 {''.join(rows)}</table>
+{outliers}
 {imgs}
 <h2>Parameters</h2>
 <table><tr><th>name</th><th>kind</th><th>value</th><th>std</th><th>unit</th></tr>{params}</table>

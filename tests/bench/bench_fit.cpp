@@ -12,9 +12,10 @@
 // error on them.
 //
 // Speed: the whole `rcal fit` process at 81 poses (fork/exec of build/bin/rcal, best
-// of several); the solve at 10 000 poses on one and two threads; 100 000 poses with
-// errors in variables, full space and reduced; memory (maximum RSS) against poses; the
-// time per stage, so the bottleneck is visible.
+// of several); the solve at 10 000 poses on one and two threads; the outlier test
+// against the plain fit at 10 000 poses (clean, and with 5% gross errors); 100 000
+// poses with errors in variables, full space and reduced; memory (maximum RSS) against
+// poses; the time per stage, so the bottleneck is visible.
 //   bench_fit            everything
 //   bench_fit --quick    the speed part only, without the 100 000-pose full space
 #include <fcntl.h>
@@ -391,6 +392,40 @@ void process_benchmarks(const std::string& dir, const bool quick)
                     "%.2f, Ipopt/MUMPS %.2f, analysis %.2f ms\n",
                     threads, threads == 1 ? " " : "s", 1e3 * best, iterations, 1e3 * st.model, 1e3 * st.assembly,
                     1e3 * st.solve, 1e3 * st.analysis);
+    }
+
+    std::printf("\n== speed: the outlier test at 10 000 poses (in process, whole identify(), best of 3; "
+                "target: --outliers auto <= 3x off) ==\n");
+    {
+        // The clean data, and the same with 5% of the poses 5-50 mm off.
+        rcal::Dataset dirty = data10k;
+        rcal::Rng pick(4242);
+        for (size_t k = 0; k < dirty.poses.size(); k += 20) {
+            const Eigen::Vector3d u = Eigen::Vector3d(pick.normal(), pick.normal(), pick.normal()).normalized();
+            dirty.poses[k].position += pick.uniform(5e-3, 50e-3) * u;
+        }
+        for (const rcal::Dataset* d : {&data10k, &dirty}) {
+            double seconds[2] = {1e9, 1e9};
+            size_t removed = 0;
+            int rounds = 0;
+            for (int rep = 0; rep < 3; ++rep) {
+                for (const rcal::OutlierMode mode : {rcal::OutlierMode::Off, rcal::OutlierMode::Auto}) {
+                    rcal::IdentifyOptions o;
+                    o.outliers.mode = mode;
+                    const Clock::time_point t = Clock::now();
+                    const rcal::Identification id = rcal::identify(robot, *d, o);
+                    double& best = seconds[mode == rcal::OutlierMode::Auto ? 1 : 0];
+                    best = std::min(best, since(t));
+                    if (mode == rcal::OutlierMode::Auto) {
+                        removed = id.outliers.removed.size();
+                        rounds = id.outliers.detection.rounds;
+                    }
+                }
+            }
+            std::printf("  %s: off %.1f ms, auto %.1f ms (%.2fx; %d IRLS rounds, %zu poses removed)\n",
+                        d == &data10k ? "clean data     " : "5% gross errors", 1e3 * seconds[0], 1e3 * seconds[1],
+                        seconds[1] / seconds[0], rounds, removed);
+        }
     }
 
     std::printf("\n== speed: errors in variables, full space against reduced (in process, dime data) ==\n");

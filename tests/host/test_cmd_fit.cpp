@@ -5,6 +5,7 @@
 // file; --report writes report.json and runs the renderer.
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <string>
@@ -284,6 +285,89 @@ void test_cmd_fit_report_writes_json_and_runs_the_renderer(void**)
     assert_int_equal(rcal::load_calibration(calib).parameters.size(), 25);
 }
 
+// Gross errors in the data (issue 16): named by id and line in the table, --json and
+// report.json, left out of the fit; too many exit 1 naming them and write nothing;
+// --outliers LIST and off.
+void test_cmd_fit_outliers_are_named_and_left_out(void**)
+{
+    seed5_data("o", 120);
+    const rcal::Robot robot = rcal::load_robot(kSeed5);
+    rcal::Dataset d = rcal::load_dataset(dir + "/o.csv", robot);
+    const std::vector<size_t> bad = {6, 40, 77};  // 2.5% of the poses, 8-30 mm off
+    for (size_t i = 0; i < bad.size(); ++i) {
+        d.poses[bad[i]].position += Eigen::Vector3d(0.008 + 0.011 * static_cast<double>(i), -0.004, 0.002);
+    }
+    rcal::save_dataset(dir + "/o.csv", d, robot);
+    const rcal::Dataset saved = rcal::load_dataset(dir + "/o.csv", robot);  // its line numbers
+    const std::string base = "fit " + std::string(kSeed5) + " " + dir + "/o.csv";
+    Run r = rcal(base + " --json --report " + dir + "/o-report");  // the real renderer
+    if (r.status != 0) {
+        fail_msg("fit: %s", r.err.c_str());
+    }
+    const nlohmann::json j = nlohmann::json::parse(r.out);
+    const nlohmann::json& o = j.at("outliers");
+    assert_string_equal(o.at("mode").get<std::string>().c_str(), "auto");
+    assert_true(o.at("tested").get<bool>());
+    assert_int_equal(o.at("tested_poses").get<int>(), 120);
+    assert_int_equal(o.at("removed").size(), 3);
+    std::vector<std::string> ids;
+    for (const auto& p : o["removed"]) {
+        ids.push_back(p.at("id").get<std::string>());
+        const size_t k = std::stoul(ids.back()) - 1;
+        assert_int_equal(p.at("line").get<int>(), saved.poses[k].line);
+        assert_true(p.at("residual_mm").get<double>() > 5.0);  // its error, not fitted away
+        assert_true(p.at("standardised").get<double>() > o.at("threshold").get<double>());
+    }
+    std::sort(ids.begin(), ids.end());
+    assert_true((ids == std::vector<std::string>{"41", "7", "78"}));
+    assert_int_equal(j["poses"]["calibration"].get<int>(), 117);
+    assert_true(j["after"]["calibration"]["position_mm"]["max"].get<double>() < 0.5);
+    const nlohmann::json rep = nlohmann::json::parse(rcal::read_file(dir + "/o-report/report.json"));
+    int out = 0;
+    for (const auto& p : rep.at("poses")) {
+        out += p.at("set").get<std::string>() == "out" ? 1 : 0;
+    }
+    assert_int_equal(out, 3);
+    assert_int_equal(rep.at("outliers").at("removed").size(), 3);
+    assert_true(contains(rcal::read_file(dir + "/o-report/index.html"), "<h2>Outliers</h2>"));
+    // The table names them.
+    r = rcal(base);
+    assert_int_equal(r.status, 0);
+    for (const char* part : {"117 calibration (3 more removed as outliers)", "removed 3 of 120 calibration poses",
+                             "standardised", "chi2_5(0.999)"}) {
+        if (!contains(r.out, part)) {
+            fail_msg("the text output has no '%s':\n%s", part, r.out.c_str());
+        }
+    }
+    // More than the share allowed: exit 1 naming them, no file, one JSON object.
+    const std::string calib = dir + "/o-fit.yaml";
+    r = rcal(base + " --outlier-share 0.02 -o " + calib + " --json");
+    assert_int_equal(r.status, 1);
+    assert_false(exists(calib));
+    const nlohmann::json f = nlohmann::json::parse(r.out);
+    assert_true(contains(f.at("error").get<std::string>(), "3 of the 120 calibration poses look like gross errors"));
+    assert_true(contains(f["error"].get<std::string>(), "41 (line "));
+    assert_int_equal(f.at("outliers").at("flagged").size(), 3);
+    // LIST removes what it names, off fits everything (and bends to the bad poses).
+    r = rcal(base + " --outliers 7,41,78 --json");
+    assert_int_equal(r.status, 0);
+    const nlohmann::json l = nlohmann::json::parse(r.out);
+    assert_string_equal(l["outliers"]["mode"].get<std::string>().c_str(), "list");
+    assert_int_equal(l["outliers"]["removed"].size(), 3);
+    RCAL_ASSERT_NEAR(l["after"]["calibration"]["position_mm"]["mean"].get<double>(),
+                     j["after"]["calibration"]["position_mm"]["mean"].get<double>(), 1e-9, 1e-6);
+    r = rcal(base + " --outliers off --json");
+    assert_int_equal(r.status, 0);
+    const nlohmann::json n = nlohmann::json::parse(r.out);
+    assert_int_equal(n["outliers"]["removed"].size(), 0);
+    assert_true(n["after"]["calibration"]["position_mm"]["mean"].get<double>() >
+                3.0 * j["after"]["calibration"]["position_mm"]["mean"].get<double>());
+    r = rcal(base + " --outliers 7,,8");
+    assert_int_equal(r.status, 2);
+    r = rcal(base + " --outlier-share 1.5");
+    assert_int_equal(r.status, 2);
+}
+
 }  // namespace
 
 int main()
@@ -295,6 +379,7 @@ int main()
         cmocka_unit_test(test_cmd_fit_bad_usage_exits_2),
         cmocka_unit_test(test_cmd_fit_meaningless_exits_1_and_writes_nothing),
         cmocka_unit_test(test_cmd_fit_report_writes_json_and_runs_the_renderer),
+        cmocka_unit_test(test_cmd_fit_outliers_are_named_and_left_out),
     };
     return cmocka_run_group_tests_name("cmd_fit", tests, setup, teardown);
 }

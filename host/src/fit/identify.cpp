@@ -5,8 +5,12 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <optional>
+
+#include <nlohmann/json.hpp>
 
 #include "model/chain.hpp"
+#include "util/cli.hpp"
 #include "util/errors.hpp"
 
 namespace rcal {
@@ -106,28 +110,30 @@ std::vector<int> parameter_indices(const ErrorModel& model, const std::vector<st
     return out;
 }
 
-Identification identify(const Robot& robot, const Dataset& data, const IdentifyOptions& options)
-{
-    if (options.solvers.empty()) {
-        throw UsageError("no solver given");
-    }
-    Identification id;
-    id.mode = options.mode;
-    id.eiv = options.eiv.value_or(options.mode == Mode::Matching);
-    id.split = make_split(data, options.control, options.seed);
+namespace {
 
+std::string pose_id(const Dataset& data, const size_t k)
+{
+    return data.poses[k].id.empty() ? std::to_string(k + 1) : data.poses[k].id;
+}
+
+// Everything before the solvers for the calibration set id.split.calibration: the
+// registration, the model, the parameters, the problem, the nominal statistics.
+void prepare(Identification& id, const Robot& robot, const Dataset& data, const IdentifyOptions& options)
+{
     Clock::time_point t = Clock::now();
     id.robot = register_robot_base(robot, data, id.split.calibration, options.register_threshold, &id.registration);
-    id.stages.registration = since(t);
+    id.stages.registration += since(t);
 
     t = Clock::now();
     id.model = build_error_model(id.robot, options.approach, ModelDetail::Parameters);
-    id.stages.model = since(t);
+    id.stages.model += since(t);
     if (id.model.params.empty()) {
         throw ComputeError("the " + std::string(approach_name(options.approach)) + " model of " + robot.name +
                            " has no parameter");
     }
 
+    id.initial.clear();
     if (options.params.empty()) {
         for (size_t k = 0; k < id.model.params.size(); ++k) {
             id.initial.push_back(static_cast<int>(k));
@@ -176,6 +182,170 @@ Identification identify(const Robot& robot, const Dataset& data, const IdentifyO
     id.before_errors = compute_pose_errors(before_chain, data);
     id.before = set_statistics(id.before_errors, id.split);
     id.stages.statistics += since(t);
+}
+
+// The calibration poses named by --outliers LIST, as data indices.
+std::vector<size_t> listed_poses(const Dataset& data, const Split& split, const std::vector<std::string>& ids)
+{
+    std::vector<size_t> out;
+    for (const std::string& want : ids) {
+        size_t found = data.poses.size();
+        for (size_t k = 0; k < data.poses.size() && found == data.poses.size(); ++k) {
+            if (pose_id(data, k) == want) {
+                found = k;
+            }
+        }
+        if (found == data.poses.size()) {
+            throw UsageError("--outliers: no pose has the id '" + want + "' in " + data.file);
+        }
+        if (!std::binary_search(split.calibration.begin(), split.calibration.end(), found)) {
+            throw UsageError("--outliers: pose " + want + " (" + data.file + ":" + std::to_string(data.poses[found].line) +
+                             ") is a control pose; only calibration poses are fitted, so only they can be removed");
+        }
+        if (std::find(out.begin(), out.end(), found) != out.end()) {
+            throw UsageError("--outliers: pose " + want + " listed twice");
+        }
+        out.push_back(found);
+    }
+    return out;
+}
+
+void remove_from_calibration(Split& split, const std::vector<RemovedPose>& removed)
+{
+    std::vector<size_t> kept;
+    for (const size_t k : split.calibration) {
+        if (std::none_of(removed.begin(), removed.end(), [k](const RemovedPose& r) { return r.pose == k; })) {
+            kept.push_back(k);
+        }
+    }
+    split.calibration = kept;
+}
+
+}  // namespace
+
+OutlierPolicy parse_outlier_policy(const std::string& text)
+{
+    OutlierPolicy p;
+    if (text == "auto") {
+        p.mode = OutlierMode::Auto;
+        return p;
+    }
+    if (text == "off") {
+        p.mode = OutlierMode::Off;
+        return p;
+    }
+    p.mode = OutlierMode::List;
+    p.ids = split_comma_list(text, "--outliers (auto, off, or a comma list of pose ids)");
+    return p;
+}
+
+const char* outlier_mode_name(const OutlierMode m)
+{
+    switch (m) {
+    case OutlierMode::Auto:
+        return "auto";
+    case OutlierMode::Off:
+        return "off";
+    case OutlierMode::List:
+        return "list";
+    }
+    return "?";
+}
+
+Identification identify(const Robot& robot, const Dataset& data, const IdentifyOptions& options)
+{
+    if (options.solvers.empty()) {
+        throw UsageError("no solver given");
+    }
+    Identification id;
+    id.mode = options.mode;
+    id.eiv = options.eiv.value_or(options.mode == Mode::Matching);
+    id.split = make_split(data, options.control, options.seed);
+    const OutlierPolicy& policy = options.outliers;
+    id.outliers.mode = policy.mode;
+    id.outliers.alpha = policy.test.alpha;
+    id.outliers.max_share = policy.max_share;
+    if (policy.mode == OutlierMode::List) {
+        for (const size_t k : listed_poses(data, id.split, policy.ids)) {
+            RemovedPose r;
+            r.pose = k;
+            r.id = pose_id(data, k);
+            r.line = data.poses[k].line;
+            r.standardised = r.leverage = r.weight = std::numeric_limits<double>::quiet_NaN();
+            id.outliers.removed.push_back(r);
+        }
+        remove_from_calibration(id.split, id.outliers.removed);
+    }
+    prepare(id, robot, data, options);
+    CalibrationProblem& p = id.problem;
+
+    // The outlier test on a least-squares fit of every calibration pose; a fit the
+    // test leaves as it is serves as the primary run when that is a plain Ipopt fit.
+    std::optional<FitResult> reuse;
+    if (policy.mode == OutlierMode::Auto) {
+        const Clock::time_point t0 = Clock::now();
+        FitOptions fo = options.fit;
+        fo.solver = Solver::Ipopt;
+        FitResult ls = fit(p, fo);
+        const double ls_seconds = since(t0);
+        if (!ls.meaningful()) {
+            id.outliers.skipped = "the least-squares fit of every calibration pose is not meaningful";
+        } else {
+            OutlierOptions to = policy.test;
+            to.threads = options.fit.threads;
+            id.outliers.detection = detect_outliers(p, ls.x, ls.z, to);
+            id.outliers.tested = true;
+            id.outliers.tested_poses = id.split.calibration;
+            for (const size_t j : id.outliers.detection.flagged) {
+                const size_t k = id.split.calibration[j];
+                const PoseVerdict& v = id.outliers.detection.poses[j];
+                id.outliers.removed.push_back({k, pose_id(data, k), data.poses[k].line, v.standardised, v.leverage,
+                                               v.weight});
+            }
+        }
+        id.outliers.seconds = since(t0);
+        const std::vector<RemovedPose>& removed = id.outliers.removed;
+        const double share = static_cast<double>(removed.size()) / static_cast<double>(id.split.calibration.size());
+        if (share > policy.max_share) {
+            std::string s;
+            nlohmann::ordered_json flagged = nlohmann::ordered_json::array();
+            for (size_t i = 0; i < removed.size(); ++i) {
+                flagged.push_back({{"id", removed[i].id},
+                                   {"line", removed[i].line},
+                                   {"standardised", removed[i].standardised}});
+                char buf[64];
+                std::snprintf(buf, sizeof(buf), " (t %.3g)", removed[i].standardised);
+                s += (i ? ", " : "") + removed[i].id + " (line " + std::to_string(removed[i].line) + ")" + buf;
+            }
+            char head[256];
+            std::snprintf(head, sizeof(head),
+                          "%zu of the %zu calibration poses look like gross errors, more than the %.3g%% the outlier "
+                          "test may remove (standardised residual above chi2_%d(%.6g) = %.3g, robust scale %.3g): ",
+                          removed.size(), id.split.calibration.size(), policy.max_share * 100.0, id.model.G,
+                          1.0 - policy.test.alpha, id.outliers.detection.threshold, id.outliers.detection.scale);
+            const nlohmann::ordered_json context = {
+                {"outliers",
+                 {{"mode", "auto"},
+                  {"tested_poses", id.split.calibration.size()},
+                  {"threshold", id.outliers.detection.threshold},
+                  {"scale", id.outliers.detection.scale},
+                  {"max_share", policy.max_share},
+                  {"flagged", flagged}}}};
+            throw ComputeError(std::string(head) + s +
+                                   ". Check the data (frame, units, joint order) and the sigmas, or remove poses "
+                                   "yourself (--outliers LIST) or fit them all (--outliers off)",
+                               context.dump());
+        }
+        if (!removed.empty()) {
+            remove_from_calibration(id.split, removed);
+            prepare(id, robot, data, options);
+        } else if (options.solvers[0] == Solver::Ipopt && !options.select) {
+            ls.seconds = ls_seconds;
+            reuse = std::move(ls);
+        }
+        // The stage is the test's own time; a fit the runs reuse counts there.
+        id.stages.outliers = id.outliers.seconds - (reuse ? ls_seconds : 0.0);
+    }
 
     std::vector<int> candidates;
     for (size_t k = 0; k < id.model.params.size(); ++k) {
@@ -188,7 +358,14 @@ Identification identify(const Robot& robot, const Dataset& data, const IdentifyO
         const Clock::time_point t0 = Clock::now();
         double evaluation = 0.0;
         double analysis = 0.0;
-        if (options.select) {
+        const bool reused = reuse && s == options.solvers[0];
+        if (reused) {
+            run.fit = std::move(*reuse);
+            reuse.reset();
+            run.selected = p.selected;
+            evaluation = run.fit.evaluation_seconds;
+            analysis = run.fit.analysis_seconds;
+        } else if (options.select) {
             SelectionResult sel = forward_select(p, candidates, fo, options.min_gain);
             run.fit = std::move(sel.fit);
             run.selected = sel.selected;
@@ -203,14 +380,14 @@ Identification identify(const Robot& robot, const Dataset& data, const IdentifyO
             evaluation = run.fit.evaluation_seconds;
             analysis = run.fit.analysis_seconds;
         }
-        run.seconds = since(t0);
+        run.seconds = reused ? run.fit.seconds : since(t0);
         id.stages.assembly += evaluation;
         id.stages.analysis += analysis;
         id.stages.solve += std::max(0.0, run.seconds - evaluation - analysis);
-        t = Clock::now();
+        const Clock::time_point ts = Clock::now();
         run.after_errors = compute_pose_errors(id.model.chain.compile(run.fit.delta), data);
         run.after = set_statistics(run.after_errors, id.split);
-        id.stages.statistics += since(t);
+        id.stages.statistics += since(ts);
         id.runs.push_back(std::move(run));
     }
     return id;

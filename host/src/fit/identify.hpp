@@ -1,8 +1,10 @@
 // What `rcal fit` does between reading its files and printing: split the poses,
 // register the measurement frame where needed, build the error model, choose the
 // parameters, run one or more estimators (with the forward selection if asked), and
-// measure every result on the calibration, control and complete sets. The command
-// and the benchmarks share it, so the figures they print come from the same code.
+// measure every result on the calibration, control and complete sets. Before the
+// solvers run, gross errors among the calibration poses are found and left out
+// (outliers.hpp), unless told otherwise. The command and the benchmarks share it, so
+// the figures they print come from the same code.
 #pragma once
 
 #include <cstdint>
@@ -15,6 +17,7 @@
 #include "data/split.hpp"
 #include "fit/calibration_problem.hpp"
 #include "fit/fit.hpp"
+#include "fit/outliers.hpp"
 #include "fit/statistics.hpp"
 #include "model/error_model.hpp"
 #include "model/robot.hpp"
@@ -29,6 +32,50 @@ enum class Mode : unsigned char {
 /// "measuring", "matching"; UsageError otherwise.
 Mode parse_mode(const std::string& text);
 const char* mode_name(Mode m);
+
+/// What to do about gross errors in the calibration poses (outliers.hpp).
+enum class OutlierMode : unsigned char {
+    Auto,  ///< test every calibration pose, remove the gross errors, refit without them
+    Off,   ///< fit every calibration pose
+    List   ///< remove the poses named (by id), no test
+};
+
+struct OutlierPolicy {
+    OutlierMode mode = OutlierMode::Auto;
+    std::vector<std::string> ids;  ///< OutlierMode::List: the pose ids to remove
+    /// Auto refuses (ComputeError) to remove more than this share of the calibration
+    /// poses: so many bad poses mean bad data or a wrong model, not a few bad rows.
+    double max_share = 0.10;
+    OutlierOptions test;
+};
+
+/// "auto", "off", or a comma list of pose ids; UsageError for an empty one.
+OutlierPolicy parse_outlier_policy(const std::string& text);
+const char* outlier_mode_name(OutlierMode m);
+
+/// A calibration pose left out of the fit.
+struct RemovedPose {
+    size_t pose = 0;             ///< index into the data
+    std::string id;              ///< its id (its 1-based row number without an id column)
+    int line = 0;                ///< its line in the data file
+    /// From the test (NaN for OutlierMode::List): standardised residual t_k, the
+    /// chi2_G(1 - alpha) threshold it exceeds, leverage, robust weight.
+    double standardised = 0.0;
+    double leverage = 0.0;
+    double weight = 0.0;
+};
+
+struct OutlierReport {
+    OutlierMode mode = OutlierMode::Off;
+    double alpha = 0.0;                ///< the policy's test.alpha
+    double max_share = 0.0;            ///< the policy's max_share
+    bool tested = false;               ///< the test ran (Auto, on a meaningful least-squares fit)
+    std::string skipped;               ///< why Auto did not test ("" if it did)
+    OutlierDetection detection;        ///< of the calibration poses before any removal
+    std::vector<size_t> tested_poses;  ///< the data indices detection.poses refers to
+    std::vector<RemovedPose> removed;  ///< largest t_k first (Auto), or as listed
+    double seconds = 0.0;              ///< the test's own wall time (least-squares fit included)
+};
 
 struct IdentifyOptions {
     Approach approach = Approach::ModInc;
@@ -46,6 +93,7 @@ struct IdentifyOptions {
     double bound_angle = 5.0 * 0.017453292519943295; ///< [rad]
     double register_threshold = kRegisterAboveMeanError;
     FitOptions fit;                                  ///< solver is set per run
+    OutlierPolicy outliers;
 };
 
 /// The statistics of one chain on the three sets.
@@ -76,13 +124,15 @@ struct StageTimes {
     double solve = 0.0;     ///< the solvers' own work (Ipopt/MUMPS, SPQR, Nelder-Mead, filter updates)
     double analysis = 0.0;  ///< covariance, rank and condition
     double statistics = 0.0;
+    double outliers = 0.0;  ///< the outlier test (its least-squares fit, the robust fit, the test)
 };
 
 struct Identification {
     Robot robot;                     ///< as fitted: the measurement frame registered where it was
     BaseRegistration registration;
     ErrorModel model;                ///< ModelDetail::Parameters of robot
-    Split split;
+    Split split;                     ///< the calibration set without the removed outliers
+    OutlierReport outliers;
     Mode mode = Mode::Measuring;
     bool eiv = false;
     std::vector<int> initial;        ///< the parameters asked for (model indices)
@@ -105,6 +155,10 @@ struct Identification {
 /// parameter name (listing the valid ones) or a split that does not fit the data;
 /// ComputeError when the calibration poses have fewer residual rows than the
 /// parameters, when a registration or the model fails, or when --select cannot start.
+/// Outliers (options.outliers): Auto fits every calibration pose by least squares with
+/// Ipopt, tests them (detect_outliers), removes the flagged ones and then runs the
+/// solvers on the rest; ComputeError naming them when more than max_share are flagged.
+/// List removes the poses named (UsageError for an id that is not a calibration pose).
 /// A run that does not converge or cannot resolve its parameters is returned as it is:
 /// see meaningless().
 Identification identify(const Robot& robot, const Dataset& data, const IdentifyOptions& options);

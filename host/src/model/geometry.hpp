@@ -7,6 +7,9 @@
 
 namespace rcal {
 
+constexpr double kRadPerDeg = 0.017453292519943295;  ///< radians in a degree
+constexpr double kDegPerRad = 57.295779513082320876798154814105;  ///< degrees in a radian
+
 enum class Axis : unsigned char { X = 0, Y = 1, Z = 2 };
 
 /// Elementary rotation about a coordinate axis [rad].

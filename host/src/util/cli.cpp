@@ -1,5 +1,6 @@
 #include "util/cli.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <sstream>
@@ -134,6 +135,22 @@ std::string format_help(const std::string& usage, const std::string& summary, co
     }
     out << "  --help                   this text\n";
     return out.str();
+}
+
+std::vector<std::string> split_comma_list(const std::string& text, const std::string& option)
+{
+    std::vector<std::string> out;
+    size_t at = 0;
+    while (at <= text.size()) {
+        const size_t end = std::min(text.find(',', at), text.size());
+        std::string item = text.substr(at, end - at);
+        if (item.empty()) {
+            throw UsageError(option + ": empty item in '" + text + "'");
+        }
+        out.push_back(std::move(item));
+        at = end + 1;
+    }
+    return out;
 }
 
 }  // namespace rcal

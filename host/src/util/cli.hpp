@@ -40,6 +40,10 @@ private:
     bool help_ = false;
 };
 
+/// The items of a comma list ("a,b,c"); UsageError "<option>: empty item in '<text>'"
+/// for an empty one (also for empty text).
+std::vector<std::string> split_comma_list(const std::string& text, const std::string& option);
+
 /// Formats a help text: usage line, summary, and the option table.
 std::string format_help(const std::string& usage, const std::string& summary, const std::vector<OptionSpec>& specs);
 

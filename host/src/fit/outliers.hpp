@@ -1,0 +1,99 @@
+// Gross errors in the calibration poses (issue 16): a tracker that re-locked on the
+// wrong reflector, a pose logged before the robot settled, a joint reading that
+// belongs to the neighbouring row. A least-squares fit bends to them; this finds them.
+//
+// The test works on the poses' reduced residuals (calibration_problem.hpp: with errors
+// in variables r^ = L^T r, whose covariance is the identity for a clean pose; without,
+// the plain weighted residuals), G rows per pose:
+//
+//  1. A robust M-estimator from the least-squares solution: iteratively reweighted
+//     least squares, each round one Gauss-Newton step of the same sparse weighted
+//     problem (WeightedProblem around the ReducedProblem Ipopt solves), pose weights
+//     from the pose's Mahalanobis distance d_k = |r^_k| / s: Huber (w = min(1, c / d))
+//     until the weights settle, then Cauchy (w = 1 / (1 + (d / c)^2)), which gives a
+//     gross error practically no weight. c = sqrt(chi2_G(0.95)). The scale s is robust:
+//     s^2 = median_k |r^_k|^2 / median(chi2_G), recomputed every round (1 when the
+//     sigmas are right).
+//  2. At the robust solution each pose's standardised residual with its leverage:
+//     t_k = r^_k^T (I - w_k H_kk)^-1 r^_k / s^2, H_kk = J^_k (sum_i w_i J^_i^T J^_i)^-1
+//     J^_k^T, which is chi-square with G degrees of freedom for a clean pose (a pose of
+//     high leverage pulls the fit towards itself, so its raw residual understates its
+//     error; (I - w H)^-1 undoes that). A pose with t_k above the 1 - alpha quantile of
+//     chi2_G is a gross error.
+//
+// The caller removes the flagged poses and refits them out by plain least squares
+// (identify.hpp); this file only decides.
+#pragma once
+
+#include <cstddef>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "fit/calibration_problem.hpp"
+#include "fit/least_squares.hpp"
+
+namespace rcal {
+
+/// The p-quantile of the chi-square distribution with dof >= 1 degrees of freedom,
+/// p in (0, 1), to 1e-12 relative (bisection on the series of the incomplete gamma).
+double chi2_quantile(int dof, double p);
+
+/// A LeastSquaresProblem whose block b is inner's block b times sqrt(weight[b]): the
+/// objective 0.5 sum_b w_b |r_b|^2 (+ inner's prior). It also keeps each block's
+/// unweighted |r_b|^2 of the last evaluation (norm2()), each block writing only its own.
+class WeightedProblem : public LeastSquaresProblem {
+public:
+    /// inner must outlive this object; every weight 1.
+    explicit WeightedProblem(const LeastSquaresProblem& inner);
+    const LeastSquaresSpec& spec() const override { return inner_.spec(); }
+    bool prepare(const double* x) const override { return inner_.prepare(x); }
+    bool evaluate_block(size_t b, const double* x, double* residuals, double* jacobian) const override;
+    /// block_count() entries, each >= 0.
+    void set_weights(const std::vector<double>& w);
+    const std::vector<double>& weights() const { return weight_; }
+    const std::vector<double>& norm2() const { return norm2_; }
+
+private:
+    const LeastSquaresProblem& inner_;
+    std::vector<double> weight_;
+    std::vector<double> sqrt_weight_;
+    mutable std::vector<double> norm2_;
+};
+
+struct OutlierOptions {
+    /// Probability that the test flags a clean pose (per pose): 1e-3, i.e. about one
+    /// false alarm per 1000 clean poses when the noise is Gaussian.
+    double alpha = 1e-3;
+    int max_rounds = 40;  ///< IRLS rounds of each loss
+    int threads = 0;      ///< of the assembly (0: every core)
+};
+
+/// The verdict on one calibration pose.
+struct PoseVerdict {
+    double weight = 1.0;        ///< its final Cauchy weight in the robust fit
+    double distance = 0.0;      ///< |r^_k| at the robust solution [sigmas]
+    double leverage = 0.0;      ///< trace(H_kk): the share of the fit it pulls towards itself
+    double standardised = 0.0;  ///< t_k (see the file comment), ~ chi2_G for a clean pose
+};
+
+struct OutlierDetection {
+    double scale = 1.0;          ///< s: the residuals' robust sigma [in units of the given sigmas]
+    double threshold = 0.0;      ///< chi2_G(1 - alpha): t_k above it is a gross error
+    int rounds = 0;              ///< IRLS rounds run (both losses)
+    bool converged = false;      ///< the weights settled within max_rounds
+    Eigen::VectorXd x;           ///< the robust solution (scaled selected values)
+    std::vector<PoseVerdict> poses;  ///< per problem pose
+    /// Problem pose indices with t_k > threshold, largest t_k first.
+    std::vector<size_t> flagged;
+};
+
+/// Runs the robust fit from the least-squares solution x0 (scaled selected values)
+/// with joint corrections z0 (pose-major, or empty) and tests every pose (see the file
+/// comment). problem must validate (ComputeError otherwise, or when the residuals
+/// cannot be evaluated). Cost: 2 (rounds + 1) evaluations of the problem (one without,
+/// one with Jacobians) and O(poses m^2).
+OutlierDetection detect_outliers(const CalibrationProblem& problem, const Eigen::VectorXd& x0,
+                                 const Eigen::VectorXd& z0, const OutlierOptions& options);
+
+}  // namespace rcal
