@@ -178,8 +178,8 @@ def stats_rows(block):
     return "".join(cells)
 
 
-def outliers_section(o):
-    """The outlier rule and the removed poses (report.json "outliers")."""
+def outliers_section(o, removed):
+    """The outlier rule ("outlier_test") and the removed poses ("outliers")."""
     if not o or o["mode"] == "off":
         return ""
     e = html.escape
@@ -196,10 +196,10 @@ def outliers_section(o):
         return "" if v is None else f"{v:.4g}"
 
     rows = "".join(
-        f"<tr><td>{e(str(r['id']))}</td><td>{r['line']}</td><td>{r['residual_mm']:.3f}</td>"
-        f"<td>{number(r['standardised'])}</td></tr>" for r in o["removed"])
+        f"<tr><td>{e(str(r['id']))}</td><td>{r['line']}</td><td>{r['position_mm']:.3f}</td>"
+        f"<td>{number(r['standardised'])}</td></tr>" for r in removed)
     table = ("<table><tr><th>id</th><th>line</th><th>residual [mm]</th><th>standardised</th></tr>" + rows +
-             "</table>") if o["removed"] else "<p>none removed</p>"
+             "</table>") if removed else "<p>none removed</p>"
     return f"<h2>Outliers</h2><p>{e(rule)}.</p>{table}"
 
 
@@ -214,7 +214,7 @@ def page(rep, figures):
         f"<tr><td>{e(p['name'])}</td><td>{e(p['kind'])}</td><td>{p['value']:.6g}</td>"
         f"<td>{p['std']:.3g}</td><td>{e(p['unit'])}</td></tr>" for p in rep["parameters"])
     warnings = "".join(f"<li>{e(w)}</li>" for w in rep.get("warnings", []))
-    outliers = outliers_section(rep.get("outliers"))
+    outliers = outliers_section(rep.get("outlier_test"), rep.get("outliers", []))
     imgs = "".join(f'<h2>{e(title)}</h2><img src="{name}" alt="{e(title)}">' for name, title in figures)
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>rcal report: {e(rep['robot'])}</title>

@@ -305,17 +305,17 @@ void test_cmd_fit_outliers_are_named_and_left_out(void**)
         fail_msg("fit: %s", r.err.c_str());
     }
     const nlohmann::json j = nlohmann::json::parse(r.out);
-    const nlohmann::json& o = j.at("outliers");
+    const nlohmann::json& o = j.at("outlier_test");
     assert_string_equal(o.at("mode").get<std::string>().c_str(), "auto");
     assert_true(o.at("tested").get<bool>());
     assert_int_equal(o.at("tested_poses").get<int>(), 120);
-    assert_int_equal(o.at("removed").size(), 3);
+    assert_int_equal(j.at("outliers").size(), 3);
     std::vector<std::string> ids;
-    for (const auto& p : o["removed"]) {
+    for (const auto& p : j["outliers"]) {
         ids.push_back(p.at("id").get<std::string>());
         const size_t k = std::stoul(ids.back()) - 1;
         assert_int_equal(p.at("line").get<int>(), saved.poses[k].line);
-        assert_true(p.at("residual_mm").get<double>() > 5.0);  // its error, not fitted away
+        assert_true(p.at("position_mm").get<double>() > 5.0);  // its error, not fitted away
         assert_true(p.at("standardised").get<double>() > o.at("threshold").get<double>());
     }
     std::sort(ids.begin(), ids.end());
@@ -328,7 +328,8 @@ void test_cmd_fit_outliers_are_named_and_left_out(void**)
         out += p.at("set").get<std::string>() == "out" ? 1 : 0;
     }
     assert_int_equal(out, 3);
-    assert_int_equal(rep.at("outliers").at("removed").size(), 3);
+    assert_int_equal(rep.at("outliers").size(), 3);
+    assert_true(rep.at("outlier_test").at("tested").get<bool>());
     assert_true(contains(rcal::read_file(dir + "/o-report/index.html"), "<h2>Outliers</h2>"));
     // The table names them.
     r = rcal(base);
@@ -347,19 +348,20 @@ void test_cmd_fit_outliers_are_named_and_left_out(void**)
     const nlohmann::json f = nlohmann::json::parse(r.out);
     assert_true(contains(f.at("error").get<std::string>(), "3 of the 120 calibration poses look like gross errors"));
     assert_true(contains(f["error"].get<std::string>(), "41 (line "));
-    assert_int_equal(f.at("outliers").at("flagged").size(), 3);
+    assert_int_equal(f.at("outliers").size(), 3);
+    assert_true(f.at("outlier_test").at("threshold").get<double>() > 20.0);
     // LIST removes what it names, off fits everything (and bends to the bad poses).
     r = rcal(base + " --outliers 7,41,78 --json");
     assert_int_equal(r.status, 0);
     const nlohmann::json l = nlohmann::json::parse(r.out);
-    assert_string_equal(l["outliers"]["mode"].get<std::string>().c_str(), "list");
-    assert_int_equal(l["outliers"]["removed"].size(), 3);
+    assert_string_equal(l["outlier_test"]["mode"].get<std::string>().c_str(), "list");
+    assert_int_equal(l["outliers"].size(), 3);
     RCAL_ASSERT_NEAR(l["after"]["calibration"]["position_mm"]["mean"].get<double>(),
                      j["after"]["calibration"]["position_mm"]["mean"].get<double>(), 1e-9, 1e-6);
     r = rcal(base + " --outliers off --json");
     assert_int_equal(r.status, 0);
     const nlohmann::json n = nlohmann::json::parse(r.out);
-    assert_int_equal(n["outliers"]["removed"].size(), 0);
+    assert_true(n["outliers"].is_array() && n["outliers"].empty());
     assert_true(n["after"]["calibration"]["position_mm"]["mean"].get<double>() >
                 3.0 * j["after"]["calibration"]["position_mm"]["mean"].get<double>());
     r = rcal(base + " --outliers 7,,8");

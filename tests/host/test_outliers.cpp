@@ -183,7 +183,7 @@ void test_outliers_more_than_the_share_are_refused_by_name(void**)
                 fail_msg("pose %s not named in: %s", id.c_str(), what.c_str());
             }
         }
-        assert_true(e.context().find("\"flagged\"") != std::string::npos);
+        assert_true(e.context().find("\"outlier_test\"") != std::string::npos);
     }
     // A larger share allowed: removed, and the fit is good again.
     o.outliers.max_share = 0.2;

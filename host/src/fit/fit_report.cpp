@@ -117,19 +117,25 @@ Json stages_json(const StageTimes& s, const double load, const double output)
             {"statistics", s.statistics}, {"outliers", s.outliers}, {"output", output}};
 }
 
-// The removed outliers, the test's rule and its figures (INTERFACE §4 "outliers").
+// The removed outliers (INTERFACE §4 "outliers"): id, line, residual.
 Json outliers_json(const Identification& id)
 {
-    const OutlierReport& o = id.outliers;
     Json removed = Json::array();
-    for (const RemovedPose& r : o.removed) {
+    for (const RemovedPose& r : id.outliers.removed) {
         removed.push_back({{"id", r.id},
                            {"line", r.line},
-                           {"residual_mm", id.runs[0].after_errors.position[r.pose] * 1e3},
+                           {"position_mm", id.runs[0].after_errors.position[r.pose] * 1e3},
                            {"standardised", number(r.standardised)},
                            {"leverage", number(r.leverage)},
                            {"weight", number(r.weight)}});
     }
+    return removed;
+}
+
+// The test's rule and figures (INTERFACE §4 "outlier_test").
+Json outlier_test_json(const Identification& id)
+{
+    const OutlierReport& o = id.outliers;
     const bool automatic = o.mode == OutlierMode::Auto;
     return {{"mode", outlier_mode_name(o.mode)},
             {"tested", o.tested},
@@ -140,8 +146,7 @@ Json outliers_json(const Identification& id)
             {"scale", o.tested ? number(o.detection.scale) : Json(nullptr)},
             {"rounds", o.detection.rounds},
             {"max_share", automatic ? Json(o.max_share) : Json(nullptr)},
-            {"seconds", o.seconds},
-            {"removed", removed}};
+            {"seconds", o.seconds}};
 }
 
 std::string format_outliers(const Identification& id)
@@ -388,6 +393,7 @@ Json report_json(const Identification& id, const Dataset& data, const Robot& rob
             {"poses", poses},
             {"parameters", parameters_json(id, robot, 0, truth)},
             {"outliers", outliers_json(id)},
+            {"outlier_test", outlier_test_json(id)},
             {"warnings", warnings}};
 }
 
@@ -440,6 +446,7 @@ Json fit_json(const Identification& id, const Robot& robot, const std::vector<st
         {"poses", {{"calibration", id.split.calibration.size()}, {"control", id.split.control.size()}}},
         {"warnings", warnings},
         {"outliers", outliers_json(id)},
+        {"outlier_test", outlier_test_json(id)},
         {"stages", stages_json(id.stages, times.load, times.output)},
         {"runs", runs}};
     return j;
@@ -469,6 +476,7 @@ Json failure_json(const IdentifyOptions& options, const Robot& robot, const Iden
     j["poses"] = {{"calibration", id.split.calibration.size()}, {"control", id.split.control.size()}};
     j["before"] = sets_json(id.before);
     j["outliers"] = outliers_json(id);
+    j["outlier_test"] = outlier_test_json(id);
     return j;
 }
 

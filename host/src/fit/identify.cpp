@@ -308,10 +308,14 @@ Identification identify(const Robot& robot, const Dataset& data, const IdentifyO
         const double share = static_cast<double>(removed.size()) / static_cast<double>(id.split.calibration.size());
         if (share > policy.max_share) {
             std::string s;
+            // Their position errors under the robust fit, which gave them no weight.
+            const PoseErrors robust =
+                compute_pose_errors(id.model.chain.compile(p.delta(id.outliers.detection.x)), data);
             nlohmann::ordered_json flagged = nlohmann::ordered_json::array();
             for (size_t i = 0; i < removed.size(); ++i) {
                 flagged.push_back({{"id", removed[i].id},
                                    {"line", removed[i].line},
+                                   {"position_mm", robust.position[removed[i].pose] * 1e3},
                                    {"standardised", removed[i].standardised}});
                 char buf[64];
                 std::snprintf(buf, sizeof(buf), " (t %.3g)", removed[i].standardised);
@@ -323,14 +327,15 @@ Identification identify(const Robot& robot, const Dataset& data, const IdentifyO
                           "test may remove (standardised residual above chi2_%d(%.6g) = %.3g, robust scale %.3g): ",
                           removed.size(), id.split.calibration.size(), policy.max_share * 100.0, id.model.G,
                           1.0 - policy.test.alpha, id.outliers.detection.threshold, id.outliers.detection.scale);
-            const nlohmann::ordered_json context = {
-                {"outliers",
-                 {{"mode", "auto"},
-                  {"tested_poses", id.split.calibration.size()},
-                  {"threshold", id.outliers.detection.threshold},
-                  {"scale", id.outliers.detection.scale},
-                  {"max_share", policy.max_share},
-                  {"flagged", flagged}}}};
+            const nlohmann::ordered_json context = {{"outliers", flagged},
+                                                    {"outlier_test",
+                                                     {{"mode", "auto"},
+                                                      {"tested", true},
+                                                      {"tested_poses", id.split.calibration.size()},
+                                                      {"alpha", policy.test.alpha},
+                                                      {"threshold", id.outliers.detection.threshold},
+                                                      {"scale", id.outliers.detection.scale},
+                                                      {"max_share", policy.max_share}}}};
             throw ComputeError(std::string(head) + s +
                                    ". Check the data (frame, units, joint order) and the sigmas, or remove poses "
                                    "yourself (--outliers LIST) or fit them all (--outliers off)",
