@@ -1,29 +1,38 @@
-/* Joint correction: damped Newton steps on F_cal(q) = F_nom(q_d) in G task
- * coordinates, with a fixed-size (<= 6 x 6) LDL^T solve per step. The loops run
- * over the actual sizes (G, n), never over RCAL_MAX_JOINTS, because this sits in the
- * servo loop next to FK, which costs about as much as the whole solve. */
+/* Joint correction: a fixed number of task-priority damped least-squares steps on
+ * F_cal(q) = F_nom(q_d), position first and the tool's rotation in what is left of the
+ * joint space, with damping that is a smooth function of each task's conditioning and a
+ * smooth saturation of every joint's correction into its bound and the joint limits.
+ * Each step is a continuous function of the iterate, so q_c is a continuous function
+ * of q_d (see rcal_correct_joints). Loops run over the actual sizes (G, n). */
 #include "rcal/rcal_correction.h"
 
 #include <string.h>
 
 #include "rcal_internal.h"
 
-/* The normal matrix is min(G, n) x min(G, n) and G <= 6. */
-#define DIM_MAX 6
-
-/* Damping and singularity defaults [rad, m/rad] (see rcal_correction_config_t). */
-#define DEFAULT_MAX_STEP RCAL_REAL_C(0.5)
-#define DEFAULT_SINGULAR RCAL_REAL_C(0.002)
+/* Damping defaults [m/rad] and the saturation margin (see rcal_correction_config_t). */
+#define DEFAULT_DAMPING_THRESHOLD RCAL_REAL_C(0.12)
+#define DEFAULT_MAX_DAMPING RCAL_REAL_C(0.06)
+#define DEFAULT_ROTATION_DAMPING_THRESHOLD RCAL_REAL_C(0.1)
+#define DEFAULT_ROTATION_MAX_DAMPING RCAL_REAL_C(0.06)
+#define DEFAULT_SATURATION_MARGIN RCAL_REAL_C(0.2)
+#define DEFAULT_MAX_STEP RCAL_REAL_C(0.05)
+#define DEFAULT_TASK_DAMPING_THRESHOLD RCAL_REAL_C(0.02)
+#define DEFAULT_TASK_MAX_DAMPING RCAL_REAL_C(0.03)
 
 #if RCAL_SINGLE_PRECISION
 #define DEFAULT_TOLERANCE RCAL_REAL_C(5e-6)
 #define DEFAULT_STEP_TOLERANCE RCAL_REAL_C(1e-5)
-#define DEFAULT_CHORD_STEPS true
+#define UNDER_ACTUATED_DAMPING RCAL_REAL_C(1.0)
 #else
+#define UNDER_ACTUATED_DAMPING RCAL_REAL_C(0.01)
 #define DEFAULT_TOLERANCE RCAL_REAL_C(1e-10)
 #define DEFAULT_STEP_TOLERANCE RCAL_REAL_C(1e-9)
-#define DEFAULT_CHORD_STEPS false
 #endif
+
+/* The never-worse safeguard blends the last iterate towards q_d when its weighted
+ * residual is above BLEND_START times q_d's (squared norms), fully back at 1. */
+#define BLEND_START RCAL_REAL_C(0.81)
 
 void rcal_correction_config_init(rcal_correction_config_t* const config)
 {
@@ -33,9 +42,14 @@ void rcal_correction_config_init(rcal_correction_config_t* const config)
     config->rotation_tolerance = DEFAULT_TOLERANCE;
     config->step_tolerance = DEFAULT_STEP_TOLERANCE;
     config->rotation_weight = RCAL_REAL_C(1.0);
-    config->singular_threshold = DEFAULT_SINGULAR;
+    config->damping_threshold = DEFAULT_DAMPING_THRESHOLD;
+    config->max_damping = DEFAULT_MAX_DAMPING;
+    config->rotation_damping_threshold = DEFAULT_ROTATION_DAMPING_THRESHOLD;
+    config->rotation_max_damping = DEFAULT_ROTATION_MAX_DAMPING;
+    config->saturation_margin = DEFAULT_SATURATION_MARGIN;
     config->max_step = DEFAULT_MAX_STEP;
-    config->chord_steps = DEFAULT_CHORD_STEPS;
+    config->task_damping_threshold = DEFAULT_TASK_DAMPING_THRESHOLD;
+    config->task_max_damping = DEFAULT_TASK_MAX_DAMPING;
 }
 
 static int nonnegative_finite(const rcal_real_t x)
@@ -49,8 +63,12 @@ rcal_status_t rcal_correction_config_validate(const rcal_correction_config_t* co
     if ((config->max_iterations < 1U) || (config->max_iterations > (uint32_t)RCAL_CORRECTION_MAX_ITERATIONS) ||
         !nonnegative_finite(config->position_tolerance) || !nonnegative_finite(config->rotation_tolerance) ||
         !nonnegative_finite(config->step_tolerance) || !real_is_finite(config->rotation_weight) ||
-        !(config->rotation_weight > RCAL_REAL_C(0.0)) || !nonnegative_finite(config->singular_threshold) ||
-        !real_is_finite(config->max_step) || !(config->max_step > RCAL_REAL_C(0.0))) {
+        !(config->rotation_weight > RCAL_REAL_C(0.0)) || !nonnegative_finite(config->damping_threshold) ||
+        !nonnegative_finite(config->max_damping) || !nonnegative_finite(config->rotation_damping_threshold) ||
+        !nonnegative_finite(config->rotation_max_damping) || !nonnegative_finite(config->task_damping_threshold) ||
+        !nonnegative_finite(config->task_max_damping) || !nonnegative_finite(config->saturation_margin) ||
+        !(config->saturation_margin <= RCAL_REAL_C(0.5)) || !real_is_finite(config->max_step) ||
+        !(config->max_step > RCAL_REAL_C(0.0))) {
         return RCAL_E_ARG;
     }
     return RCAL_OK;
@@ -65,32 +83,47 @@ void rcal_correction_data_init(rcal_correction_data_t* const data, const rcal_mo
     rcal_transform_identity(&data->world_T_target);
 }
 
-/* The residual of the current pose in task coordinates: et[0..G) (rotation rows
- * weighted), and the squared position and rotation errors for the convergence test.
- * The rotation part is sin(angle) * axis rather than the exact rotation vector of
- * rcal_pose_diff: it vanishes exactly where the rotations agree and has the same first
- * derivative there, so Newton converges the same, without atan2 and sqrt in the loop.
- * G = 6: v = vee of the skew part of R_t R_c^T = 1/2 sum_k c_k x t_k (columns of the
- * current and target rotations). G = 5: v = z_c x z_t, whose components about the
+/* How many rotation rows follow the three position rows: the secondary task. G = 6
+ * and G = 3 on n >= 6 (the tool's rotation taken as nominal): the whole rotation, 3;
+ * G = 5: the tool axis, 2; G = 3 on fewer joints: none (the tool point alone). */
+static uint32_t rotation_rows(const uint32_t g, const uint32_t n)
+{
+    if (g == 5U) {
+        return 2U;
+    }
+    return ((g == 6U) || (n >= 6U)) ? 3U : 0U;
+}
+
+/* The residual of the current pose in task coordinates: et[0..3) the tool point,
+ * et[3..3+r) the weighted rotation rows, and the squared position error and the squared
+ * sine of the rotation angle. The rotation part is sin(angle) * axis rather than the
+ * exact rotation vector of rcal_pose_diff: it vanishes exactly where the rotations
+ * agree and has the same first derivative there, without atan2 and sqrt in the loop.
+ * r = 3: v = vee of the skew part of R_t R_c^T = 1/2 sum_k c_k x t_k (columns of the
+ * current and target rotations). r = 2: v = z_c x z_t, whose components about the
  * current x and y axes are -y_c . z_t and x_c . z_t. */
 typedef struct {
-    rcal_real_t et[DIM_MAX]; /* 0 from g on */
+    rcal_real_t et[6]; /* 0 from 3 + r on */
     rcal_real_t position2;
     rcal_real_t rotation2;
 } residual_t;
 
 static void residual(const rcal_transform_t* const target, const rcal_transform_t* const current,
-                     const uint32_t g, const rcal_real_t weight, residual_t* const r)
+                     const uint32_t r, const rcal_real_t weight, residual_t* const res)
 {
     const rcal_real_t* const T = target->R;
     const rcal_real_t* const C = current->R;
     const rcal_real_t e[3] = {target->p[0] - current->p[0], target->p[1] - current->p[1],
                               target->p[2] - current->p[2]};
-    r->et[0] = e[0];
-    r->et[1] = e[1];
-    r->et[2] = e[2];
-    r->position2 = vec3_dot(e, e);
-    if (g == 6U) {
+    res->et[0] = e[0];
+    res->et[1] = e[1];
+    res->et[2] = e[2];
+    res->et[3] = RCAL_REAL_C(0.0);
+    res->et[4] = RCAL_REAL_C(0.0);
+    res->et[5] = RCAL_REAL_C(0.0);
+    res->position2 = vec3_dot(e, e);
+    res->rotation2 = RCAL_REAL_C(0.0);
+    if (r == 3U) {
         rcal_real_t v[3] = {RCAL_REAL_C(0.0), RCAL_REAL_C(0.0), RCAL_REAL_C(0.0)};
         for (int k = 0; k < 3; ++k) {
             const rcal_real_t c[3] = {C[k], C[3 + k], C[6 + k]};
@@ -102,386 +135,439 @@ static void residual(const rcal_transform_t* const target, const rcal_transform_
             v[2] += w[2];
         }
         const rcal_real_t h = RCAL_REAL_C(0.5) * weight;
-        r->et[3] = h * v[0];
-        r->et[4] = h * v[1];
-        r->et[5] = h * v[2];
-        r->rotation2 = RCAL_REAL_C(0.25) * vec3_dot(v, v);
-    } else if (g == 5U) {
+        res->et[3] = h * v[0];
+        res->et[4] = h * v[1];
+        res->et[5] = h * v[2];
+        res->rotation2 = RCAL_REAL_C(0.25) * vec3_dot(v, v);
+    } else if (r == 2U) {
         const rcal_real_t zt[3] = {T[2], T[5], T[8]};
         const rcal_real_t xc[3] = {C[0], C[3], C[6]};
         const rcal_real_t yc[3] = {C[1], C[4], C[7]};
         const rcal_real_t ex = -vec3_dot(yc, zt);
         const rcal_real_t ey = vec3_dot(xc, zt);
-        r->et[3] = weight * ex;
-        r->et[4] = weight * ey;
-        r->rotation2 = ex * ex + ey * ey;
+        res->et[3] = weight * ex;
+        res->et[4] = weight * ey;
+        res->rotation2 = ex * ex + ey * ey;
     } else {
-        r->et[3] = RCAL_REAL_C(0.0);
-        r->et[4] = RCAL_REAL_C(0.0);
-        r->rotation2 = RCAL_REAL_C(0.0);
-    }
-    if (g < 6U) {
-        r->et[5] = RCAL_REAL_C(0.0);
+        /* the tool point alone */
     }
 }
 
-/* The two 6 x 6 kernels of a step. Every shape goes through them (see dls_factor), so
- * there is one copy of each, unrolled completely by gcc: about 2 KiB of Thumb-2.
- * restrict: their outputs are workspace scratch that never overlaps the inputs, and
- * saying so keeps the compiler from reloading inputs after every store. */
-
-/* Lower triangle of A = R R^T for the six rows R[r][0..6). */
-static void gram6(const rcal_real_t* const* const rows, rcal_real_t* const restrict A)
+/* The rotation angle left between target and current [rad]: the whole rotation
+ * (r = 3) or the tool axes (r = 2); 0 without rotation rows. */
+static rcal_real_t rotation_angle(const rcal_transform_t* const target, const rcal_transform_t* const current,
+                                  const uint32_t r, const rcal_real_t sin2)
 {
-    RCAL_UNROLL
-    for (uint32_t r = 0U; r < DIM_MAX; ++r) {
-        RCAL_UNROLL
-        for (uint32_t c = 0U; c <= r; ++c) {
-            rcal_real_t s = rows[r][0] * rows[c][0];
-            RCAL_UNROLL
-            for (uint32_t j = 1U; j < DIM_MAX; ++j) {
-                s += rows[r][j] * rows[c][j];
-            }
-            A[DIM_MAX * r + c] = s;
+    const rcal_real_t* const T = target->R;
+    const rcal_real_t* const C = current->R;
+    if (r == 3U) {
+        rcal_real_t trace = RCAL_REAL_C(0.0);
+        for (int k = 0; k < 9; ++k) {
+            trace += T[k] * C[k];
+        }
+        return RCAL_ATAN2(RCAL_SQRT(sin2), RCAL_REAL_C(0.5) * (trace - RCAL_REAL_C(1.0)));
+    }
+    if (r == 2U) {
+        return RCAL_ATAN2(RCAL_SQRT(sin2), T[2] * C[2] + T[5] * C[5] + T[8] * C[8]);
+    }
+    return RCAL_REAL_C(0.0);
+}
+
+/* |et|^2, the weighted residual norm the safeguard compares [m^2]. */
+static rcal_real_t norm2(const residual_t* const res)
+{
+    rcal_real_t s = RCAL_REAL_C(0.0);
+    for (uint32_t i = 0U; i < 6U; ++i) {
+        s += res->et[i] * res->et[i];
+    }
+    return s;
+}
+
+/* --- 3 x 3 (and smaller) LDL^T, the two blocks of a step ----------------------------
+ * A k x k symmetric matrix (k <= 3) is held in a 3 x 3 array, lower triangle used;
+ * the factor is L (unit lower, strict lower triangle in L) and the inverse pivots. */
+typedef struct {
+    rcal_real_t L[9];
+    rcal_real_t dinv[3];
+    uint32_t k;
+    int ok;
+} factor3_t;
+
+/* Factorises A + shift I; ok = 0 when a pivot is not positive (or NaN). */
+static void ldlt3(const rcal_real_t* const A, const uint32_t k, const rcal_real_t shift, factor3_t* const f)
+{
+    f->k = k;
+    f->ok = 1;
+    for (uint32_t i = 0U; i < 3U; ++i) {
+        f->dinv[i] = RCAL_REAL_C(0.0);
+        for (uint32_t j = 0U; j < 3U; ++j) {
+            f->L[3U * i + j] = RCAL_REAL_C(0.0);
         }
     }
-}
-
-/* out[0..6) = R^T x for the six rows R[r][0..6). */
-static void transposed_times6(const rcal_real_t* const* const rows, const rcal_real_t* const restrict x,
-                              rcal_real_t* const restrict out)
-{
-    RCAL_UNROLL
-    for (uint32_t j = 0U; j < DIM_MAX; ++j) {
-        rcal_real_t s = rows[0][j] * x[0];
-        RCAL_UNROLL
-        for (uint32_t r = 1U; r < DIM_MAX; ++r) {
-            s += rows[r][j] * x[r];
-        }
-        out[j] = s;
-    }
-}
-
-/* L D L^T = A + lambda2 I (L unit lower triangular) for the 6 x 6 matrix whose lower
- * triangle (with the diagonal) is in M (row stride DIM_MAX); smaller systems arrive
- * padded with identity rows (see dls_factor). The factor goes where A is not: L_ij
- * (i > j) into M[j][i], the strict upper triangle, and 1 / D_i into dinv[i]; so A
- * survives for a second, damped factorisation, in one array. LDL^T rather than
- * Cholesky: the same flops without the six square roots (14 cycles each on a
- * Cortex-M4F, as a division). Returns 0 when a pivot is not positive (or NaN). */
-static int ldlt6(rcal_real_t* const restrict M, const rcal_real_t lambda2, rcal_real_t* const restrict dinv)
-{
-    RCAL_UNROLL
-    for (uint32_t i = 0U; i < DIM_MAX; ++i) {
-        rcal_real_t w[DIM_MAX]; /* row i of L D */
-        rcal_real_t d = M[DIM_MAX * i + i] + lambda2;
-        RCAL_UNROLL
+    rcal_real_t d[3] = {RCAL_REAL_C(0.0), RCAL_REAL_C(0.0), RCAL_REAL_C(0.0)};
+    for (uint32_t i = 0U; (i < k) && (i < 3U); ++i) {
         for (uint32_t j = 0U; j < i; ++j) {
-            rcal_real_t s = M[DIM_MAX * i + j];
-            RCAL_UNROLL
-            for (uint32_t k = 0U; k < j; ++k) {
-                s -= w[k] * M[DIM_MAX * k + j];
+            rcal_real_t s = A[3U * i + j];
+            for (uint32_t m = 0U; m < j; ++m) {
+                s -= f->L[3U * i + m] * f->L[3U * j + m] * d[m];
             }
-            w[j] = s;
-            const rcal_real_t l = s * dinv[j];
-            M[DIM_MAX * j + i] = l;
-            d -= s * l;
+            f->L[3U * i + j] = s * f->dinv[j];
         }
-        if (!(d > RCAL_REAL_C(0.0))) {
-            return 0;
+        rcal_real_t di = A[3U * i + i] + shift;
+        for (uint32_t m = 0U; m < i; ++m) {
+            di -= f->L[3U * i + m] * f->L[3U * i + m] * d[m];
         }
-        dinv[i] = RCAL_REAL_C(1.0) / d;
+        if (!(di > RCAL_REAL_C(0.0))) {
+            f->ok = 0;
+            return;
+        }
+        d[i] = di;
+        f->dinv[i] = RCAL_REAL_C(1.0) / di;
     }
-    return 1;
 }
 
-/* trace(A^-1) = sum of 1 / eigenvalue, for the factor ldlt6 left: with Y = L^-1,
- * A^-1 = Y^T D^-1 Y, so trace(A^-1) = sum_i |row i of Y|^2 / D_i. It brackets the
- * smallest eigenvalue: 1 / trace(A^-1) <= lambda_min <= m / trace(A^-1) (the smallest
- * pivot, another by-product, only bounds it from above and can miss a singularity by
- * orders of magnitude). Rows of Y (unit lower triangular) by forward substitution;
- * Y is a local the compiler keeps in registers. */
-static rcal_real_t inverse_trace6(const rcal_real_t* const restrict M, const rcal_real_t* const restrict dinv)
+/* b = (L D L^T)^-1 b in place; b = 0 when the factorisation failed. */
+static void ldlt3_solve(const factor3_t* const f, rcal_real_t* const b)
 {
-    rcal_real_t Y[DIM_MAX * DIM_MAX] = {RCAL_REAL_C(0.0)};
-    rcal_real_t trace = dinv[0];
-    RCAL_UNROLL
-    for (uint32_t i = 1U; i < DIM_MAX; ++i) {
+    const uint32_t k = (f->k <= 3U) ? f->k : 3U;
+    if (!f->ok) {
+        for (uint32_t i = 0U; i < k; ++i) {
+            b[i] = RCAL_REAL_C(0.0);
+        }
+        return;
+    }
+    for (uint32_t i = 1U; i < k; ++i) {
+        for (uint32_t m = 0U; m < i; ++m) {
+            b[i] -= f->L[3U * i + m] * b[m];
+        }
+    }
+    for (uint32_t t = 0U; t < k; ++t) {
+        const uint32_t i = k - 1U - t;
+        rcal_real_t s = b[i] * f->dinv[i];
+        for (uint32_t m = i + 1U; m < k; ++m) {
+            s -= f->L[3U * m + i] * b[m];
+        }
+        b[i] = s;
+    }
+}
+
+/* trace((L D L^T)^-1) = sum_i |row i of L^-1|^2 / D_i. */
+static rcal_real_t inverse_trace3(const factor3_t* const f)
+{
+    const uint32_t k = (f->k <= 3U) ? f->k : 3U;
+    rcal_real_t Y[9] = {RCAL_REAL_C(0.0)};
+    rcal_real_t trace = RCAL_REAL_C(0.0);
+    for (uint32_t i = 0U; i < k; ++i) {
         rcal_real_t row = RCAL_REAL_C(1.0);
-        RCAL_UNROLL
         for (uint32_t j = 0U; j < i; ++j) {
-            rcal_real_t s = M[DIM_MAX * j + i]; /* L_ij, times Y_jj = 1 */
-            RCAL_UNROLL
-            for (uint32_t k = j + 1U; k < i; ++k) {
-                s += M[DIM_MAX * k + i] * Y[DIM_MAX * k + j];
+            rcal_real_t s = f->L[3U * i + j];
+            for (uint32_t m = j + 1U; m < i; ++m) {
+                s += f->L[3U * i + m] * Y[3U * m + j];
             }
-            Y[DIM_MAX * i + j] = -s;
+            Y[3U * i + j] = -s;
             row += s * s;
         }
-        trace += row * dinv[i];
+        trace += row * f->dinv[i];
     }
     return trace;
 }
 
-/* Solves L D L^T x = b in place (b becomes x), L and D as ldlt6 left them. */
-static void ldlt6_solve(const rcal_real_t* const restrict M, const rcal_real_t* const restrict dinv,
-                        rcal_real_t* const restrict b)
+/* The damping of one task block A = J_b J_b^T (k x k), a smooth function of its
+ * conditioning (Nakamura & Hanafusa 1986; Chiaverini 1997): with the estimate s of the
+ * squared smallest singular value sigma^2 of J_b,
+ *   lambda^2 = max_damping^2 (1 - s / eps^2)^2   for s < eps^2, 0 above,
+ * eps = damping_threshold: zero and flat at eps, max_damping^2 at a singularity, so it
+ * is continuous with a continuous slope. s = 1 / trace((A + delta I)^-1) - delta with
+ * delta = eps^2 / 4 always exists (A + delta I is positive definite) and lies in
+ * [(sigma^2 + delta) / k - delta, sigma^2]: every block with sigma < eps is damped,
+ * none with sigma >= sqrt(5k - 1) / 2 eps. Then f holds the factor of A + lambda^2 I. */
+static void damped_factor(const rcal_real_t* const A, const uint32_t k, const rcal_real_t eps,
+                          const rcal_real_t max_damping, factor3_t* const f, rcal_real_t* const sigma2,
+                          rcal_real_t* const lambda2)
 {
-    RCAL_UNROLL
-    for (uint32_t i = 1U; i < DIM_MAX; ++i) {
-        rcal_real_t s = b[i];
-        RCAL_UNROLL
-        for (uint32_t k = 0U; k < i; ++k) {
-            s -= M[DIM_MAX * k + i] * b[k];
-        }
-        b[i] = s;
-    }
-    RCAL_UNROLL
-    for (uint32_t t = 0U; t < DIM_MAX; ++t) {
-        const uint32_t i = DIM_MAX - 1U - t;
-        rcal_real_t s = b[i] * dinv[i];
-        RCAL_UNROLL
-        for (uint32_t k = i + 1U; k < DIM_MAX; ++k) {
-            s -= M[DIM_MAX * i + k] * b[k];
-        }
-        b[i] = s;
-    }
-}
-
-/* a[0..k) . b[0..k) */
-static rcal_real_t dot6(const rcal_real_t* const a, const rcal_real_t* const b, const uint32_t k)
-{
+    const rcal_real_t eps2 = eps * eps;
+    const rcal_real_t delta = RCAL_REAL_C(0.25) * eps2;
     rcal_real_t s = RCAL_REAL_C(0.0);
-    for (uint32_t i = 0U; i < k; ++i) {
-        s += a[i] * b[i];
+    ldlt3(A, k, delta, f);
+    if (f->ok) {
+        const rcal_real_t trace = inverse_trace3(f);
+        s = (trace > RCAL_REAL_C(0.0)) ? (RCAL_REAL_C(1.0) / trace - delta) : RCAL_REAL_C(0.0);
+        s = (s > RCAL_REAL_C(0.0)) ? s : RCAL_REAL_C(0.0);
     }
-    return s;
+    rcal_real_t l2 = RCAL_REAL_C(0.0);
+    if (s < eps2) {
+        const rcal_real_t t = RCAL_REAL_C(1.0) - s / eps2;
+        l2 = max_damping * max_damping * t * t;
+    }
+    *sigma2 = s;
+    *lambda2 = l2;
+    ldlt3(A, k, l2, f);
 }
 
-/* sum over r < g of rows[r][j] * x[r] */
-static rcal_real_t dot_column(const rcal_real_t* const rows[DIM_MAX], const uint32_t j, const rcal_real_t* const x,
-                              const uint32_t g)
-{
-    rcal_real_t s = RCAL_REAL_C(0.0);
-    for (uint32_t r = 0U; r < g; ++r) {
-        s += rows[r][j] * x[r];
-    }
-    return s;
-}
+/* --- one step ----------------------------------------------------------------------- */
 
-static void zero(rcal_real_t* const v, const uint32_t n)
-{
-    for (uint32_t j = 0U; j < n; ++j) {
-        v[j] = RCAL_REAL_C(0.0);
-    }
-}
-
-/* What one Newton step found out about the system, for the diagnostics and status. */
+/* What a step found out, for the diagnostics and the status. */
 typedef struct {
-    rcal_real_t sigma2;   /* 1 / trace(A^-1) of the undamped system (0 if singular) */
-    rcal_real_t lambda2;  /* damping used */
-    int damped;
-    int near_singular;    /* sigma estimate below singular_threshold */
+    rcal_real_t sigma2[2];  /* estimates of the position and rotation blocks */
+    rcal_real_t lambda2[2]; /* their damping */
+    rcal_real_t sigma2_task; /* the whole system's, after the blocks' damping */
+    rcal_real_t lambda2_task;
+    rcal_real_t secondary;  /* max_j |the rotation task's part of dx_j| (under-actuated: of dx_j) */
 } step_info_t;
 
-/* A factorised 6 x 6 system (see dls_factor): the rows it was built from and the
- * inverse pivots 1 / D_i (L itself is in data->scratch_normal). */
-typedef struct {
-    const rcal_real_t* const* rows;
-    const rcal_real_t* padded_rows[DIM_MAX];
-    rcal_real_t dinv[DIM_MAX];
-    int wide;
-    int direct;
-    int ok;
-} factor_t;
-
-static const rcal_real_t zero_row[DIM_MAX] = {RCAL_REAL_C(0.0)};
-
-/* Factorises the damped least-squares system for the task rows task[0..g) (position
- * rows of J, then the weighted rotation rows; n entries each).
- * The normal matrix is m x m, m = min(G, n) <= 6, always held as 6 x 6 so that the
- * kernels have constant bounds: J J^T (G <= n) from the task rows, zero rows standing
- * in for missing ones and columns 6..n-1 (7- and 8-joint arms) added in a short loop;
- * J^T J (G > n, so n <= 5) as the row Gram of a transposed, zero-padded copy. Unused
- * rows of the 6 x 6 system become identity rows with zero right-hand sides, so their
- * unknowns come out 0 and leave the others alone. */
-static void dls_factor(const rcal_real_t* const task[DIM_MAX], const uint32_t g, const uint32_t n,
-                       const rcal_real_t enorm2, const rcal_correction_config_t* const config,
-                       rcal_correction_data_t* const data, factor_t* const f, step_info_t* const info)
-{
-    rcal_real_t* const M = data->scratch_normal; /* normal matrix (lower) and its factor (upper) */
-    rcal_real_t* const pad = data->scratch_padded;
-    info->sigma2 = RCAL_REAL_C(0.0);
-    info->lambda2 = RCAL_REAL_C(0.0);
-    info->damped = 0;
-    info->near_singular = 0;
-    f->ok = 0;
-    if ((g > DIM_MAX) || (n > (uint32_t)RCAL_MAX_JOINTS)) {
-        return; /* unreachable; tells the compiler the bounds */
-    }
-    const int wide = (g <= n) ? 1 : 0;
-    const uint32_t m = wide ? g : n;
-    const int direct = wide && (n >= DIM_MAX); /* the task rows themselves, no copy */
-    f->wide = wide;
-    f->direct = direct;
-    /* G = 6, n >= 6 (the common case) uses task as it is, which lets the compiler see
-     * where the six rows are. */
-    const rcal_real_t* const* rows = ((g == DIM_MAX) && direct) ? task : f->padded_rows;
-    f->rows = rows;
-    if ((g < DIM_MAX) && direct) {
-        for (uint32_t r = 0U; r < DIM_MAX; ++r) {
-            f->padded_rows[r] = (r < g) ? task[r] : zero_row;
-        }
-    } else if (!direct) {
-        /* pad = the task rows (wide) or their transpose, zero-padded to 6 x 6 */
-        for (uint32_t i = 0U; i < DIM_MAX * DIM_MAX; ++i) {
-            pad[i] = RCAL_REAL_C(0.0);
-        }
-        for (uint32_t r = 0U; r < g; ++r) {
-            for (uint32_t j = 0U; j < n; ++j) {
-                pad[wide ? (DIM_MAX * r + j) : (DIM_MAX * j + r)] = task[r][j];
-            }
-        }
-        for (uint32_t r = 0U; r < DIM_MAX; ++r) {
-            f->padded_rows[r] = &pad[DIM_MAX * r];
-        }
-    } else {
-        /* G = 6, n >= 6: rows is task */
-    }
-    gram6(rows, M);
-    for (uint32_t j = DIM_MAX; j < n; ++j) {
-        for (uint32_t r = 0U; r < g; ++r) {
-            for (uint32_t c = 0U; c <= r; ++c) {
-                M[DIM_MAX * r + c] += task[r][j] * task[c][j];
-            }
-        }
-    }
-    for (uint32_t i = m; i < DIM_MAX; ++i) {
-        M[DIM_MAX * i + i] = RCAL_REAL_C(1.0); /* the rest of row and column i is 0 */
-    }
-    int ok = ldlt6(M, RCAL_REAL_C(0.0), f->dinv);
-    /* The identity rows add 1 each to the trace. */
-    const rcal_real_t trace = ok ? (inverse_trace6(M, f->dinv) - (rcal_real_t)(DIM_MAX - m)) : RCAL_REAL_C(0.0);
-    const rcal_real_t sigma2 = (trace > RCAL_REAL_C(0.0)) ? (RCAL_REAL_C(1.0) / trace) : RCAL_REAL_C(0.0);
-    /* Damping (Nakamura & Hanafusa 1986; Chiaverini 1997's smooth rule): lambda^2 =
-     * eps^2 - sigma^2 below eps, 0 above, so it grows smoothly from 0 to eps at a
-     * singularity, and a step's component along the weakest direction, e_s sigma /
-     * (sigma^2 + lambda^2) = e_s sigma / eps^2, is at most |e| / eps. eps follows the
-     * residual, eps = |e| / max_step: damping starts only where an undamped step would be
-     * longer than max_step [rad], and fades as |e| does, so near a singular but reachable
-     * target the iteration stays Newton's, quadratic (as the Levenberg-Marquardt rule
-     * lambda ~ |e| of Yamashita & Fukushima 2001 / Fan & Yuan 2005); singular_threshold
-     * is its floor, the regularisation at an exact singularity. Both in m/rad, as sigma of
-     * the weighted task Jacobian. */
-    const rcal_real_t floor2 = config->singular_threshold * config->singular_threshold;
-    const rcal_real_t step2 = config->max_step * config->max_step;
-    const rcal_real_t eps2 = (enorm2 > floor2 * step2) ? (enorm2 / step2) : floor2;
-    info->sigma2 = sigma2;
-    if (sigma2 < eps2) {
-        info->lambda2 = eps2 - sigma2;
-        info->damped = 1;
-        info->near_singular = sigma2 < floor2;
-        ok = ldlt6(M, info->lambda2, f->dinv);
-    }
-    f->ok = ok;
-}
-
-/* The step dq[0..n) of the factorised system f for the residual et[0..g): zero when
- * f is exactly singular (no damping configured). */
-static void dls_solve(const factor_t* const f, const rcal_real_t* const task[DIM_MAX], const uint32_t g,
-                      const uint32_t n, const rcal_real_t* const et, const rcal_correction_data_t* const data,
-                      rcal_real_t* const dq)
-{
-    rcal_real_t x[DIM_MAX] = {RCAL_REAL_C(0.0)};
-    rcal_real_t y[DIM_MAX];
-    if (!f->ok || (g > DIM_MAX) || (n > (uint32_t)RCAL_MAX_JOINTS)) {
-        zero(dq, n); /* exactly singular and no damping configured: no step at all */
-        return;
-    }
-    const rcal_real_t* const* const rows = f->rows;
-    if (f->wide) {
-        RCAL_UNROLL
-        for (uint32_t i = 0U; i < DIM_MAX; ++i) {
-            x[i] = et[i]; /* 0 from g on, the right-hand sides of the identity rows */
-        }
-    } else {
-        for (uint32_t i = 0U; i < n; ++i) {
-            x[i] = dot6(rows[i], et, g);
-        }
-    }
-    ldlt6_solve(data->scratch_normal, f->dinv, x);
-    if (!f->wide) {
-        for (uint32_t j = 0U; j < n; ++j) {
-            dq[j] = x[j];
-        }
-        return;
-    }
-    /* dq = J^T y: the minimum-norm solution when n > G. */
-    if (f->direct) {
-        transposed_times6(rows, x, dq); /* n >= 6 entries */
-        for (uint32_t j = DIM_MAX; j < n; ++j) {
-            dq[j] = dot_column(task, j, x, g);
-        }
-    } else {
-        transposed_times6(rows, x, y);
-        for (uint32_t j = 0U; j < n; ++j) {
-            dq[j] = y[j];
-        }
-    }
-}
-
-/* The task rows at the current pose: rows[0..2] are J's position rows, rows[3..g) the
- * weighted rotation rows (G = 6: J's angular rows; G = 5: their components about the
- * tool x and y axes) written into rot. */
-static void task_rows(const rcal_data_t* const kin, const uint32_t g, const uint32_t n, const rcal_real_t weight,
-                      rcal_real_t rot[3][RCAL_MAX_JOINTS], const rcal_real_t* rows[DIM_MAX])
+/* The task rows at the current pose, each column j times the saturation slope d[j]:
+ * rows[0..3) J's position rows, rows[3..3+r) the weighted rotation rows (r = 3: J's
+ * angular rows; r = 2: their components about the tool x and y axes). */
+static void task_rows(const rcal_data_t* const kin, const uint32_t r, const uint32_t n, const rcal_real_t weight,
+                      const rcal_real_t* const d, rcal_real_t rows[6][RCAL_MAX_JOINTS])
 {
     const rcal_real_t* const J = kin->world_J_tool;
-    rows[0] = &J[0 * RCAL_JACOBIAN_STRIDE];
-    rows[1] = &J[1 * RCAL_JACOBIAN_STRIDE];
-    rows[2] = &J[2 * RCAL_JACOBIAN_STRIDE];
-    const rcal_real_t* const wx = &J[3 * RCAL_JACOBIAN_STRIDE];
-    const rcal_real_t* const wy = &J[4 * RCAL_JACOBIAN_STRIDE];
-    const rcal_real_t* const wz = &J[5 * RCAL_JACOBIAN_STRIDE];
-    if (g == 6U) {
-        for (uint32_t j = 0U; j < n; ++j) {
-            rot[0][j] = weight * wx[j];
-            rot[1][j] = weight * wy[j];
-            rot[2][j] = weight * wz[j];
+    const rcal_real_t* const R = kin->world_T_tool.R;
+    const rcal_real_t x[3] = {R[0], R[3], R[6]};
+    const rcal_real_t y[3] = {R[1], R[4], R[7]};
+    for (uint32_t j = 0U; (j < n) && (j < (uint32_t)RCAL_MAX_JOINTS); ++j) {
+        const rcal_real_t wd = weight * d[j];
+        const rcal_real_t w[3] = {J[3 * RCAL_JACOBIAN_STRIDE + j], J[4 * RCAL_JACOBIAN_STRIDE + j],
+                                  J[5 * RCAL_JACOBIAN_STRIDE + j]};
+        rows[0][j] = d[j] * J[0 * RCAL_JACOBIAN_STRIDE + j];
+        rows[1][j] = d[j] * J[1 * RCAL_JACOBIAN_STRIDE + j];
+        rows[2][j] = d[j] * J[2 * RCAL_JACOBIAN_STRIDE + j];
+        if (r == 3U) {
+            rows[3][j] = wd * w[0];
+            rows[4][j] = wd * w[1];
+            rows[5][j] = wd * w[2];
+        } else if (r == 2U) {
+            rows[3][j] = wd * vec3_dot(x, w);
+            rows[4][j] = wd * vec3_dot(y, w);
+        } else {
+            /* the tool point alone */
         }
-    } else if (g == 5U) {
-        const rcal_real_t* const R = kin->world_T_tool.R;
-        const rcal_real_t x[3] = {weight * R[0], weight * R[3], weight * R[6]};
-        const rcal_real_t y[3] = {weight * R[1], weight * R[4], weight * R[7]};
-        for (uint32_t j = 0U; j < n; ++j) {
-            rot[0][j] = x[0] * wx[j] + x[1] * wy[j] + x[2] * wz[j];
-            rot[1][j] = y[0] * wx[j] + y[1] * wy[j] + y[2] * wz[j];
+    }
+}
+
+/* The task-priority damped least-squares step dx[0..n) for the residual et (Chiaverini
+ * 1997; Siciliano & Slotine 1991), in one block elimination of the normal matrix
+ * A = J J^T with the position rows first: A11 = J1 J1^T (3 x 3), A21 = J2 J1^T,
+ * A22 = J2 J2^T. With the damped position block B1 = A11 + (lambda0^2 + lambda1^2) I
+ * and the Schur complement S = A22 + lambda0^2 I - A21 B1^-1 A21^T, which is
+ * J2 P1 J2^T for P1 = I - J1^T B1^-1 J1 (the projection into what is left of the
+ * joint space after the position task),
+ *   y2 = (S + lambda2^2 I)^-1 (e2 - A21 B1^-1 e1),   y1 = B1^-1 (e1 - A21^T y2),
+ *   dx = J1^T y1 + J2^T y2 = J1# e1 + P1 J2^T y2,
+ * the position step J1# e1 = J1^T B1^-1 e1 and, in P1's range, the damped least-squares
+ * step of the rotation left after it, e2 - J2 J1# e1. Each block is damped by its own
+ * conditioning (damped_factor), so a wrist singularity limits the rotation alone and
+ * the position step stays Newton's; lambda0, from the conditioning of the whole
+ * (block-damped) system, damps both where two moderately conditioned blocks are
+ * strongly coupled (the algorithmic singularity of task priority), where the
+ * undamped step J^-1 e would be long. lambda0 = lambda1 = lambda2 = 0: Newton's step. */
+typedef struct {
+    factor3_t f1, f2;
+    rcal_real_t Z[3][3]; /* B1^-1 A21^T */
+} blocks_t;
+
+static void factor_blocks(rcal_real_t A[6][6], const uint32_t r, const rcal_real_t lambda0,
+                          const rcal_real_t* const lambda1, const rcal_real_t* const lambda2,
+                          const rcal_correction_config_t* const config, blocks_t* const b, step_info_t* const info)
+{
+    rcal_real_t A11[9];
+    for (uint32_t i = 0U; i < 3U; ++i) {
+        for (uint32_t j = 0U; j < 3U; ++j) {
+            A11[3U * i + j] = ((j <= i) ? A[i][j] : A[j][i]) + ((i == j) ? lambda0 : RCAL_REAL_C(0.0));
         }
+    }
+    if (lambda1 == NULL) {
+        damped_factor(A11, 3U, config->damping_threshold, config->max_damping, &b->f1, &info->sigma2[0],
+                      &info->lambda2[0]);
     } else {
-        /* G = 3: position rows only. */
+        ldlt3(A11, 3U, *lambda1, &b->f1);
     }
-    rows[3] = rot[0];
-    rows[4] = rot[1];
-    rows[5] = rot[2];
+    for (uint32_t c = 0U; c < 3U; ++c) {
+        rcal_real_t z[3] = {RCAL_REAL_C(0.0), RCAL_REAL_C(0.0), RCAL_REAL_C(0.0)};
+        if (c < r) {
+            z[0] = A[3U + c][0];
+            z[1] = A[3U + c][1];
+            z[2] = A[3U + c][2];
+            ldlt3_solve(&b->f1, z);
+        }
+        b->Z[0][c] = z[0];
+        b->Z[1][c] = z[1];
+        b->Z[2][c] = z[2];
+    }
+    rcal_real_t S[9] = {RCAL_REAL_C(0.0)};
+    for (uint32_t i = 0U; (i < r) && (i < 3U); ++i) {
+        for (uint32_t j = 0U; j <= i; ++j) {
+            const rcal_real_t* const row = A[3U + i];
+            S[3U * i + j] = A[3U + i][3U + j] + ((i == j) ? lambda0 : RCAL_REAL_C(0.0)) -
+                            (row[0] * b->Z[0][j] + row[1] * b->Z[1][j] + row[2] * b->Z[2][j]);
+        }
+    }
+    if (r == 0U) {
+        b->f2.k = 0U;
+        b->f2.ok = 1;
+    } else if (lambda2 == NULL) {
+        damped_factor(S, r, config->rotation_damping_threshold, config->rotation_max_damping, &b->f2,
+                      &info->sigma2[1], &info->lambda2[1]);
+    } else {
+        ldlt3(S, r, *lambda2, &b->f2);
+    }
 }
 
-/* |et|^2, the weighted residual norm the correction minimises [m^2]. */
-static rcal_real_t norm2(const residual_t* const r)
+/* trace of the inverse of the factorised block system: with C = B1^-1 A12 = Z and
+ * S2 = S + lambda2^2 I, A^-1 = [[B1^-1 + Z S2^-1 Z^T, .], [., S2^-1]], so the trace is
+ * tr(B1^-1) + sum_k z_k^T S2^-1 z_k (z_k the rows of Z) + tr(S2^-1). */
+static rcal_real_t blocks_inverse_trace(const blocks_t* const b, const uint32_t r)
 {
-    rcal_real_t s = RCAL_REAL_C(0.0);
-    RCAL_UNROLL
-    for (uint32_t i = 0U; i < DIM_MAX; ++i) {
-        s += r->et[i] * r->et[i];
+    rcal_real_t t = inverse_trace3(&b->f1);
+    if (r > 0U) {
+        t += inverse_trace3(&b->f2);
+        for (uint32_t k = 0U; k < 3U; ++k) {
+            rcal_real_t z[3] = {b->Z[k][0], b->Z[k][1], b->Z[k][2]};
+            const rcal_real_t z0[3] = {z[0], z[1], z[2]};
+            ldlt3_solve(&b->f2, z);
+            t += z0[0] * z[0] + z0[1] * z[1] + z0[2] * z[2];
+        }
     }
-    return s;
+    return t;
 }
 
-static int within_tolerance(const residual_t* const r, const rcal_correction_config_t* const config,
-                            const uint32_t g)
+/* The whole system's conditioning, after the blocks' own damping (1 / trace of the
+ * inverse, within [sigma^2 / m, sigma^2]), and its damping by the same smooth rule,
+ * added to both blocks (b refactorised) when it is not 0. */
+static void priority_damping(rcal_real_t A[6][6], const uint32_t r, const rcal_real_t eps0,
+                             const rcal_correction_config_t* const config, blocks_t* const b, step_info_t* const info)
 {
-    const rcal_real_t tp = config->position_tolerance;
-    const rcal_real_t tr = config->rotation_tolerance;
-    return (r->position2 <= tp * tp) && ((g == 3U) || (r->rotation2 <= tr * tr));
+    rcal_real_t s0 = RCAL_REAL_C(0.0);
+    if (b->f1.ok && b->f2.ok) {
+        const rcal_real_t trace = blocks_inverse_trace(b, r);
+        s0 = (trace > RCAL_REAL_C(0.0)) ? (RCAL_REAL_C(1.0) / trace) : RCAL_REAL_C(0.0);
+    }
+    info->sigma2_task = s0;
+    info->lambda2_task = RCAL_REAL_C(0.0);
+    if (s0 < eps0 * eps0) {
+        const rcal_real_t t = RCAL_REAL_C(1.0) - s0 / (eps0 * eps0);
+        const rcal_real_t l0 = config->task_max_damping * config->task_max_damping * t * t;
+        info->lambda2_task = l0;
+        if (l0 > RCAL_REAL_C(0.0)) {
+            const rcal_real_t l1 = info->lambda2[0];
+            const rcal_real_t l2 = info->lambda2[1];
+            factor_blocks(A, r, l0, &l1, &l2, config, b, info);
+        }
+    }
+}
+
+static void priority_step(rcal_real_t rows[6][RCAL_MAX_JOINTS], const uint32_t r, const uint32_t n,
+                          const rcal_real_t* const et, const rcal_correction_config_t* const config,
+                          rcal_real_t* const dx, step_info_t* const info)
+{
+    const uint32_t m = 3U + ((r <= 3U) ? r : 3U);
+    rcal_real_t A[6][6];
+    for (uint32_t a = 0U; a < m; ++a) {
+        for (uint32_t b = 0U; b <= a; ++b) {
+            rcal_real_t s = RCAL_REAL_C(0.0);
+            for (uint32_t j = 0U; (j < n) && (j < (uint32_t)RCAL_MAX_JOINTS); ++j) {
+                s += rows[a][j] * rows[b][j];
+            }
+            A[a][b] = s;
+        }
+    }
+    info->sigma2[1] = RCAL_REAL_C(0.0);
+    info->lambda2[1] = RCAL_REAL_C(0.0);
+    blocks_t b;
+    const rcal_real_t eps0 = config->task_damping_threshold;
+    if (m > n) {
+        /* Under-actuated (e.g. a 5-DOF arm and G = 6): no priority. Plain damped least
+         * squares, J^T (J J^T + lambda0^2 I)^-1 e = (J^T J + lambda0^2 I)^-1 J^T e with
+         * lambda0 = task_max_damping (J J^T is singular by construction; a tenth of it
+         * in double builds, which converges faster and whose rounding allows it), the
+         * same on every row, so that, iterated, it settles where J^T e = 0, the
+         * least-squares optimum of the weighted residual. */
+        const rcal_real_t l0 = UNDER_ACTUATED_DAMPING * config->task_max_damping * config->task_max_damping;
+        const rcal_real_t none = RCAL_REAL_C(0.0);
+        factor_blocks(A, r, l0, &none, &none, config, &b, info);
+        info->sigma2[0] = RCAL_REAL_C(0.0);
+        info->lambda2[0] = RCAL_REAL_C(0.0);
+        info->sigma2_task = RCAL_REAL_C(0.0);
+        info->lambda2_task = l0;
+    } else {
+        factor_blocks(A, r, RCAL_REAL_C(0.0), NULL, NULL, config, &b, info);
+        priority_damping(A, r, eps0, config, &b, info);
+    }
+    rcal_real_t u[3] = {et[0], et[1], et[2]};
+    ldlt3_solve(&b.f1, u);
+    rcal_real_t y[6] = {u[0], u[1], u[2], RCAL_REAL_C(0.0), RCAL_REAL_C(0.0), RCAL_REAL_C(0.0)};
+    if (r > 0U) {
+        rcal_real_t y2[3] = {RCAL_REAL_C(0.0), RCAL_REAL_C(0.0), RCAL_REAL_C(0.0)};
+        for (uint32_t a = 0U; (a < r) && (a < 3U); ++a) {
+            const rcal_real_t* const row = A[3U + a];
+            y2[a] = et[3U + a] - (row[0] * u[0] + row[1] * u[1] + row[2] * u[2]);
+        }
+        ldlt3_solve(&b.f2, y2);
+        for (uint32_t a = 0U; (a < r) && (a < 3U); ++a) {
+            y[3U + a] = y2[a];
+            y[0] -= b.Z[0][a] * y2[a];
+            y[1] -= b.Z[1][a] * y2[a];
+            y[2] -= b.Z[2][a] * y2[a];
+        }
+    }
+    /* dx = J^T y; the secondary part is J^T (y - (u, 0)). */
+    rcal_real_t secondary = RCAL_REAL_C(0.0);
+    for (uint32_t j = 0U; (j < n) && (j < (uint32_t)RCAL_MAX_JOINTS); ++j) {
+        rcal_real_t s = RCAL_REAL_C(0.0);
+        rcal_real_t p = RCAL_REAL_C(0.0);
+        for (uint32_t a = 0U; a < m; ++a) {
+            s += rows[a][j] * y[a];
+        }
+        for (uint32_t a = 0U; a < 3U; ++a) {
+            p += rows[a][j] * u[a];
+        }
+        dx[j] = s;
+        const rcal_real_t part = (m > n) ? RCAL_FABS(s) : RCAL_FABS(s - p);
+        secondary = (part > secondary) ? part : secondary;
+    }
+    info->secondary = secondary;
+}
+
+/* --- the joints' room ---------------------------------------------------------------- */
+
+/* Joint i's correction delta = sat(x) of the unbounded variable x: the identity on
+ * [lo + m_lo, hi - m_hi], and within the margins a rational saturation that meets it
+ * with the same slope and never reaches the edge: above a = hi - m_hi,
+ *   sat(x) = a + m_hi u / (m_hi + u),   u = x - a,   slope m_hi^2 / (m_hi + u)^2,
+ * the same mirrored below. lo <= 0 <= hi is joint i's room: the correction bound and
+ * the joint limits seen from q_d; each margin is saturation_margin times the bound, at
+ * most the room on its side, so sat(0) = 0 with slope 1 (a joint at its limit has no
+ * margin on that side: there sat is a plain clip). */
+typedef struct {
+    rcal_real_t lo, hi, m_lo, m_hi;
+} room_t;
+
+static rcal_real_t saturate(const room_t* const b, const rcal_real_t x, rcal_real_t* const slope)
+{
+    const rcal_real_t a_hi = b->hi - b->m_hi;
+    const rcal_real_t a_lo = b->lo + b->m_lo;
+    if (x > a_hi) {
+        if (!(b->m_hi > RCAL_REAL_C(0.0))) {
+            *slope = RCAL_REAL_C(0.0);
+            return b->hi;
+        }
+        const rcal_real_t w = b->m_hi / (b->m_hi + (x - a_hi));
+        *slope = w * w;
+        const rcal_real_t v = a_hi + b->m_hi * (RCAL_REAL_C(1.0) - w);
+        return (v < b->hi) ? v : b->hi;
+    }
+    if (x < a_lo) {
+        if (!(b->m_lo > RCAL_REAL_C(0.0))) {
+            *slope = RCAL_REAL_C(0.0);
+            return b->lo;
+        }
+        const rcal_real_t w = b->m_lo / (b->m_lo + (a_lo - x));
+        *slope = w * w;
+        const rcal_real_t v = a_lo - b->m_lo * (RCAL_REAL_C(1.0) - w);
+        return (v > b->lo) ? v : b->lo;
+    }
+    *slope = RCAL_REAL_C(1.0);
+    return x;
 }
 
 static rcal_status_t count(rcal_correction_counters_t* const counters, const rcal_status_t status)
@@ -491,6 +577,9 @@ static rcal_status_t count(rcal_correction_counters_t* const counters, const rca
     case RCAL_OK:
         counters->converged++;
         break;
+    case RCAL_E_ORIENTATION_LIMITED:
+        counters->orientation_limited++;
+        break;
     case RCAL_E_CLAMPED:
         counters->clamped++;
         break;
@@ -499,6 +588,9 @@ static rcal_status_t count(rcal_correction_counters_t* const counters, const rca
         break;
     case RCAL_E_NOT_CONVERGED:
         counters->not_converged++;
+        break;
+    case RCAL_E_JOINT_LIMIT:
+        counters->joint_limit++;
         break;
     case RCAL_E_ARG:
     case RCAL_E_NONFINITE:
@@ -519,6 +611,15 @@ static rcal_status_t count(rcal_correction_counters_t* const counters, const rca
     return status;
 }
 
+static int within(const residual_t* const res, const rcal_correction_config_t* const config, const uint32_t r,
+                  int* const position_ok)
+{
+    const rcal_real_t tp = config->position_tolerance;
+    const rcal_real_t tr = config->rotation_tolerance;
+    *position_ok = res->position2 <= tp * tp;
+    return *position_ok && ((r == 0U) || (res->rotation2 <= tr * tr));
+}
+
 rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rcal_correction_config_t* const config,
                                   rcal_correction_data_t* const data, const rcal_real_t* const q_d,
                                   rcal_real_t* const q_c)
@@ -532,160 +633,172 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
     if ((g != 3U) && (g != 5U) && (g != 6U)) {
         return count(&data->counters, RCAL_E_ARG);
     }
+    if (n > (uint32_t)RCAL_MAX_JOINTS) {
+        return count(&data->counters, RCAL_E_ARG); /* unreachable; tells the compiler the bound */
+    }
     rcal_data_t* const kin = &data->kinematics;
     /* Both chains at q_d, one set of sines and cosines: the target, and where the
      * calibrated robot is before any correction. */
     if (rcal_compute_fk_pair(&cal->calibrated, kin, &cal->nominal, q_d, &data->world_T_target) != RCAL_OK) {
         return count(&data->counters, RCAL_E_NONFINITE);
     }
-    /* The iterate; q_c (which may be q_d) is written only at the end, so q_d stays
-     * readable until then. */
-    /* The current (best) iterate and the trial, swapped by pointer on acceptance. */
-    rcal_real_t q_store[2][RCAL_MAX_JOINTS];
-    residual_t r_store[2];
-    rcal_real_t* q = q_store[0];
-    rcal_real_t* trial = q_store[1];
-    residual_t* r = &r_store[0];
-    residual_t* rt = &r_store[1];
+    room_t room[RCAL_MAX_JOINTS];
     for (uint32_t i = 0U; i < n; ++i) {
+        if (!(q_d[i] >= cal->joint_min[i]) || !(q_d[i] <= cal->joint_max[i])) {
+            return count(&data->counters, RCAL_E_JOINT_LIMIT);
+        }
+        const rcal_real_t bound = cal->max_correction[i];
+        const rcal_real_t up = cal->joint_max[i] - q_d[i];
+        const rcal_real_t down = q_d[i] - cal->joint_min[i];
+        const rcal_real_t margin = config->saturation_margin * bound;
+        room[i].hi = (up < bound) ? up : bound;
+        room[i].lo = -((down < bound) ? down : bound);
+        room[i].m_hi = (margin < room[i].hi) ? margin : room[i].hi;
+        room[i].m_lo = (margin < -room[i].lo) ? margin : -room[i].lo;
+    }
+    const uint32_t r = rotation_rows(g, n);
+    /* G = 3 on n >= 6: the target rotation for the calibrated chain's tool is
+     * F_nom(q_d).R (R_nom_tool^T R_cal_tool), which is where the calibrated chain with
+     * the nominal tool rotation matches F_nom(q_d) (position data does not see the
+     * tool's own rotation; everything before it is identified). */
+    rcal_transform_t target = data->world_T_target;
+    if ((g == 3U) && (r == 3U)) {
+        const rcal_real_t* const Rn = cal->nominal.link[n].R;
+        const rcal_real_t* const Rc = cal->calibrated.link[n].R;
+        rcal_real_t M[9];
+        for (uint32_t a = 0U; a < 3U; ++a) {
+            for (uint32_t b = 0U; b < 3U; ++b) {
+                M[3U * a + b] = Rn[a] * Rc[b] + Rn[3U + a] * Rc[3U + b] + Rn[6U + a] * Rc[6U + b];
+            }
+        }
+        const rcal_real_t* const T = data->world_T_target.R;
+        for (uint32_t a = 0U; a < 3U; ++a) {
+            for (uint32_t b = 0U; b < 3U; ++b) {
+                target.R[3U * a + b] = T[3U * a] * M[b] + T[3U * a + 1U] * M[3U + b] + T[3U * a + 2U] * M[6U + b];
+            }
+        }
+    }
+    const int under_actuated = (3U + r) > n; /* the pose can only be had in the least-squares sense */
+    rcal_real_t x[RCAL_MAX_JOINTS];
+    rcal_real_t slope[RCAL_MAX_JOINTS];
+    rcal_real_t q[RCAL_MAX_JOINTS];
+    for (uint32_t i = 0U; i < n; ++i) {
+        x[i] = RCAL_REAL_C(0.0);
+        slope[i] = RCAL_REAL_C(1.0);
         q[i] = q_d[i];
     }
-    residual(&data->world_T_target, &kin->world_T_tool, g, config->rotation_weight, r);
-    rcal_real_t best2 = norm2(r);
-
-    rcal_real_t rot[3][RCAL_MAX_JOINTS];
-    const rcal_real_t* rows[DIM_MAX];
-    step_info_t info = {RCAL_REAL_C(0.0), RCAL_REAL_C(0.0), 0, 0};
-    factor_t factor;
-    rcal_real_t dq[RCAL_MAX_JOINTS];
-    rcal_real_t scale = RCAL_REAL_C(1.0); /* of dq, the step being tried */
-    int retry = 0;    /* the last trial was rejected: try half of it, same direction */
-    int reusable = 0; /* the last step factorised afresh, undamped, G <= n */
-    int singular = 0; /* any step of this call was near a singularity: the cause whatever came after */
-    int clamped = 0;  /* any step of this call was shortened to stay within the bound */
-    int limited = 0;  /* the last step was shortened (no chord step after it) */
-    int converged = 0;
+    residual_t res0;
+    residual(&target, &kin->world_T_tool, r, config->rotation_weight, &res0);
+    residual_t res = res0;
+    step_info_t info;
+    (void)memset(&info, 0, sizeof(info));
+    rcal_real_t dx[RCAL_MAX_JOINTS];
+    int singular = 0;   /* a step damped the position task */
+    int least_squares = 0;
     uint32_t steps = 0U;
-    /* q is the best iterate so far by the weighted residual norm |r.et| (q_d is iterate
-     * 0): a trial is accepted only if it is no worse, so q_c can never be worse than q_d
-     * whatever the Jacobian or the linearisation did (a monotone safeguard, as the
-     * step-halving of damped Newton methods; Deuflhard, Newton Methods for Nonlinear
-     * Problems, Sec. 3.1). */
-    for (uint32_t k = 0U; k <= (uint32_t)RCAL_CORRECTION_MAX_ITERATIONS; ++k) {
-        if (within_tolerance(r, config, g)) {
-            converged = 1;
+    int position_ok = 0;
+    const rcal_real_t inv_step2 = RCAL_REAL_C(1.0) / (config->max_step * config->max_step);
+    /* A fixed number of steps, each a continuous function of the iterate: no accept or
+     * reject, no step scaling, no switch between step kinds. Stopping at the tolerance
+     * is the one branch, and it changes q_c by less than the tolerance allows. */
+    for (uint32_t k = 0U; k < config->max_iterations; ++k) {
+        if (within(&res, config, r, &position_ok)) {
             break;
         }
-        if (k >= config->max_iterations) {
+        rcal_compute_jacobian_from_fk(&cal->calibrated, kin);
+        task_rows(kin, r, n, config->rotation_weight, slope, data->scratch_rows);
+        priority_step(data->scratch_rows, r, n, res.et, config, dx, &info);
+        singular |= (info.lambda2[0] > RCAL_REAL_C(0.0)) || (!under_actuated && (info.lambda2_task > RCAL_REAL_C(0.0)));
+        if (under_actuated && (info.secondary <= config->step_tolerance)) {
+            least_squares = 1; /* at the least-squares optimum of the whole residual */
             break;
         }
-        if (retry) {
-            scale *= RCAL_REAL_C(0.5);
-        } else {
-            /* A chord step solves the last step's system again with the new residual: J
-             * and its factorisation are still in kin and data. Only after a fresh,
-             * undamped, full-length step, where the residual left is the small
-             * second-order remainder that a chord step reduces as far as a Newton step
-             * would. */
-            const int chord = config->chord_steps && reusable && !limited;
-            reusable = 0;
-            if (!chord) {
-                rcal_compute_jacobian_from_fk(&cal->calibrated, kin);
-                task_rows(kin, g, n, config->rotation_weight, rot, rows);
-                dls_factor(rows, g, n, best2, config, data, &factor, &info);
-                singular |= info.near_singular;
-                /* G > n: the chord iteration would settle where J(q_first)^T e = 0, not
-                 * at the least-squares optimum J(q)^T e = 0. */
-                reusable = !info.damped && (g <= n);
-            }
-            dls_solve(&factor, rows, g, n, r->et, data, dq);
-            if ((g > n) && !info.damped) {
-                rcal_real_t largest = RCAL_REAL_C(0.0);
-                for (uint32_t i = 0U; i < n; ++i) {
-                    const rcal_real_t a = RCAL_FABS(dq[i]);
-                    largest = (a > largest) ? a : largest;
-                }
-                if (largest <= config->step_tolerance) {
-                    converged = 1;
-                    break;
-                }
-            }
-            /* The bound as a uniform scale of the whole step: the largest t <= 1 that
-             * keeps every joint of q + t dq within it. Clipping joints one by one
-             * would turn the step away from the solve's direction, towards where the
-             * linearisation says nothing. q is within the bound, so 0 <= t <= 1. */
-            scale = RCAL_REAL_C(1.0);
-            for (uint32_t i = 0U; i < n; ++i) {
-                const rcal_real_t bound = cal->max_correction[i];
-                const rcal_real_t d = q[i] + dq[i] - q_d[i];
-                if (RCAL_FABS(d) > bound) {
-                    const rcal_real_t room = ((dq[i] > RCAL_REAL_C(0.0)) ? bound : -bound) - (q[i] - q_d[i]);
-                    const rcal_real_t t = room / dq[i];
-                    scale = (t < scale) ? t : scale;
-                }
-            }
-            scale = (scale > RCAL_REAL_C(0.0)) ? scale : RCAL_REAL_C(0.0);
-            limited = scale < RCAL_REAL_C(1.0);
-            clamped |= limited;
-        }
+        /* A smooth trust region: dx / sqrt(1 + |dx|^2 / max_step^2), the identity to
+         * second order for short steps, never longer than max_step, so a long step
+         * where the linearisation says little is shortened without a switch. */
+        rcal_real_t dx2 = RCAL_REAL_C(0.0);
         for (uint32_t i = 0U; i < n; ++i) {
-            /* The clip only catches rounding of t: the bound holds exactly. */
-            const rcal_real_t bound = cal->max_correction[i];
-            const rcal_real_t d = (q[i] + scale * dq[i]) - q_d[i];
-            trial[i] = q_d[i] + ((d > bound) ? bound : ((d < -bound) ? -bound : d));
+            dx2 += dx[i] * dx[i];
+        }
+        const rcal_real_t shorten = RCAL_REAL_C(1.0) / RCAL_SQRT(RCAL_REAL_C(1.0) + dx2 * inv_step2);
+        for (uint32_t i = 0U; i < n; ++i) {
+            x[i] += shorten * dx[i];
+            q[i] = q_d[i] + saturate(&room[i], x[i], &slope[i]);
         }
         steps++;
-        /* The joint frames only if a Newton step may come next (it needs them for its
-         * Jacobian); the residual needs the tool alone. */
-        const int newton_next = (steps < config->max_iterations) && !(config->chord_steps && reusable && !limited);
-        const rcal_status_t fk = newton_next ? rcal_compute_fk_near(&cal->calibrated, kin, trial)
-                                             : rcal_compute_tool_near(&cal->calibrated, kin, trial);
+        /* The joint frames only if a step may follow (it needs them for its Jacobian). */
+        const rcal_status_t fk = (steps < config->max_iterations) ? rcal_compute_fk_near(&cal->calibrated, kin, q)
+                                                                   : rcal_compute_tool_near(&cal->calibrated, kin, q);
         if (fk != RCAL_OK) {
-            retry = 1; /* an absurd input overflowed there: never returned */
-            reusable = 0;
-            continue;
+            return count(&data->counters, RCAL_E_NONFINITE); /* absurd prismatic values overflowed */
         }
-        residual(&data->world_T_target, &kin->world_T_tool, g, config->rotation_weight, rt);
-        const rcal_real_t trial2 = norm2(rt);
-        /* Rejects NaN too. */
-        if (trial2 <= best2) {
-            best2 = trial2;
-            rcal_real_t* const qs = q;
-            q = trial;
-            trial = qs;
-            residual_t* const rs = r;
-            r = rt;
-            rt = rs;
-            retry = 0;
-        } else {
-            retry = 1;
-            reusable = 0;
+        residual(&target, &kin->world_T_tool, r, config->rotation_weight, &res);
+    }
+    /* Never worse than q_d in the weighted norm, without a jump: above BLEND_START times
+     * q_d's squared residual the last iterate is blended back towards q_d, linearly in
+     * the ratio, fully at 1. The blend is checked too; only if it is still worse than
+     * q_d (never seen in the tests) is q_d itself returned. */
+    const rcal_real_t e0 = norm2(&res0);
+    const rcal_real_t ek = norm2(&res);
+    rcal_real_t blend = RCAL_REAL_C(1.0);
+    if (!(ek <= BLEND_START * e0)) {
+        const rcal_real_t t = (e0 - ek) / ((RCAL_REAL_C(1.0) - BLEND_START) * e0);
+        blend = (t > RCAL_REAL_C(0.0)) ? t : RCAL_REAL_C(0.0); /* NaN too */
+        blend = (blend < RCAL_REAL_C(1.0)) ? blend : RCAL_REAL_C(1.0);
+        for (uint32_t i = 0U; i < n; ++i) {
+            q[i] = q_d[i] + blend * (q[i] - q_d[i]);
+        }
+        least_squares = 0;
+        if (rcal_compute_tool_near(&cal->calibrated, kin, q) != RCAL_OK) {
+            return count(&data->counters, RCAL_E_NONFINITE);
+        }
+        residual(&target, &kin->world_T_tool, r, config->rotation_weight, &res);
+        if (!(norm2(&res) <= e0)) {
+            blend = RCAL_REAL_C(0.0);
+            for (uint32_t i = 0U; i < n; ++i) {
+                q[i] = q_d[i];
+            }
+            res = res0;
         }
     }
-    /* q is finite (the forward kinematics checked it); only an overflow (prismatic
-     * values near the float range) makes the residual non-finite. */
-    if (!real_is_finite(r->position2) || !real_is_finite(r->rotation2)) {
+    if (!real_is_finite(res.position2) || !real_is_finite(res.rotation2)) {
         return count(&data->counters, RCAL_E_NONFINITE);
     }
+    int clamped = 0;
     rcal_real_t largest = RCAL_REAL_C(0.0);
     for (uint32_t i = 0U; i < n; ++i) {
-        const rcal_real_t a = RCAL_FABS(q[i] - q_d[i]); /* before q_c[i], which may be q_d[i] */
+        /* The bound and the limits hold exactly, whatever the rounding of q_d + delta. */
+        const rcal_real_t lo = q_d[i] + room[i].lo;
+        const rcal_real_t hi = q_d[i] + room[i].hi;
+        rcal_real_t v = (q[i] < lo) ? lo : ((q[i] > hi) ? hi : q[i]);
+        v = (v < cal->joint_min[i]) ? cal->joint_min[i] : ((v > cal->joint_max[i]) ? cal->joint_max[i] : v);
+        clamped |= slope[i] < RCAL_REAL_C(1.0);
+        const rcal_real_t a = RCAL_FABS(v - q_d[i]); /* before q_c[i], which may be q_d[i] */
         largest = (a > largest) ? a : largest;
-        q_c[i] = q[i];
+        q_c[i] = v;
     }
+    const int converged = within(&res, config, r, &position_ok) || least_squares;
     data->iterations = steps;
-    data->position_error = RCAL_SQRT(r->position2);
-    data->rotation_error = RCAL_SQRT(r->rotation2);
-    data->sigma_estimate = RCAL_SQRT(info.sigma2);
-    data->damping = RCAL_SQRT(info.lambda2);
+    data->position_error = RCAL_SQRT(res.position2);
+    data->rotation_error = rotation_angle(&target, &kin->world_T_tool, r, res.rotation2);
+    data->sigma_estimate = RCAL_SQRT(info.sigma2[0]);
+    data->damping = RCAL_SQRT(info.lambda2[0]);
+    data->rotation_sigma_estimate = RCAL_SQRT(info.sigma2[1]);
+    data->rotation_damping = RCAL_SQRT(info.lambda2[1]);
+    data->task_sigma_estimate = RCAL_SQRT(info.sigma2_task);
+    data->task_damping = RCAL_SQRT(info.lambda2_task);
+    data->blend = blend;
     data->max_correction = largest;
     if (converged) {
         return count(&data->counters, RCAL_OK);
     }
-    if (singular) {
-        return count(&data->counters, RCAL_E_SINGULAR);
+    if (position_ok) {
+        return count(&data->counters, RCAL_E_ORIENTATION_LIMITED);
     }
-    return count(&data->counters, clamped ? RCAL_E_CLAMPED : RCAL_E_NOT_CONVERGED);
+    if (clamped) {
+        return count(&data->counters, RCAL_E_CLAMPED);
+    }
+    return count(&data->counters, singular ? RCAL_E_SINGULAR : RCAL_E_NOT_CONVERGED);
 }
 
 rcal_status_t rcal_compute_corrected_fk(const rcal_calibration_t* const cal, rcal_data_t* const data,

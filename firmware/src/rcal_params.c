@@ -332,6 +332,8 @@ uint32_t rcal_params_reject_index(const rcal_status_t status)
     case RCAL_E_SINGULAR:
     case RCAL_E_CLAMPED:
     case RCAL_E_NOT_CONVERGED:
+    case RCAL_E_ORIENTATION_LIMITED:
+    case RCAL_E_JOINT_LIMIT:
     case RCAL_E_BUSY:
     default:
         return RCAL_PARAMS_REJECT_OTHER;

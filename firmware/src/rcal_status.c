@@ -36,6 +36,10 @@ const char* rcal_status_str(const rcal_status_t status)
         return "not newer than the active calibration";
     case RCAL_E_BUSY:
         return "busy (a reader holds the buffer)";
+    case RCAL_E_ORIENTATION_LIMITED:
+        return "position converged, orientation limited";
+    case RCAL_E_JOINT_LIMIT:
+        return "target outside the joint limits";
     default:
         return "unknown";
     }

@@ -1,6 +1,6 @@
 /* Benchmark of the joint correction on the host: ns per correction of a 6-DOF arm
  * (PUMA 560, G = 6) with exactly 1, 2 and 3 steps and with the defaults, in the
- * build's real type, and the flop count.
+ * build's real type.
  *   bench_correction             timing: best of 7 trials
  *   bench_correction --count N   run N corrections of exactly 2 steps (for callgrind) */
 #define _POSIX_C_SOURCE 199309L
@@ -20,21 +20,6 @@
 static rcal_real_t configs[CONFIGS][6];
 static volatile rcal_real_t sink;
 
-/* Flops of one correction with k undamped steps, 6R arm, G = 6 (see
- * rcal_kinematics.c and rcal_correction.c): k + 2 forward kinematics of 486 (the first
- * two share 6 full sin/cos pairs, the later ones advance them, 34 flops per joint);
- * k + 1 residuals of 50; per step two triangular solves 66, J^T y 66, update and clamp
- * 12; per Newton step besides the Jacobian 72, weighted rotation rows 18, J J^T 231,
- * LDL^T 91 (+ 6 div) and the trace of the inverse 80. With chord steps (the default
- * in float) every second step is a chord step. */
-static long flops(const int k, const int chord)
-{
-    const long per_step = 66 + 66 + 12;
-    const long per_newton = 72 + 18 + 231 + 91 + 80;
-    const int newton = chord ? (k + 1) / 2 : k;
-    return 486L * (k + 2) + 34L * 6 * k + 50L * (k + 1) + per_step * k + per_newton * newton;
-}
-
 static void build(rcal_calibration_t* cal)
 {
     static rcal_test_chain_t nominal;
@@ -48,8 +33,8 @@ static void build(rcal_calibration_t* cal)
     const uint32_t hash[2] = {0U, 0U};
     rcal_calibration_init(cal, &robot, hash);
     rcal_test_model_from_chain(&cal->calibrated, &truth);
-    /* Non-singular configurations: those where no step is damped (the library's own
-     * test; a damped step adds one 6 x 6 factorisation, about 200 instructions). */
+    /* Non-singular configurations: those where the first step is not damped (a damped
+     * whole task adds a second factorisation of both blocks). */
     static rcal_correction_data_t probe;
     rcal_correction_data_init(&probe, &robot);
     rcal_correction_config_t config;
@@ -63,7 +48,8 @@ static void build(rcal_calibration_t* cal)
         rcal_real_t qc[6];
         config.max_iterations = 1U;
         (void)rcal_correct_joints(cal, &config, &probe, q, qc);
-        const int clear = probe.sigma_estimate > RCAL_REAL_C(1.5) * config.singular_threshold;
+        const int clear = (probe.damping == RCAL_REAL_C(0.0)) && (probe.rotation_damping == RCAL_REAL_C(0.0)) &&
+                          (probe.task_damping == RCAL_REAL_C(0.0));
         config.max_iterations = 3U;
         if (!clear || (rcal_correct_joints(cal, &config, &probe, q, qc) != RCAL_OK)) {
             continue;
@@ -121,10 +107,9 @@ int main(int argc, char** argv)
     for (uint32_t it = 1U; it <= 3U; ++it) {
         fixed.max_iterations = it;
         const double ns = time_calls(&cal, &fixed, &data, calls, &steps);
-        printf(" %u step%s %6.1f ns (%ld flops)%s", it, it == 1U ? "" : "s", ns, flops((int)it, fixed.chord_steps),
-               it < 3U ? "," : "");
+        printf(" %u step%s %6.1f ns%s", it, it == 1U ? "" : "s", ns, it < 3U ? "," : "");
     }
-    printf(", plus 6 sin/cos, and 6 divisions per Newton step%s\n", fixed.chord_steps ? " (every second step a chord step)" : "");
+    printf("\n");
     rcal_correction_config_t defaults;
     rcal_correction_config_init(&defaults);
     const double ns = time_calls(&cal, &defaults, &data, calls, &steps);

@@ -1,8 +1,10 @@
 /* Joint correction against independent truth: a nominal chain, a "true robot" made
  * from it by known random link errors (mm / mrad), a calibration equal to the truth;
  * the corrected commands must put the TRUE robot (its double-precision 4x4 product,
- * tests/support) on the pose the nominal robot promised. Plus singular configurations,
- * the clamp, invalid input, counters and guard words. */
+ * tests/support) on the pose the nominal robot promised. Plus singular configurations
+ * (position first, continuity by finite differences along lines through them), the
+ * bound and the joint limits, G = 3's orientation, invalid input, counters and guard
+ * words. */
 #include <math.h>
 #include <string.h>
 
@@ -189,6 +191,67 @@ static double sigma_min(const rcal_real_t* q, const uint32_t g)
     return sqrt(fmax(min_eigenvalue(A, m), 0.0));
 }
 
+/* Smallest singular values of the two task blocks at q, in double: the position
+ * Jacobian J1 (3 x n) and the rotation rows projected into J1's null space, J2 P1 with
+ * P1 = I - J1^T (J1 J1^T)^-1 J1 (the Schur complement of J1 J1^T in J J^T), for the
+ * rotation rows r the correction uses (r = 0: *s2 = 1e9). */
+static uint32_t rotation_rows(const uint32_t g, const uint32_t n)
+{
+    return (g == 5U) ? 2U : (((g == 6U) || (n >= 6U)) ? 3U : 0U);
+}
+
+static void block_sigmas(const rcal_real_t* q, const uint32_t g, double* s1, double* s2)
+{
+    double T[6][RCAL_MAX_JOINTS];
+    task_jacobian(q, (g == 5U) ? 5U : 6U, T);
+    const uint32_t n = fixture.robot.joint_count;
+    const int m = 3 + (int)rotation_rows(g, n);
+    double A[6][6];
+    for (int a = 0; a < m; ++a) {
+        for (int b = 0; b < m; ++b) {
+            double s = 0.0;
+            for (uint32_t k = 0; k < n; ++k) {
+                s += T[a][k] * T[b][k];
+            }
+            A[a][b] = s;
+        }
+    }
+    double A11[6][6];
+    for (int a = 0; a < 3; ++a) {
+        for (int b = 0; b < 3; ++b) {
+            A11[a][b] = A[a][b];
+        }
+    }
+    /* inverse of A11 by cofactors */
+    const double det = A[0][0] * (A[1][1] * A[2][2] - A[1][2] * A[2][1]) -
+                       A[0][1] * (A[1][0] * A[2][2] - A[1][2] * A[2][0]) +
+                       A[0][2] * (A[1][0] * A[2][1] - A[1][1] * A[2][0]);
+    double inv[3][3];
+    for (int a = 0; a < 3; ++a) {
+        for (int b = 0; b < 3; ++b) {
+            const int r0 = (b + 1) % 3, r1 = (b + 2) % 3, c0 = (a + 1) % 3, c1 = (a + 2) % 3;
+            inv[a][b] = (A[r0][c0] * A[r1][c1] - A[r0][c1] * A[r1][c0]) / det;
+        }
+    }
+    *s1 = sqrt(fmax(min_eigenvalue(A11, 3), 0.0));
+    *s2 = 1e9;
+    if (m > 3) {
+        double S[6][6];
+        for (int a = 3; a < m; ++a) {
+            for (int b = 3; b < m; ++b) {
+                double v = A[a][b];
+                for (int i = 0; i < 3; ++i) {
+                    for (int j = 0; j < 3; ++j) {
+                        v -= A[a][i] * inv[i][j] * A[j][b];
+                    }
+                }
+                S[a - 3][b - 3] = v;
+            }
+        }
+        *s2 = sqrt(fmax(min_eigenvalue(S, m - 3), 0.0));
+    }
+}
+
 /* Angle between two rotations (row-major 4x4 blocks), accurate for small angles. */
 static double rotation_angle(const rcal_test_mat4_t* a, const rcal_test_mat4_t* b)
 {
@@ -227,6 +290,28 @@ static void truth_error(const rcal_real_t* q_d, const rcal_real_t* q_c, const ui
     rcal_test_chain_fk(&fixture.truth, qc, &reached);
     const double d[3] = {promised.m[3] - reached.m[3], promised.m[7] - reached.m[7], promised.m[11] - reached.m[11]};
     *position = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    if ((g == 3U) && (fixture.robot.joint_count >= 6U)) {
+        /* G = 3: the true tool's own rotation is not identified; the correction matches
+         * the rotation with the calibrated (= true) tool's rotation taken as nominal. */
+        const uint32_t n = fixture.robot.joint_count;
+        const rcal_test_mat4_t* tn = &fixture.nominal.link[n];
+        const rcal_test_mat4_t* tt = &fixture.truth.link[n];
+        rcal_test_mat4_t swap;
+        rcal_test_mat4_identity(&swap);
+        for (int a = 0; a < 3; ++a) {
+            for (int b = 0; b < 3; ++b) {
+                double v = 0.0;
+                for (int k = 0; k < 3; ++k) {
+                    v += tt->m[4 * k + a] * tn->m[4 * k + b];
+                }
+                swap.m[4 * a + b] = v;
+            }
+        }
+        rcal_test_mat4_t moved;
+        rcal_test_mat4_mul(&reached, &swap, &moved);
+        *rotation = rotation_angle(&promised, &moved);
+        return;
+    }
     *rotation = (g == 6U) ? rotation_angle(&promised, &reached) : (g == 5U) ? axis_angle(&promised, &reached) : 0.0;
 }
 
@@ -260,8 +345,16 @@ static void check_against_truth_adjusted(const arm_t* arm, const uint32_t g, con
         adjust(&fixture.config);
         assert_int_equal(rcal_correction_config_validate(&fixture.config), RCAL_OK);
     }
-    if (min_sigma / sqrt(6.0) <= (double)fixture.config.singular_threshold) {
-        fixture.config.singular_threshold = (rcal_real_t)(min_sigma / 2.5);
+    /* Rows whose two task blocks both have sigma >= min_sigma must converge: a block is
+     * undamped from 1.9 x its threshold on, the whole task from sqrt(6) x its own. */
+    if (2.5 * (double)fixture.config.damping_threshold > min_sigma) {
+        fixture.config.damping_threshold = (rcal_real_t)(min_sigma / 2.5);
+    }
+    if (2.5 * (double)fixture.config.rotation_damping_threshold > min_sigma) {
+        fixture.config.rotation_damping_threshold = (rcal_real_t)(min_sigma / 2.5);
+    }
+    if (3.0 * (double)fixture.config.task_damping_threshold > min_sigma) {
+        fixture.config.task_damping_threshold = (rcal_real_t)(min_sigma / 3.0);
     }
     uint64_t rng = seed * 7919U + 1U;
     const uint32_t n = arm->n;
@@ -276,7 +369,9 @@ static void check_against_truth_adjusted(const arm_t* arm, const uint32_t g, con
     for (int k = 0; k < configs; ++k) {
         rcal_real_t q_d[RCAL_MAX_JOINTS];
         random_q(&rng, q_d);
-        const double sigma = sigma_min(q_d, g);
+        double sigma = 0.0;
+        double sigma_rotation = 0.0;
+        block_sigmas(q_d, g, &sigma, &sigma_rotation);
         out_t out;
         guard_out(&out, n);
         const rcal_status_t s = rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, out.q);
@@ -298,7 +393,7 @@ static void check_against_truth_adjusted(const arm_t* arm, const uint32_t g, con
         double r = 0.0;
         truth_error(q_d, q_d, g, &p, &r);
         worst_before = fmax(worst_before, p);
-        if (sigma >= min_sigma) {
+        if ((sigma >= min_sigma) && (sigma_rotation >= min_sigma) && (sigma_min(q_d, ((g == 3U) && (n >= 6U)) ? 6U : g) >= min_sigma)) {
             ++away;
             if (s != RCAL_OK) {
                 print_error("config %d: status %s, %u trials, position error %.3g m, sigma %.4g\n", k,
@@ -314,8 +409,10 @@ static void check_against_truth_adjusted(const arm_t* arm, const uint32_t g, con
             status_count[0]++;
             break;
         case RCAL_E_SINGULAR:
-            /* the estimate <= singular_threshold somewhere within the bound of q_d */
-            assert_true(sigma < 0.05);
+        case RCAL_E_ORIENTATION_LIMITED:
+            /* a block damped somewhere within the bound of q_d */
+            assert_true((sigma < 3.0 * min_sigma) || (sigma_rotation < 3.0 * min_sigma) ||
+                        (sigma_min(q_d, ((g == 3U) && (n >= 6U)) ? 6U : g) < 3.0 * min_sigma));
             status_count[1]++;
             break;
         case RCAL_E_CLAMPED:
@@ -328,7 +425,7 @@ static void check_against_truth_adjusted(const arm_t* arm, const uint32_t g, con
         }
     }
     print_message("    %u joints, G = %u, %d configurations (%d with sigma >= %.3g, all converged): %d converged, "
-                  "%d singular, %d clamped, %d not converged; error before up to %.3g mm, after %.3g mm / "
+                  "%d singular or orientation limited, %d clamped, %d not converged; error before up to %.3g mm, after %.3g mm / "
                   "%.3g mrad (converged), never worse than q_d (at most x%.3g)\n",
                   n, g, configs, away, min_sigma, status_count[0], status_count[1], status_count[2], status_count[3],
                   1e3 * worst_before, 1e3 * worst_p, 1e3 * worst_r, worst_ratio);
@@ -341,7 +438,8 @@ static void check_against_truth_adjusted(const arm_t* arm, const uint32_t g, con
 
     assert_int_equal(fixture.data.counters.corrections, (uint32_t)configs);
     assert_int_equal(fixture.data.counters.converged, (uint32_t)status_count[0]);
-    assert_int_equal(fixture.data.counters.singular, (uint32_t)status_count[1]);
+    assert_int_equal(fixture.data.counters.singular + fixture.data.counters.orientation_limited,
+                     (uint32_t)status_count[1]);
 }
 
 static void check_against_truth_sigma(const arm_t* arm, const uint32_t g, const uint64_t seed, const int configs,
@@ -399,83 +497,6 @@ static void test_correct_other_task_spaces_put_true_robot_on_target(void** state
     const arm_t mixed8 = {rcal_test_mixed8, 8, 0.05}; /* RCAL_MAX_JOINTS, two prismatic */
     /* A compact arm (links of 5-35 cm): smaller errors, smaller singular values. */
     check_against_truth_sigma(&mixed8, 6U, 109, 1000, 0.01, 1e-4);
-}
-
-/* The step scheme a build does not default to: Newton steps only in float; chord
- * steps in double, with a fourth step, because the 1e-10 m tolerance needs the
- * quadratic Newton step that comes every other step. */
-static void other_scheme(rcal_correction_config_t* const config)
-{
-    config->chord_steps = !config->chord_steps;
-    if (config->chord_steps && !RCAL_SINGLE_PRECISION) {
-        config->max_iterations = 4U;
-    }
-}
-
-static void test_correct_other_step_scheme_puts_true_robot_on_target(void** state)
-{
-    (void)state;
-    check_against_truth_adjusted(&puma6, 6U, 141, 10000, 0.08, 5e-4, other_scheme);
-    check_against_truth_adjusted(&iiwa7, 6U, 142, 1000, 0.08, 5e-4, other_scheme);
-    check_against_truth_adjusted(&seed5, 5U, 143, 1000, 0.08, 5e-4, other_scheme);
-    check_against_truth_adjusted(&puma6, 3U, 144, 1000, 0.08, 5e-4, other_scheme);
-}
-
-/* A chord step solves the first step's system again: the same singularity estimate
- * (bit for bit), and the residual the first step left shrinks by the relative change
- * of J over that step (or to float's rounding). After a damped step the next one is
- * a Newton step, as without chord steps. */
-static void test_correct_chord_step_reuses_an_undamped_factorisation(void** state)
-{
-    (void)state;
-    load_arm(&puma6, 6U, 145, 5e-4, 5e-4);
-    fixture.config.chord_steps = true;
-    fixture.config.position_tolerance = RCAL_REAL_C(0.0);
-    fixture.config.rotation_tolerance = RCAL_REAL_C(0.0);
-    uint64_t rng = 146;
-    int checked = 0;
-    for (int k = 0; k < 200; ++k) {
-        rcal_real_t q_d[6];
-        random_q(&rng, q_d);
-        if (sigma_min(q_d, 6U) < 0.08) {
-            continue;
-        }
-        rcal_real_t q_c[6];
-        fixture.config.max_iterations = 1U;
-        (void)rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c);
-        const rcal_real_t sigma_first = fixture.data.sigma_estimate;
-        double first = 0.0;
-        double r = 0.0;
-        truth_error(q_d, q_c, 6U, &first, &r);
-        fixture.config.max_iterations = 2U;
-        assert_int_equal(rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c),
-                         RCAL_E_NOT_CONVERGED);
-        assert_int_equal(fixture.data.iterations, 2);
-        assert_memory_equal(&fixture.data.sigma_estimate, &sigma_first, sizeof(sigma_first));
-        RCAL_ASSERT_NEAR(fixture.data.damping, 0.0, 0.0, 0.0);
-        double second = 0.0;
-        truth_error(q_d, q_c, 6U, &second, &r);
-        assert_true(second <= 0.05 * first + RCAL_TOL(1e-13, 1e-6));
-        ++checked;
-    }
-    assert_true(checked > 50);
-    for (int k = 0; k < 50; ++k) {
-        rcal_real_t q_d[6];
-        random_q(&rng, q_d);
-        q_d[4] = RCAL_REAL_C(0.0); /* wrist singularity: the first step is damped */
-        rcal_real_t q_c[6];
-        rcal_real_t newton[6];
-        fixture.config.max_iterations = 1U;
-        assert_int_equal(rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c),
-                         RCAL_E_SINGULAR);
-        fixture.config.max_iterations = 2U;
-        (void)rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c);
-        assert_int_equal(fixture.data.iterations, 2);
-        fixture.config.chord_steps = false;
-        (void)rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, newton);
-        fixture.config.chord_steps = true;
-        assert_memory_equal(q_c, newton, sizeof(q_c));
-    }
 }
 
 /* n > G: one undamped step is the minimum-norm one, J^T y, orthogonal to J's null
@@ -549,8 +570,9 @@ static void test_correct_redundant_step_is_minimum_norm(void** state)
     }
 }
 
-/* n < G (a 5-DOF arm asked for the full pose): the result is the least-squares
- * compromise, where the gradient J^T e of the weighted residual vanishes. */
+/* n < G (a 5-DOF arm asked for the full pose): no priority, the result is the
+ * least-squares compromise, where the gradient J^T e of the weighted residual
+ * vanishes. */
 static void test_correct_under_actuated_reaches_least_squares_optimum(void** state)
 {
     (void)state;
@@ -566,7 +588,12 @@ static void test_correct_under_actuated_reaches_least_squares_optimum(void** sta
             continue;
         }
         rcal_real_t q_c[5];
-        assert_int_equal(rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c), RCAL_OK);
+        const rcal_status_t st = rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c);
+        if (st != RCAL_OK) {
+            print_error("status %s, position %.3g m, %u steps\n", rcal_status_str(st),
+                        (double)fixture.data.position_error, fixture.data.iterations);
+        }
+        assert_int_equal(st, RCAL_OK);
         /* The residual the true robot leaves, from the independent product. */
         double qd[5];
         double qc[5];
@@ -610,70 +637,61 @@ static void test_correct_under_actuated_reaches_least_squares_optimum(void** sta
     assert_true(worst > 1e-8); /* a 5-DOF arm cannot cancel a 6-D error */
 }
 
-/* PUMA wrist singularity: q5 = 0 aligns the axes of joints 4 and 6, J has rank 5. */
-static void test_correct_wrist_singularity_is_damped_and_bounded(void** state)
+/* PUMA wrist singularity: q5 = 0 aligns the axes of joints 4 and 6, J has rank 5. The
+ * tool point still lands on target (position first); only the rotation is limited. */
+static void test_correct_wrist_singularity_keeps_position_first(void** state)
 {
     (void)state;
     load_arm(&puma6, 6U, 114, 5e-4, 5e-4);
     uint64_t rng = 115;
-    int singular = 0;
+    int limited = 0;
+    int tried = 0;
+    int held_back = 0;
     for (int k = 0; k < 200; ++k) {
         rcal_real_t q_d[6];
         random_q(&rng, q_d);
         q_d[2] = (rcal_real_t)rcal_test_uniform(&rng, 0.3, 1.2); /* elbow well bent */
         q_d[4] = RCAL_REAL_C(0.0);
+        double s1 = 0.0;
+        double s2 = 0.0;
+        block_sigmas(q_d, 6U, &s1, &s2);
+        if (s1 < 0.25) {
+            continue; /* the position task near its own singularities */
+        }
         out_t out;
         guard_out(&out, 6);
         const rcal_status_t s = rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, out.q);
         check_out_guards(&out, 6);
-        if (s == RCAL_OK) {
-            /* Damped steps may still get there (float's tolerance is wide): then truly. */
-            double p = 0.0;
-            double r = 0.0;
-            truth_error(q_d, out.q, 6U, &p, &r);
-            RCAL_ASSERT_NEAR(p, 0.0, RCAL_TOL(1e-9, 1e-5), 0.0);
-            RCAL_ASSERT_NEAR(r, 0.0, RCAL_TOL(1e-9, 1e-5), 0.0);
-        } else {
-            assert_int_equal(s, RCAL_E_SINGULAR);
-            ++singular;
+        double p = 0.0;
+        double r = 0.0;
+        truth_error(q_d, out.q, 6U, &p, &r);
+        ++tried;
+        if (fixture.data.blend < RCAL_REAL_C(1.0)) {
+            /* the rotation given up for the position counts more: held back, never worse */
+            assert_true(truth_norm2(q_d, out.q, 6U) <= truth_norm2(q_d, q_d, 6U) + RCAL_TOL(1e-24, 1e-13));
+            ++held_back;
+            continue;
         }
+        RCAL_ASSERT_NEAR(p, 0.0, RCAL_TOL(1e-6, 1e-5), 0.0); /* 1 um */
+        double p0 = 0.0;
+        double r0 = 0.0;
+        truth_error(q_d, q_d, 6U, &p0, &r0);
+        assert_true(p0 > 1e-4);
+        /* not converged (singular when the whole task was damped): the position within
+         * 1 um but not within 1e-10 m after 5 steps */
+        assert_true((s == RCAL_OK) || (s == RCAL_E_ORIENTATION_LIMITED) || (s == RCAL_E_NOT_CONVERGED) ||
+                    (s == RCAL_E_SINGULAR));
+        limited += (s == RCAL_E_ORIENTATION_LIMITED) ? 1 : 0;
+        assert_true(fixture.data.rotation_damping > RCAL_REAL_C(0.0));
         for (int i = 0; i < 6; ++i) {
             assert_true(isfinite((double)out.q[i]));
             assert_true(fabs((double)out.q[i] - (double)q_d[i]) <= (double)fixture.cal.max_correction[i] + RCAL_TOL(1e-15, 4e-7));
         }
     }
-    assert_true(singular > 150);
-    assert_int_equal(fixture.data.counters.singular, (uint32_t)singular);
-}
-
-/* One damped step is never longer than |e| / (2 lambda) (the peak of s / (s^2 + l^2)). */
-static void test_correct_damped_step_is_bounded_by_damping(void** state)
-{
-    (void)state;
-    load_arm(&puma6, 6U, 116, 5e-4, 5e-4);
-    fixture.config.max_iterations = 1U;
-    uint64_t rng = 117;
-    for (int k = 0; k < 200; ++k) {
-        rcal_real_t q_d[6];
-        random_q(&rng, q_d);
-        q_d[4] = (rcal_real_t)rcal_test_uniform(&rng, -0.001, 0.001); /* at or near the wrist singularity */
-        double before_p = 0.0;
-        double before_r = 0.0;
-        truth_error(q_d, q_d, 6U, &before_p, &before_r);
-        rcal_real_t q_c[6];
-        const rcal_status_t s = rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c);
-        assert_int_equal(s, RCAL_E_SINGULAR);
-        const double lambda = (double)fixture.data.damping;
-        assert_true(lambda > 0.0);
-        const double w = (double)fixture.config.rotation_weight;
-        const double e = sqrt(before_p * before_p + w * w * before_r * before_r);
-        double step = 0.0;
-        for (int i = 0; i < 6; ++i) {
-            const double d = (double)q_c[i] - (double)q_d[i];
-            step += d * d;
-        }
-        assert_true(sqrt(step) <= e / (2.0 * lambda) * 1.01 + 1e-9);
-    }
+    print_message("    %d wrist-singular targets: tool point on target at %d, %d orientation limited, %d held back "
+                  "by the never-worse safeguard\n", tried, tried - held_back, limited, held_back);
+    assert_true(limited > 20);
+    assert_true(held_back * 5 <= tried);
 }
 
 /* PUMA elbow stretched: q3 = -atan2(d4, a3) puts the wrist centre at full reach. The
@@ -709,39 +727,47 @@ static void test_correct_elbow_stretched_is_damped_and_bounded(void** state)
     }
 }
 
-/* The singularity estimate brackets the true smallest singular value,
- * sigma / sqrt(m) <= estimate <= sigma, so every configuration below epsilon is damped
- * and none at or above sqrt(m) epsilon is. */
+/* The position block's conditioning estimate s brackets the true smallest singular
+ * value sigma of the position Jacobian, (sigma^2 + eps^2/4) / 3 - eps^2/4 <= s <=
+ * sigma^2, so every configuration with sigma < eps is damped and none with sigma >= 1.9
+ * eps is; the damping is max_damping^2 (1 - s / eps^2)^2. */
 static void test_correct_singularity_estimate_brackets_sigma_min(void** state)
 {
     (void)state;
     load_arm(&puma6, 6U, 120, 5e-4, 5e-4);
     fixture.config.max_iterations = 1U;
     fixture.config.position_tolerance = RCAL_REAL_C(0.0);
-    fixture.config.singular_threshold = RCAL_REAL_C(0.05); /* many configurations on both sides */
-    const double eps = 0.05;
-    const double slack = RCAL_TOL(1e-12, 1e-6); /* float rounding of squares near 1 */
+    fixture.config.damping_threshold = RCAL_REAL_C(0.12); /* many configurations on both sides */
+    const double eps = 0.12;
+    const double delta = 0.25 * eps * eps;
+    const double slack = RCAL_TOL(1e-12, 1e-5); /* float rounding of squares near 1 */
     uint64_t rng = 121;
     int damped = 0;
     int undamped = 0;
     for (int k = 0; k < 2000; ++k) {
         rcal_real_t q_d[6];
         random_q(&rng, q_d);
-        const double sigma = sigma_min(q_d, 6U);
+        double sigma = 0.0;
+        double s2 = 0.0;
+        block_sigmas(q_d, 6U, &sigma, &s2);
         rcal_real_t q_c[6];
         (void)rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c);
         const double est = (double)fixture.data.sigma_estimate;
         assert_true(est * est <= sigma * sigma + slack);
-        assert_true(est * est >= sigma * sigma / 6.0 - slack);
-        if (sigma * sigma < eps * eps - slack) {
+        assert_true(est * est >= (sigma * sigma + delta) / 3.0 - delta - slack);
+        const double lambda = (double)fixture.data.damping;
+        const double t = fmax(0.0, 1.0 - est * est / (eps * eps));
+        RCAL_ASSERT_NEAR(lambda * lambda, 0.06 * 0.06 * t * t, RCAL_TOL(1e-12, 1e-6), 0.0);
+        if (sigma < eps - 1e-6) {
             assert_true(fixture.data.damping > RCAL_REAL_C(0.0));
             ++damped;
-        } else if (sigma * sigma > 6.0 * eps * eps + slack) {
+        } else if (sigma > 1.9 * eps) {
             RCAL_ASSERT_NEAR(fixture.data.damping, 0.0, 0.0, 0.0);
             ++undamped;
         }
     }
-    assert_true((damped > 100) && (undamped > 100));
+    print_message("    %d damped, %d undamped\n", damped, undamped);
+    assert_true((damped > 50) && (undamped > 50));
 }
 
 static void test_correct_clamps_each_joint_to_its_bound(void** state)
@@ -769,14 +795,11 @@ static void test_correct_clamps_each_joint_to_its_bound(void** state)
             assert_true(d <= 2e-4 + RCAL_TOL(1e-15, 1e-6));
             largest = fmax(largest, d);
         }
+        assert_true(truth_norm2(q_d, out.q, 6U) <= truth_norm2(q_d, q_d, 6U));
         if (s == RCAL_E_CLAMPED) {
-            /* the step was shortened as a whole: the joint that limits it at its bound,
-             * unless that trial was no better and the best iterate came before it */
             ++clamped;
-            assert_true(largest <= 2e-4 + RCAL_TOL(1e-15, 1e-6));
-            assert_true(truth_norm2(q_d, out.q, 6U) <= truth_norm2(q_d, q_d, 6U));
         } else {
-            assert_int_equal(s, RCAL_OK);
+            assert_true((s == RCAL_OK) || (s == RCAL_E_ORIENTATION_LIMITED) || (s == RCAL_E_NOT_CONVERGED));
         }
     }
     assert_true(clamped > 50);
@@ -793,8 +816,11 @@ static void test_correct_one_step_is_not_converged_but_closer(void** state)
     for (int k = 0; k < 50; ++k) {
         rcal_real_t q_d[6];
         random_q(&rng, q_d);
-        if (sigma_min(q_d, 6U) < 0.08) {
-            continue;
+        double s1 = 0.0;
+        double s2 = 0.0;
+        block_sigmas(q_d, 6U, &s1, &s2);
+        if ((s1 < 0.25) || (s2 < 0.2)) {
+            continue; /* both blocks undamped: a Newton step */
         }
         rcal_real_t q_c[6];
         assert_int_equal(rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c),
@@ -908,19 +934,41 @@ static void test_correct_counters_count_every_outcome(void** state)
     fixture.config.position_tolerance = RCAL_REAL_C(0.0);
     assert_int_equal(rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c),
                      RCAL_E_NOT_CONVERGED);
-    q_d[4] = RCAL_REAL_C(0.0);
+    rcal_correction_config_init(&fixture.config);
+    /* the elbow stretched: the position task's own singularity */
+    const rcal_real_t elbow = q_d[2];
+    q_d[2] = (rcal_real_t)-atan2(0.4318, 0.0203);
+    fixture.config.max_iterations = 1U; /* one damped step, far from the bound */
     assert_int_equal(rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c), RCAL_E_SINGULAR);
-    q_d[4] = RCAL_REAL_C(-0.9);
-    fixture.cal.max_correction[1] = RCAL_REAL_C(1e-6);
+    fixture.config.max_iterations = 5U;
+    q_d[2] = elbow;
+    /* the wrist singularity: the rotation is limited, the position is not */
+    const rcal_real_t wrist = q_d[4];
+    q_d[4] = RCAL_REAL_C(0.0);
+    fixture.config.position_tolerance = RCAL_REAL_C(1e-6);
+    assert_int_equal(rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c),
+                     RCAL_E_ORIENTATION_LIMITED);
+    rcal_correction_config_init(&fixture.config);
+    q_d[4] = wrist;
+    const rcal_calibration_t saved = fixture.cal;
+    for (int i = 0; i < 6; ++i) {
+        fixture.cal.max_correction[i] = RCAL_REAL_C(1e-6);
+    }
     assert_int_equal(rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c), RCAL_E_CLAMPED);
+    fixture.cal = saved;
+    fixture.cal.joint_max[1] = q_d[1] - RCAL_REAL_C(1e-3);
+    assert_int_equal(rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c), RCAL_E_JOINT_LIMIT);
+    fixture.cal = saved;
     q_d[0] = (rcal_real_t)NAN;
     assert_int_equal(rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c), RCAL_E_NONFINITE);
     const rcal_correction_counters_t* c = &fixture.data.counters;
-    assert_int_equal(c->corrections, 5);
+    assert_int_equal(c->corrections, 7);
     assert_int_equal(c->converged, 1);
     assert_int_equal(c->not_converged, 1);
     assert_int_equal(c->singular, 1);
+    assert_int_equal(c->orientation_limited, 1);
     assert_int_equal(c->clamped, 1);
+    assert_int_equal(c->joint_limit, 1);
     assert_int_equal(c->invalid, 1);
     for (int i = 0; i < GUARDS; ++i) {
         assert_int_equal(fixture.guard[i], RCAL_GUARD_WORD);
@@ -936,9 +984,11 @@ static void test_correction_config_defaults_and_validation(void** state)
     assert_int_equal(c.max_iterations, 5);
     RCAL_ASSERT_NEAR(c.position_tolerance, RCAL_TOL(1e-10, 5e-6), 0.0, 1e-6);
     RCAL_ASSERT_NEAR(c.rotation_weight, 1.0, 0.0, 0.0);
-    RCAL_ASSERT_NEAR(c.singular_threshold, 0.002, 0.0, 1e-6);
-    RCAL_ASSERT_NEAR(c.max_step, 0.5, 0.0, 1e-6);
-    assert_int_equal(c.chord_steps, RCAL_SINGLE_PRECISION ? true : false);
+    RCAL_ASSERT_NEAR(c.damping_threshold, 0.12, 0.0, 1e-6);
+    RCAL_ASSERT_NEAR(c.max_damping, 0.06, 0.0, 1e-6);
+    RCAL_ASSERT_NEAR(c.rotation_damping_threshold, 0.1, 0.0, 1e-6);
+    RCAL_ASSERT_NEAR(c.rotation_max_damping, 0.06, 0.0, 1e-6);
+    RCAL_ASSERT_NEAR(c.saturation_margin, 0.2, 0.0, 1e-6);
     assert_int_equal(rcal_correction_config_validate(&c), RCAL_OK);
     rcal_correction_config_t bad = c;
     bad.max_iterations = 0U;
@@ -949,11 +999,14 @@ static void test_correction_config_defaults_and_validation(void** state)
     bad.max_iterations = RCAL_CORRECTION_MAX_ITERATIONS;
     assert_int_equal(rcal_correction_config_validate(&bad), RCAL_OK);
     const rcal_real_t bad_values[2] = {(rcal_real_t)NAN, RCAL_REAL_C(-1.0)};
-    for (int f = 0; f < 6; ++f) {
+    for (int f = 0; f < 9; ++f) {
         for (int v = 0; v < 2; ++v) {
             bad = c;
-            rcal_real_t* const fields[6] = {&bad.position_tolerance, &bad.rotation_tolerance, &bad.step_tolerance,
-                                            &bad.rotation_weight,    &bad.singular_threshold, &bad.max_step};
+            rcal_real_t* const fields[9] = {&bad.position_tolerance,         &bad.rotation_tolerance,
+                                            &bad.step_tolerance,             &bad.rotation_weight,
+                                            &bad.damping_threshold,          &bad.max_damping,
+                                            &bad.rotation_damping_threshold, &bad.rotation_max_damping,
+                                            &bad.saturation_margin};
             *fields[f] = bad_values[v];
             assert_int_equal(rcal_correction_config_validate(&bad), RCAL_E_ARG);
         }
@@ -962,8 +1015,11 @@ static void test_correction_config_defaults_and_validation(void** state)
     bad.rotation_weight = RCAL_REAL_C(0.0);
     assert_int_equal(rcal_correction_config_validate(&bad), RCAL_E_ARG);
     bad = c;
-    bad.max_step = RCAL_REAL_C(0.0);
+    bad.saturation_margin = RCAL_REAL_C(0.6);
     assert_int_equal(rcal_correction_config_validate(&bad), RCAL_E_ARG);
+    bad.saturation_margin = RCAL_REAL_C(0.0);
+    bad.max_damping = RCAL_REAL_C(0.0);
+    assert_int_equal(rcal_correction_config_validate(&bad), RCAL_OK);
 }
 
 /* A measuring arm: the calibrated FK at measured joints is the true tool pose. */
@@ -994,6 +1050,281 @@ static void test_corrected_fk_is_true_tool_pose(void** state)
     assert_int_equal(rcal_compute_corrected_fk(&fixture.cal, &fixture.kin, q_bad), RCAL_E_NONFINITE);
 }
 
+/* Continuity (issue 12): along random lines in joint space through a singular
+ * configuration, the finite-difference slope of dq(q_d) = q_c - q_d between targets
+ * h = 1e-4 rad apart stays bounded: max_i |dq_i(q + h u) - dq_i(q)| / h <= slope_max
+ * (|u| = 1), bound 10. The lines cross the singularity at t = 0 and run 0.1 rad either
+ * side. A jump of the old kind (accept/reject, whole-step scaling, a switched damping)
+ * would show as a slope of jump / h: 0.1 deg reads 17, the 0.63 deg of issue 12 110.
+ * Where the never-worse safeguard blends the last iterate back towards q_d (targets
+ * beyond the bound, whose iterate got worse than q_d) the slope is steeper, and is
+ * bounded separately. */
+static double blended_slope; /* the worst slope between rows where the safeguard blends */
+
+static double line_slope(const rcal_real_t* q_s, uint64_t* rng, const double half_length, const int steps)
+{
+    const uint32_t n = fixture.robot.joint_count;
+    double u[RCAL_MAX_JOINTS];
+    double norm = 0.0;
+    for (uint32_t i = 0; i < n; ++i) {
+        u[i] = rcal_test_uniform(rng, -1.0, 1.0);
+        norm += u[i] * u[i];
+    }
+    for (uint32_t i = 0; i < n; ++i) {
+        u[i] /= sqrt(norm);
+    }
+    const double h = 2.0 * half_length / steps;
+    double worst = 0.0;
+    double prev[RCAL_MAX_JOINTS];
+    int prev_blended = 0;
+    for (int k = 0; k <= steps; ++k) {
+        const double t = -half_length + h * k;
+        rcal_real_t q_d[RCAL_MAX_JOINTS];
+        rcal_real_t q_c[RCAL_MAX_JOINTS];
+        for (uint32_t i = 0; i < n; ++i) {
+            q_d[i] = (rcal_real_t)((double)q_s[i] + t * u[i]);
+        }
+        const rcal_status_t s = rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c);
+        assert_true((s == RCAL_OK) || (s == RCAL_E_ORIENTATION_LIMITED) || (s == RCAL_E_SINGULAR) ||
+                    (s == RCAL_E_CLAMPED) || (s == RCAL_E_NOT_CONVERGED));
+        assert_true(truth_norm2(q_d, q_c, fixture.cal.task_dim) <=
+                    truth_norm2(q_d, q_d, fixture.cal.task_dim) + RCAL_TOL(1e-24, 1e-13));
+        const int blended = fixture.data.blend < RCAL_REAL_C(1.0);
+        for (uint32_t i = 0; i < n; ++i) {
+            const double d = (double)q_c[i] - (double)q_d[i];
+            if (k > 0) {
+                if (blended || prev_blended) {
+                    blended_slope = fmax(blended_slope, fabs(d - prev[i]) / h);
+                } else {
+                    worst = fmax(worst, fabs(d - prev[i]) / h);
+                }
+            }
+            prev[i] = d;
+        }
+        prev_blended = blended;
+    }
+    return worst;
+}
+
+typedef struct {
+    const char* what;
+    int joint;    /* the joint set to the singular value */
+    double value; /* [rad] */
+} singular_t;
+
+static void check_continuity(const arm_t* arm, const uint64_t seed, const singular_t* cases, const int count,
+                             const double slope_max)
+{
+    load_arm(arm, 6U, seed, 1e-3, 1e-3); /* a few mm and about 0.3 deg at the tool */
+    uint64_t rng = seed * 13U + 5U;
+    for (int c = 0; c < count; ++c) {
+        double worst = 0.0;
+        for (int line = 0; line < 6; ++line) {
+            rcal_real_t q_s[RCAL_MAX_JOINTS];
+            random_q(&rng, q_s);
+            if (cases[c].joint >= 0) {
+                q_s[cases[c].joint] = (rcal_real_t)cases[c].value;
+            }
+            worst = fmax(worst, line_slope(q_s, &rng, 0.1, 2000));
+        }
+        print_message("    %s: largest slope of dq along 6 lines of +-0.1 rad: %.3f (bound %.1f); where the "
+                      "never-worse safeguard blends: %.3f (bound 50)\n",
+                      cases[c].what, worst, slope_max, blended_slope);
+        assert_true(worst <= slope_max);
+        assert_true(blended_slope <= 50.0);
+        blended_slope = 0.0;
+    }
+}
+
+static void test_correct_is_continuous_through_singularities(void** state)
+{
+    (void)state;
+    const singular_t puma_cases[] = {
+        {"PUMA 560 wrist (q5 = 0)", 4, 0.0},
+        {"PUMA 560 elbow stretched", 2, -atan2(0.4318, 0.0203)},
+        {"PUMA 560 anywhere", -1, 0.0},
+    };
+    check_continuity(&puma6, 160, puma_cases, 3, 10.0);
+    const singular_t ur5_cases[] = {
+        {"UR5 wrist (q5 = 0)", 4, 0.0},
+        {"UR5 elbow (q3 = 0)", 2, 0.0},
+    };
+    check_continuity(&ur5, 161, ur5_cases, 2, 10.0);
+    const singular_t iiwa_cases[] = {
+        {"iiwa elbow (q4 = 0)", 3, 0.0},
+        {"iiwa wrist (q6 = 0)", 5, 0.0},
+        {"iiwa shoulder (q2 = 0)", 1, 0.0},
+    };
+    check_continuity(&iiwa7, 162, iiwa_cases, 3, 10.0);
+}
+
+/* UR5 shoulder singularity: the wrist centre (joint 5's origin) on the axis of joint 1,
+ * found on a line of q2 by the tests' own double FK. */
+static void test_correct_is_continuous_through_ur5_shoulder(void** state)
+{
+    (void)state;
+    load_arm(&ur5, 6U, 163, 1e-3, 1e-3);
+    uint64_t rng = 164;
+    double worst = 0.0;
+    for (int line = 0; line < 6; ++line) {
+        rcal_real_t q_s[6];
+        random_q(&rng, q_s);
+        q_s[2] = (rcal_real_t)rcal_test_uniform(&rng, 0.5, 2.0);
+        q_s[4] = (rcal_real_t)rcal_test_uniform(&rng, 0.5, 1.5);
+        double best = 1e9;
+        double at = 0.0;
+        for (int k = -3600; k <= 3600; ++k) {
+            double q[6];
+            for (int i = 0; i < 6; ++i) {
+                q[i] = (double)q_s[i];
+            }
+            q[1] = k * PI / 3600.0;
+            rcal_test_mat4_t w;
+            rcal_test_dh_fk(ur5_rows, 4, q, NULL, NULL, &w); /* joint 5's frame */
+            const double d = hypot(w.m[3], w.m[7]);
+            if (d < best) {
+                best = d;
+                at = q[1];
+            }
+        }
+        (void)best; /* UR5's shoulder offset keeps it a few cm off: the nearest approach */
+        q_s[1] = (rcal_real_t)at;
+        worst = fmax(worst, line_slope(q_s, &rng, 0.1, 2000));
+    }
+    print_message("    UR5 shoulder: largest slope of dq along 6 lines of +-0.1 rad: %.3f (bound 10); where the "
+                  "safeguard blends: %.3f (bound 50)\n", worst, blended_slope);
+    assert_true(worst <= 10.0);
+    assert_true(blended_slope <= 50.0);
+    blended_slope = 0.0;
+}
+
+/* G = 3 on a 6-DOF arm: the correction matches the full pose with the tool's rotation
+ * taken as nominal, so where position data leaves the tool's own rotation nominal the
+ * true tool orientation lands on the nominal promise too (a minimum-norm tool-point
+ * correction would turn it by about the correction's size). */
+static void test_correct_position_data_keeps_nominal_tool_orientation(void** state)
+{
+    (void)state;
+    load_arm(&ur5, 3U, 165, 1e-3, 1e-3);
+    /* the true tool rotation = nominal: the chain before it carries the rotation errors */
+    for (int k = 0; k < 3; ++k) {
+        for (int c = 0; c < 3; ++c) {
+            fixture.truth.link[6].m[4 * k + c] = fixture.nominal.link[6].m[4 * k + c];
+        }
+    }
+    rcal_test_model_from_chain(&fixture.cal.calibrated, &fixture.truth);
+    uint64_t rng = 166;
+    int checked = 0;
+    double worst_before = 0.0;
+    for (int k = 0; (k < 2000) && (checked < 100); ++k) {
+        rcal_real_t q_d[6];
+        random_q(&rng, q_d);
+        double s1 = 0.0;
+        double s2 = 0.0;
+        block_sigmas(q_d, 3U, &s1, &s2);
+        if ((s1 < 0.25) || (s2 < 0.2) || (sigma_min(q_d, 6U) < 0.06)) {
+            continue;
+        }
+        rcal_real_t q_c[6];
+        assert_int_equal(rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c), RCAL_OK);
+        double p = 0.0;
+        double r = 0.0;
+        truth_error(q_d, q_c, 6U, &p, &r); /* the true robot's whole rotation */
+        RCAL_ASSERT_NEAR(p, 0.0, RCAL_TOL(1e-9, 1e-5), 0.0);
+        RCAL_ASSERT_NEAR(r, 0.0, RCAL_TOL(1e-9, 2e-5), 0.0);
+        RCAL_ASSERT_NEAR(fixture.data.rotation_error, r, RCAL_TOL(1e-9, 2e-5), 0.0);
+        truth_error(q_d, q_d, 6U, &p, &r);
+        worst_before = fmax(worst_before, r);
+        ++checked;
+    }
+    assert_int_equal(checked, 100);
+    assert_true(worst_before > 1e-3); /* the orientation error was real */
+}
+
+/* Joint limits: targets near and on a limit of every joint never give a command
+ * beyond it; targets beyond a limit are refused with their own status, q_c untouched. */
+static void test_correct_never_leaves_joint_limits(void** state)
+{
+    (void)state;
+    const arm_t* arms[2] = {&puma6, &ur5};
+    for (int a = 0; a < 2; ++a) {
+        load_arm(arms[a], 6U, 167 + (uint64_t)a, 1e-3, 1e-3);
+        uint64_t rng = 170 + (uint64_t)a;
+        int beyond_wanted = 0;
+        for (int k = 0; k < 600; ++k) {
+            rcal_real_t q_d[6];
+            random_q(&rng, q_d);
+            for (int i = 0; i < 6; ++i) {
+                fixture.cal.joint_min[i] = q_d[i] - RCAL_REAL_C(1.0);
+                fixture.cal.joint_max[i] = q_d[i] + RCAL_REAL_C(1.0);
+            }
+            const int j = k % 6;
+            /* on the limit, or within 0.001..2 deg of it */
+            const double gap = (k % 3 == 0) ? 0.0 : rcal_test_uniform(&rng, 1.7e-5, 0.035);
+            if ((k / 6) % 2) {
+                fixture.cal.joint_max[j] = (rcal_real_t)((double)q_d[j] + gap);
+            } else {
+                fixture.cal.joint_min[j] = (rcal_real_t)((double)q_d[j] - gap);
+            }
+            rcal_real_t free_c[6];
+            const rcal_calibration_t limited = fixture.cal;
+            for (int i = 0; i < 6; ++i) {
+                fixture.cal.joint_min[i] = -RCAL_JOINT_LIMIT_NONE;
+                fixture.cal.joint_max[i] = RCAL_JOINT_LIMIT_NONE;
+            }
+            (void)rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, free_c);
+            fixture.cal = limited;
+            beyond_wanted += ((free_c[j] > fixture.cal.joint_max[j]) || (free_c[j] < fixture.cal.joint_min[j])) ? 1 : 0;
+            rcal_real_t q_c[6];
+            const rcal_status_t s = rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c);
+            assert_int_not_equal(s, RCAL_E_JOINT_LIMIT);
+            for (int i = 0; i < 6; ++i) {
+                assert_true(q_c[i] >= fixture.cal.joint_min[i]);
+                assert_true(q_c[i] <= fixture.cal.joint_max[i]);
+            }
+            assert_true(truth_norm2(q_d, q_c, 6U) <= truth_norm2(q_d, q_d, 6U) + RCAL_TOL(1e-24, 1e-13));
+            /* beyond the limit: refused */
+            out_t out;
+            guard_out(&out, 0);
+            rcal_real_t beyond[6];
+            memcpy(beyond, q_d, sizeof(beyond));
+            beyond[j] = ((k / 6) % 2) ? (rcal_real_t)((double)fixture.cal.joint_max[j] + 1e-3)
+                                      : (rcal_real_t)((double)fixture.cal.joint_min[j] - 1e-3);
+            assert_int_equal(rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, beyond, out.q),
+                             RCAL_E_JOINT_LIMIT);
+            check_out_guards(&out, 0);
+        }
+        print_message("    %s: 600 targets on or near a joint limit, %d of whose unlimited corrections cross it: "
+                      "none beyond\n", a ? "UR5" : "PUMA 560", beyond_wanted);
+        assert_true(beyond_wanted > 100);
+    }
+}
+
+/* rotation_error is an angle [rad], not its sine: a calibration whose tool is turned by
+ * 2.5 rad about x, with joints that may not move, leaves exactly that angle (sin 2.5 =
+ * 0.598), for G = 6 the rotation and for G = 5 the tool axis. */
+static void test_correct_rotation_error_is_an_angle(void** state)
+{
+    (void)state;
+    const uint32_t gs[2] = {6U, 5U};
+    for (int k = 0; k < 2; ++k) {
+        load_arm(&puma6, gs[k], 180, 0.0, 0.0);
+        rcal_test_mat4_t turn;
+        rcal_test_mat4_rot('x', 2.5, &turn);
+        rcal_test_mat4_mul(&fixture.truth.link[6], &turn, &fixture.truth.link[6]);
+        rcal_test_model_from_chain(&fixture.cal.calibrated, &fixture.truth);
+        for (int i = 0; i < 6; ++i) {
+            fixture.cal.max_correction[i] = RCAL_REAL_C(1e-9);
+        }
+        const rcal_real_t q_d[6] = {RCAL_REAL_C(0.3), RCAL_REAL_C(-0.7), RCAL_REAL_C(0.4),
+                                    RCAL_REAL_C(1.1), RCAL_REAL_C(-0.9), RCAL_REAL_C(0.2)};
+        rcal_real_t q_c[6];
+        (void)rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c);
+        RCAL_ASSERT_NEAR(fixture.data.rotation_error, 2.5, RCAL_TOL(1e-6, 1e-4), 0.0);
+        RCAL_ASSERT_NEAR(fixture.data.position_error, 0.0, RCAL_TOL(1e-8, 1e-5), 0.0);
+    }
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1003,12 +1334,9 @@ int main(void)
         cmocka_unit_test(test_correct_5dof_axis_puts_true_robot_on_target),
         cmocka_unit_test(test_correct_7dof_pose_puts_true_robot_on_target),
         cmocka_unit_test(test_correct_other_task_spaces_put_true_robot_on_target),
-        cmocka_unit_test(test_correct_other_step_scheme_puts_true_robot_on_target),
-        cmocka_unit_test(test_correct_chord_step_reuses_an_undamped_factorisation),
         cmocka_unit_test(test_correct_redundant_step_is_minimum_norm),
         cmocka_unit_test(test_correct_under_actuated_reaches_least_squares_optimum),
-        cmocka_unit_test(test_correct_wrist_singularity_is_damped_and_bounded),
-        cmocka_unit_test(test_correct_damped_step_is_bounded_by_damping),
+        cmocka_unit_test(test_correct_wrist_singularity_keeps_position_first),
         cmocka_unit_test(test_correct_elbow_stretched_is_damped_and_bounded),
         cmocka_unit_test(test_correct_singularity_estimate_brackets_sigma_min),
         cmocka_unit_test(test_correct_clamps_each_joint_to_its_bound),
@@ -1020,6 +1348,11 @@ int main(void)
         cmocka_unit_test(test_correct_counters_count_every_outcome),
         cmocka_unit_test(test_correction_config_defaults_and_validation),
         cmocka_unit_test(test_corrected_fk_is_true_tool_pose),
+        cmocka_unit_test(test_correct_is_continuous_through_singularities),
+        cmocka_unit_test(test_correct_is_continuous_through_ur5_shoulder),
+        cmocka_unit_test(test_correct_position_data_keeps_nominal_tool_orientation),
+        cmocka_unit_test(test_correct_never_leaves_joint_limits),
+        cmocka_unit_test(test_correct_rotation_error_is_an_angle),
     };
     return cmocka_run_group_tests_name("correction", tests, NULL, NULL);
 }

@@ -679,6 +679,7 @@ static void test_status_str_names_every_code(void** state)
     const rcal_status_t all[] = {
         RCAL_E_ARG,      RCAL_E_NONFINITE, RCAL_E_RANGE,   RCAL_E_SINGULAR,      RCAL_E_MSG_FORMAT, RCAL_E_MSG_VERSION,
         RCAL_E_MISMATCH, RCAL_E_BOUNDS,    RCAL_E_CLAMPED, RCAL_E_NOT_CONVERGED, RCAL_E_STALE,      RCAL_E_BUSY,
+        RCAL_E_ORIENTATION_LIMITED, RCAL_E_JOINT_LIMIT,
     };
     for (size_t i = 0; i < sizeof(all) / sizeof(all[0]); ++i) {
         assert_string_not_equal(rcal_status_str(all[i]), "unknown");

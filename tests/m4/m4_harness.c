@@ -127,11 +127,52 @@ int32_t harness_correction(const rcal_model_t* const a, const rcal_model_t* cons
     return (int32_t)((s == RCAL_E_NOT_CONVERGED) ? RCAL_OK : s);
 }
 
+/* The correction's other paths, with the defaults: in = q_d (6), G (in[6]: 3, 5 or 6),
+ * a joint j (in[7]) whose upper limit sits gap = in[8] above q_d[j] (in[8] < 0: no
+ * limits), and the bound of every joint (in[9]); out = q_c, then the status,
+ * position_error, rotation_error and blend. Targets at singularities, on a joint
+ * limit, beyond the bound, G = 3 on six joints (the nominal tool rotation) and G = 5. */
+int32_t harness_correct_paths(const rcal_model_t* const a, const rcal_model_t* const b,
+                                 const rcal_real_t* const in, rcal_real_t* const out)
+{
+    static rcal_calibration_t cal;
+    static rcal_correction_data_t work;
+    const uint32_t hash[2] = {0U, 0U};
+    rcal_calibration_init(&cal, a, hash);
+    cal.calibrated = *b;
+    cal.task_dim = (uint32_t)in[6];
+    const uint32_t n = a->joint_count;
+    if (in[8] >= RCAL_REAL_C(0.0)) {
+        const uint32_t j = (uint32_t)in[7];
+        for (uint32_t i = 0U; i < n; ++i) {
+            cal.joint_min[i] = in[i] - RCAL_REAL_C(1.0);
+            cal.joint_max[i] = in[i] + RCAL_REAL_C(1.0);
+        }
+        cal.joint_max[j] = in[j] + in[8];
+    }
+    for (uint32_t i = 0U; i < n; ++i) {
+        cal.max_correction[i] = in[9];
+    }
+    rcal_correction_config_t config;
+    rcal_correction_config_init(&config);
+    rcal_correction_data_init(&work, a);
+    const rcal_status_t s = rcal_correct_joints(&cal, &config, &work, in, out);
+    if ((s == RCAL_E_NONFINITE) || (s == RCAL_E_ARG) || (s == RCAL_E_JOINT_LIMIT)) {
+        return (int32_t)s;
+    }
+    out[n] = (rcal_real_t)s;
+    out[n + 1U] = work.position_error;
+    out[n + 2U] = work.rotation_error;
+    out[n + 3U] = work.blend;
+    return (int32_t)RCAL_OK;
+}
+
 const m4_harness_entry_t m4_harness_entries[] = {
     {"fk", harness_fk, 12U, 12U},
     {"jacobian", harness_jacobian, 12U, 18U},
     {"pose_diff", harness_pose_diff, 6U, 0U},
     {"correction", harness_correction, 0U, 1U},
     {"axis_diff", harness_axis_diff, 6U, 0U},
+    {"correct_paths", harness_correct_paths, 4U, 1U},
     {NULL, NULL, 0U, 0U},
 };

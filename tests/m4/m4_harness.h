@@ -41,6 +41,11 @@ int32_t harness_axis_diff(const rcal_model_t* a, const rcal_model_t* b, const rc
  * out = q_c (joint count of a). */
 int32_t harness_correction(const rcal_model_t* a, const rcal_model_t* b, const rcal_real_t* in, rcal_real_t* out);
 
+/* rcal_correct_joints on its other paths (see m4_harness.c): nominal = a, calibrated =
+ * b, in = q_d, G, a joint limit and the bound; out = q_c, status, errors, blend. */
+int32_t harness_correct_paths(const rcal_model_t* a, const rcal_model_t* b, const rcal_real_t* in,
+                                 rcal_real_t* out);
+
 /* The entries by name, for the host generator; terminated by a NULL name. */
 typedef struct {
     const char* name;        /* the entry is harness_<name> */

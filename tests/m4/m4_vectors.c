@@ -244,6 +244,37 @@ static void add_correction_cases(uint64_t* const rng)
     }
 }
 
+/* The correction's other paths (m4_harness.c, harness_correct_paths): the PUMA
+ * wrist (q5 = 0) and elbow (stretched) singularities, G = 3 and G = 5, a joint on its
+ * limit or near it, and a bound the correction needs more than. */
+static void add_correction_path_cases(uint64_t* const rng)
+{
+    if (find_entry("correct_paths") == NULL) {
+        return;
+    }
+    const int32_t nominal = model_index("puma560");
+    for (int k = 0; k < 24; ++k) {
+        case_t* const c = add_case("correct_paths", nominal, 0U);
+        c->b = model_index("puma560_cal");
+        c->n_in = 10U;
+        random_q(&models[nominal].model, rng, PI, c->in);
+        const int kind = k % 6;
+        c->in[6] = (kind == 2) ? RCAL_REAL_C(3.0) : ((kind == 3) ? RCAL_REAL_C(5.0) : RCAL_REAL_C(6.0));
+        c->in[7] = (rcal_real_t)(k % 6);
+        c->in[8] = RCAL_REAL_C(-1.0);
+        c->in[9] = RCAL_REAL_C(0.08726646259971647);
+        if (kind == 0) {
+            c->in[4] = RCAL_REAL_C(0.0); /* wrist */
+        } else if (kind == 1) {
+            c->in[2] = (rcal_real_t)-atan2(0.4318, 0.0203); /* elbow stretched */
+        } else if (kind == 4) {
+            c->in[8] = (k % 12 < 6) ? RCAL_REAL_C(0.0) : RCAL_REAL_C(0.002); /* on / near a limit */
+        } else if (kind == 5) {
+            c->in[9] = RCAL_REAL_C(0.002); /* less than it needs */
+        }
+    }
+}
+
 static void put_u32(FILE* const f, const uint32_t v)
 {
     const unsigned char b[4] = {(unsigned char)v, (unsigned char)(v >> 8), (unsigned char)(v >> 16),
@@ -312,6 +343,7 @@ int main(int argc, char** argv)
     add_kinematics_cases(&rng);
     add_diff_cases(&rng);
     add_correction_cases(&rng);
+    add_correction_path_cases(&rng);
     FILE* const f = fopen(argv[1], "wb");
     if (f == NULL) {
         perror(argv[1]);

@@ -5,9 +5,10 @@
 /// The controller's own (nominal) inverse kinematics gives a joint target q_d for a
 /// desired pose; the real robot, whose geometry is the calibrated chain, would reach
 /// F_cal(q_d) instead of F_nom(q_d) (Eq. 3-4). rcal_correct_joints finds q_c with
-/// F_cal(q_c) = F_nom(q_d) in the measured task coordinates G of the calibration, by
-/// Newton steps with the calibrated geometric Jacobian, damped near singularities, that
-/// never return a command worse than q_d (see rcal_correct_joints).
+/// F_cal(q_c) = F_nom(q_d) in the measured task coordinates G of the calibration, tool
+/// point first, by a fixed number of task-priority damped least-squares steps with the
+/// calibrated geometric Jacobian: continuous in q_d, within the joint limits, never
+/// worse than q_d (see rcal_correct_joints).
 ///
 /// Model/workspace split: the rcal_calibration_t and rcal_correction_config_t are
 /// const; an rcal_correction_data_t is caller-owned scratch plus diagnostics and
@@ -41,100 +42,116 @@ extern "C" {
 /// Settings of the correction, set once by rcal_correction_config_init and then const.
 ///
 /// Task coordinates: the residual e = target - current is the tool point difference
-/// [m] and, for G = 6, the rotation vector of rcal_pose_diff, for G = 5 the two
-/// components of rcal_axis_diff's vector about the current tool x and y axes [rad].
-/// Rotation rows of the Jacobian and of e are scaled by rotation_weight, so the damped
-/// least-squares problem is in one unit (m); singular values of the weighted task
-/// Jacobian are in m/rad.
+/// [m] (the primary task) and the rotation rows (the secondary task, see
+/// rcal_correct_joints): sin(angle) * axis of the rotation left (G = 6, and G = 3 on
+/// n >= 6), or the components of z_current x z_target about the current tool x and y
+/// axes (G = 5). Rotation rows of the Jacobian and of e are scaled by rotation_weight,
+/// so both tasks are in one unit (m); singular values of the task Jacobians are in
+/// m/rad.
 typedef struct {
-    /// Trials (Newton, chord and halved steps) at most, 1..RCAL_CORRECTION_MAX_ITERATIONS
-    /// (default 5: ordinary targets converge in 2-3, the rest is for targets near a
-    /// singularity or the bound, which need more, shorter steps).
+    /// Steps at most, 1..RCAL_CORRECTION_MAX_ITERATIONS (default 5). Every call takes
+    /// this many unless both tasks are within their tolerances earlier (ordinary
+    /// targets after 2-3 steps).
     uint32_t max_iterations;
-    /// Converged when |e position| <= position_tolerance [m] ...
+    /// The position task is converged when |e position| <= position_tolerance [m] ...
     rcal_real_t position_tolerance;
-    /// ... and |e rotation| <= rotation_tolerance [rad] (not used for G = 3).
+    /// ... the rotation task when its angle's sine <= rotation_tolerance [rad].
     /// Defaults 1e-10 (double) and 5e-6 (float, above its rounding noise).
     rcal_real_t rotation_tolerance;
-    /// Under-actuated tasks only (G > joint_count, e.g. a 5-DOF arm and G = 6, where
-    /// e cannot vanish): also converged, at the least-squares solution, when an
-    /// undamped step moves no joint more than step_tolerance [rad or m]. Default 1e-9
-    /// (double) / 1e-5 (float).
+    /// Under-actuated rotation tasks only (3 + rotation rows > joint_count, e.g. a 5-DOF
+    /// arm and G = 6, where the rotation cannot vanish): also converged, at its
+    /// least-squares optimum in what the position task leaves free, when the rotation
+    /// task's part of a step moves no joint more than step_tolerance [rad or m]. Default
+    /// 1e-9 (double) / 1e-5 (float).
     rcal_real_t step_tolerance;
     /// Weight of rotation against position [m/rad], > 0 (default 1: 1 mrad of tool
-    /// rotation counts like 1 mm of tool motion). Only changes the answer of
-    /// under-actuated tasks and where damping starts.
+    /// rotation counts like 1 mm of tool motion). Scales the rotation task's
+    /// conditioning, hence where its damping starts, and the never-worse norm.
     rcal_real_t rotation_weight;
-    /// epsilon_0 [m/rad], >= 0: "near a singularity" means the estimate of the smallest
-    /// singular value of the weighted task Jacobian (rcal_correction_data_t.
-    /// sigma_estimate, in [sigma / sqrt(m), sigma]) is below it; such a step makes an
-    /// unconverged result RCAL_E_SINGULAR. Also the floor of the damping threshold
-    /// epsilon below (default 0.002: there 1 mm of error along the weakest direction
-    /// needs at least 0.2 rad of joint motion, far beyond any calibration's bound).
-    rcal_real_t singular_threshold;
-    /// theta [rad], > 0: the step length beyond which damping starts (default 0.5).
-    /// A step is damped when sigma_estimate < epsilon = max(epsilon_0, |e| / theta), for
-    /// the weighted residual |e| [m]: lambda^2 = epsilon^2 - sigma_estimate^2 (0 above
-    /// epsilon), which grows smoothly from 0 to epsilon at a singularity and keeps
-    /// the step along the weakest direction below |e| / epsilon <= theta. A damped
-    /// step is never longer than |e| / (2 lambda) [rad]. The threshold shrinks with
-    /// |e|, so near a singular but reachable target the last steps are Newton's.
+    /// eps [m/rad], >= 0 (default 0.12): each task block (position; rotation after it,
+    /// with its own pair below) is damped where the estimate s of its squared smallest singular value is below
+    /// eps^2, by lambda^2 = max_damping^2 (1 - s / eps^2)^2: a smooth function of the
+    /// conditioning, applied at every step, 0 with a zero slope at eps and max_damping^2
+    /// at a singularity. The estimate (rcal_correction_data_t.sigma_estimate) lies in
+    /// [(sigma^2 + eps^2/4) / k - eps^2/4, sigma^2] for a k-row block, so every block
+    /// with sigma < eps is damped and none with sigma >= 1.9 eps (k = 3). Scale it with
+    /// the robot: singular values grow with its link lengths.
+    rcal_real_t damping_threshold;
+    /// lambda_max [m/rad], >= 0 (default 0.06): the damping at a singularity, which bounds
+    /// the slope of the correction there: a step's component along a direction of
+    /// singular value sigma is e_s sigma / (sigma^2 + lambda^2) <= e_s / (2 lambda).
+    /// 0 turns damping off (a singular block then takes no step).
+    rcal_real_t max_damping;
+    /// The same two for the rotation task (defaults 0.1 and 0.06 m/rad): the rotation is
+    /// damped more, because near a wrist singularity the rotation that cannot be had is
+    /// large in these units and the slope of the correction is e_s / lambda^2 there.
+    rcal_real_t rotation_damping_threshold;
+    rcal_real_t rotation_max_damping;
+    /// The same two for the whole task, both blocks together (defaults 0.02 and 0.03
+    /// m/rad): where the two blocks are each well enough conditioned but strongly
+    /// coupled, the whole Jacobian can still be near singular (the algorithmic
+    /// singularity of task priority); its estimate, after the blocks' own damping, lies
+    /// in [sigma^2 / m, sigma^2] for m = 3 + rotation rows, and its damping is added to
+    /// both blocks, as in plain damped least squares.
+    rcal_real_t task_damping_threshold;
+    rcal_real_t task_max_damping;
+    /// Fraction of each joint's bound max_correction[i], 0..0.5 (default 0.2), over which
+    /// its correction saturates smoothly before the bound or a joint limit (see
+    /// rcal_correct_joints); 0 is a plain clip.
+    rcal_real_t saturation_margin;
+    /// theta [rad or m], > 0 (default 0.05): a smooth trust region, each step dx is taken
+    /// as dx / sqrt(1 + |dx|^2 / theta^2): unchanged to second order when short, never
+    /// longer than theta, where the linearisation of a long step says little.
     rcal_real_t max_step;
-    /// true: a step that follows a Newton step which was neither damped nor clamped
-    /// is a chord (simplified Newton) step, for G <= joint_count: it solves that
-    /// step's system again, same Jacobian and factorisation, with the new residual,
-    /// at a fraction of the cost (no Jacobian, no factorisation). So at most every
-    /// other step is a chord step and each factorisation serves two (the
-    /// Newton-Shamanskii scheme). A chord step converges linearly, by about the
-    /// relative change of the Jacobian over the step before (1e-3 to 1e-2 after a
-    /// first step of 1-3 mm), where a Newton step squares the error: in float both
-    /// end at its rounding (about 1e-7 m) from where a first step leaves, but a
-    /// double build's 1e-10 m tolerance needs the Newton step. Default true in float
-    /// builds, false in double builds.
-    bool chord_steps;
 } rcal_correction_config_t;
 
-/// Failures a control loop survives, counted by rcal_correct_joints. The library only
-/// increments them (wrapping at 2^32); the application reads and resets them.
+/// Outcomes of rcal_correct_joints, counted. The library only increments them
+/// (wrapping at 2^32); the application reads and resets them.
 typedef struct {
-    uint32_t corrections;    ///< calls
-    uint32_t converged;      ///< returned RCAL_OK
-    uint32_t clamped;        ///< returned RCAL_E_CLAMPED
-    uint32_t singular;       ///< returned RCAL_E_SINGULAR
-    uint32_t not_converged;  ///< returned RCAL_E_NOT_CONVERGED
-    uint32_t invalid;        ///< returned RCAL_E_NONFINITE or RCAL_E_ARG
+    uint32_t corrections;          ///< calls
+    uint32_t converged;            ///< returned RCAL_OK
+    uint32_t orientation_limited;  ///< returned RCAL_E_ORIENTATION_LIMITED
+    uint32_t clamped;              ///< returned RCAL_E_CLAMPED
+    uint32_t singular;             ///< returned RCAL_E_SINGULAR
+    uint32_t not_converged;        ///< returned RCAL_E_NOT_CONVERGED
+    uint32_t joint_limit;          ///< returned RCAL_E_JOINT_LIMIT
+    uint32_t invalid;              ///< returned RCAL_E_NONFINITE or RCAL_E_ARG
 } rcal_correction_counters_t;
 
 /// Workspace of the correction: scratch, the diagnostics of the last call, counters.
 typedef struct {
     /// Joint count of the robot this data was initialised for.
     uint32_t joint_count;
-    /// Solver scratch, meaningless between calls: the 6 x 6 normal matrix and its
-    /// factor, and a zero-padded task matrix. Here rather than on the stack, so that a
-    /// correction needs little stack (firmware/README.md); first, where Thumb-2
-    /// reaches it with short offsets.
-    rcal_real_t scratch_normal[36];
-    rcal_real_t scratch_padded[36];
+    /// Solver scratch, meaningless between calls: the task rows of a step. Here rather
+    /// than on the stack, so that a correction needs little stack (firmware/README.md).
+    rcal_real_t scratch_rows[6][RCAL_MAX_JOINTS];
     /// Forward kinematics / Jacobian scratch, used for both chains of the calibration.
     rcal_data_t kinematics;
     /// F_nom(q_d) of the last call, the pose the correction matched.
     rcal_transform_t world_T_target;
-    /// Trials (Newton, chord and halved steps) the last call took, 0..max_iterations.
+    /// Steps the last call took, 0..max_iterations.
     uint32_t iterations;
     /// |p_target - p_cal(q_c)| [m] at the q_c the last call returned.
     rcal_real_t position_error;
-    /// The rotation left at that q_c [rad]: tool axis angle (G = 5), rotation angle
-    /// (G = 6), 0 for G = 3.
+    /// The rotation angle left at that q_c [rad], in [0, pi]: between the tool axes
+    /// (G = 5), the tool rotations (G = 6), the tool rotations with the calibrated
+    /// tool's own rotation taken as nominal (G = 3, n >= 6); 0 for G = 3 on n < 6.
     rcal_real_t rotation_error;
-    /// Estimate of the smallest singular value sigma of the weighted task Jacobian of
-    /// the last step's system (a chord step's is the Newton step's before it)
-    /// [m/rad], from the normal matrix A: 1 / sqrt(trace(A^-1)), which
-    /// always lies in [sigma / sqrt(m), sigma] (m = min(G, n)); 0 when singular or no
-    /// step was taken. So every step with sigma < epsilon (see max_step) is damped, and
-    /// none with sigma >= sqrt(m) * epsilon is.
+    /// Estimate of the smallest singular value of the position task's Jacobian at the
+    /// last step [m/rad] (see damping_threshold); 0 when no step was taken.
     rcal_real_t sigma_estimate;
-    /// lambda of the last step [m/rad], 0 when undamped.
+    /// lambda of the position task at the last step [m/rad], 0 when undamped.
     rcal_real_t damping;
+    /// The same two for the rotation task (its Jacobian in what the position task
+    /// leaves free); 0 without rotation rows.
+    rcal_real_t rotation_sigma_estimate;
+    rcal_real_t rotation_damping;
+    /// The same two for the whole task (see task_damping_threshold).
+    rcal_real_t task_sigma_estimate;
+    rcal_real_t task_damping;
+    /// The never-worse safeguard's share of the last iterate in q_c, 0..1 (1: q_c is the
+    /// last iterate; see rcal_correct_joints).
+    rcal_real_t blend;
     /// max_i |q_c[i] - q_d[i]| of the last call [rad or m, mixed for mixed chains].
     rcal_real_t max_correction;
     rcal_correction_counters_t counters;
@@ -144,8 +161,9 @@ typedef struct {
 void rcal_correction_config_init(rcal_correction_config_t* config);
 
 /// Checks config: max_iterations in 1..RCAL_CORRECTION_MAX_ITERATIONS, tolerances
-/// finite and >= 0, rotation_weight finite and > 0, singular_threshold finite and >= 0,
-/// max_step finite and > 0. Returns RCAL_OK or RCAL_E_ARG; changes nothing. Reentrant.
+/// finite and >= 0, rotation_weight finite and > 0, the damping thresholds and maxima
+/// finite and >= 0, saturation_margin in [0, 0.5], max_step finite and > 0. Returns RCAL_OK or RCAL_E_ARG;
+/// changes nothing. Reentrant.
 rcal_status_t rcal_correction_config_validate(const rcal_correction_config_t* config);
 
 /// Binds data to robot's joint count, clears diagnostics and counters.
@@ -153,60 +171,74 @@ rcal_status_t rcal_correction_config_validate(const rcal_correction_config_t* co
 void rcal_correction_data_init(rcal_correction_data_t* data, const rcal_model_t* robot);
 
 /// Computes the corrected joint command q_c for the nominal joint target q_d, such
-/// that the calibrated chain reaches the nominal chain's pose,
-/// F_cal(q_c) = F_nom(q_d), in cal's task coordinates G (cal->task_dim):
-///   G = 3  tool point (3 equations);
-///   G = 5  tool point and tool z axis (5 equations);
-///   G = 6  full tool pose (6 equations).
+/// that the calibrated chain reaches the nominal chain's pose, F_cal(q_c) = F_nom(q_d),
+/// position first. What is matched, per cal->task_dim G and joint count n:
+///   G = 6       tool point (primary), tool rotation (secondary);
+///   G = 5       tool point (primary), tool z axis (secondary); the rotation about the
+///               tool axis, which such data does not see, is left to the chain;
+///   G = 3, n >= 6  tool point (primary), tool rotation with the calibrated tool's own
+///               rotation taken as nominal (secondary): position data identifies every
+///               rotation of the chain but the tool's, so the tool orientation stays
+///               where the nominal model puts it up to that unidentified rotation;
+///   G = 3, n < 6   tool point alone (minimum-norm steps; the tool orientation moves
+///               with the correction).
+/// Secondary tasks with fewer free joints than rows (3 + rows > n, e.g. a 5-DOF arm and
+/// G = 6) are met in the least-squares sense within what the position task leaves free.
 /// q_d and q_c have joint_count entries [rad revolute, m prismatic]; q_c may be q_d
-/// (corrected in place). Starting at q = q_d, each Newton step solves the damped
-/// least-squares system with a fixed-size LDL^T factorisation: of J J^T + lambda^2 I
-/// (G x G) when G <= joint_count, which gives the minimum-norm step of a redundant arm
-/// (e.g. 7-DOF and G = 6), or of J^T J + lambda^2 I (n x n) when G > joint_count, the
-/// least-squares step of an under-actuated one (e.g. 5-DOF and G = 6); lambda as
-/// config->max_step says. With config->chord_steps (the default in float builds) and
-/// G <= joint_count, a step after a full-length undamped Newton step is a chord step
-/// instead: that step's Jacobian and factorisation again, with the new residual. A step
-/// that would take a joint beyond |q_c[i] - q_d[i]| <= cal->max_correction[i] is
-/// shortened as a whole (same direction) until it does not. A trial whose weighted
-/// residual is larger than the current one's is rejected, and half of it is tried next.
+/// (corrected in place).
 ///
-/// Guarantee: q_c is the best iterate by the weighted residual norm
-/// |e|^2 = |p_target - p|^2 + rotation_weight^2 |v|^2 (v the rotation part the
-/// correction uses: sin(angle) * axis for G = 6, the tool axis cross product for G = 5),
-/// and q_d is iterate 0; so F_cal(q_c) is never further from F_nom(q_d) in that norm
-/// than F_cal(q_d) is, whatever the status. q_c is always finite and within
-/// cal->max_correction of q_d. (Position or rotation alone may trade against the other
-/// by a little for G = 5, 6 when the residual cannot be cancelled.)
+/// Each step is the task-priority damped least-squares step (Chiaverini 1997): the
+/// damped minimum-norm position step, plus the damped least-squares rotation step in
+/// the null space of the position task, each damped by a smooth function of its own
+/// conditioning (config->damping_threshold, max_damping). Joint i's correction is a
+/// smooth saturation of an unbounded variable into its room, the intersection of
+/// |q_c[i] - q_d[i]| <= cal->max_correction[i] and cal->joint_min[i] <= q_c[i] <=
+/// cal->joint_max[i] (config->saturation_margin); the step is taken in those variables,
+/// so a joint that nears its edge does less and the others take over. Every call takes
+/// config->max_iterations steps, fewer only once both tasks are within their
+/// tolerances; there is no accept/reject test, no step scaling and no switch between
+/// step kinds. So q_c is a continuous function of q_d, including at and near
+/// singularities, at the bound and across status changes, and its slope is bounded by
+/// the damping.
 ///
-/// Returns, with q_c written in every case but the last two:
-///   RCAL_OK               converged: the residual at q_c is within the tolerances (or,
-///                         G > n, the least-squares step fell below step_tolerance);
-///   RCAL_E_SINGULAR       not converged, and some step met a Jacobian near a
-///                         singularity (sigma_estimate < singular_threshold);
-///   RCAL_E_CLAMPED        not converged, not near a singularity, and some step was
-///                         shortened by the bound: the target needs more correction
-///                         than cal->max_correction allows (as far as the steps saw);
-///   RCAL_E_NOT_CONVERGED  none of these: max_iterations trials did not reach the
-///                         tolerance (q_c normally far closer than q_d);
-///   RCAL_E_NONFINITE      a NaN/Inf in q_d, a value beyond +-1e5 (double) /
-///                         +-4000 (float) (or an overflow from absurd prismatic
-///                         values at q_d): q_c untouched;
-///   RCAL_E_ARG            cal->task_dim is not 3, 5 or 6: q_c untouched.
-/// In the three non-converged cases q_c is still the best iterate (see the guarantee),
-/// a safe command: at worst q_d itself.
+/// Guarantee: F_cal(q_c) is never further from F_nom(q_d) than F_cal(q_d) is in the
+/// weighted residual norm |e|^2 = |p_target - p|^2 + rotation_weight^2 sin^2(angle)
+/// (the angle of the secondary task; 0 for G = 3 on n < 6): where the last iterate's
+/// squared norm is above 0.81 times q_d's, q_c is blended back towards q_d, linearly,
+/// all the way at 1 (rcal_correction_data_t.blend); a blend that is still worse than
+/// q_d gives q_d itself (the one branch with a jump, never met in the tests). q_c is
+/// always finite, within cal->max_correction of q_d and within the joint limits.
+///
+/// Returns, with q_c written in the first five cases:
+///   RCAL_OK                     both tasks converged (or, under-actuated, the rotation
+///                               task reached its least-squares optimum);
+///   RCAL_E_ORIENTATION_LIMITED  the position converged, the rotation did not (a
+///                               singularity of the rotation task, or its joints at
+///                               their bound or limit): rotation_error says how far;
+///   RCAL_E_CLAMPED              the position did not converge, and some joint ends in
+///                               its saturation margin: the target needs more than the
+///                               bound or the joint limits allow;
+///   RCAL_E_SINGULAR             the position did not converge, no joint is in its
+///                               margin, and some step damped the position task or
+///                               the whole task (near a singularity);
+///   RCAL_E_NOT_CONVERGED        none of these: max_iterations steps did not reach the
+///                               tolerance (q_c normally far closer than q_d);
+///   RCAL_E_JOINT_LIMIT          some q_d[i] outside [joint_min[i], joint_max[i]]:
+///                               refused, q_c untouched;
+///   RCAL_E_NONFINITE            a NaN/Inf in q_d, a value beyond +-1e5 (double) /
+///                               +-4000 (float) (or an overflow from absurd prismatic
+///                               values): q_c untouched;
+///   RCAL_E_ARG                  cal->task_dim is not 3, 5 or 6: q_c untouched.
 /// Writes data's scratch, diagnostics and one counter (the returned status's) plus
 /// counters.corrections; nothing else.
 /// Requires cal to pass rcal_calibration_validate (the slot guarantees it), config to
 /// pass rcal_correction_config_validate and data bound to a robot with cal's joint
 /// count (asserted).
-/// Cost: 1 + (k + 1) forward kinematics (the first two share their sines and
-/// cosines) and k pairs of triangular solves for k <= max_iterations <=
-/// RCAL_CORRECTION_MAX_ITERATIONS trials, plus for each Newton step (all k at most; a
-/// chord or halved step has none) one Jacobian and one 6 x 6 LDL^T factorisation (a
-/// second one in damped steps). A 6-DOF arm, G = 6, 2 steps: about 10 000 instructions and 1.3 us on a current
-/// x86-64 core (firmware/README.md has the measured figures, stack included; under
-/// 1 KiB of stack on a Cortex-M4F). No allocation; reentrant for distinct data.
+/// Cost: 1 + k forward kinematics (the first pair shares its sines and cosines) and,
+/// per step, one Jacobian and four factorisations of at most 3 x 3, for k <=
+/// max_iterations <= RCAL_CORRECTION_MAX_ITERATIONS steps, plus one tool pose when the
+/// safeguard blends (README.md has the measured figures). No allocation; reentrant for
+/// distinct data.
 rcal_status_t rcal_correct_joints(const rcal_calibration_t* cal, const rcal_correction_config_t* config,
                                   rcal_correction_data_t* data, const rcal_real_t* q_d, rcal_real_t* q_c);
 

@@ -27,7 +27,10 @@ typedef enum {
     RCAL_E_NOT_CONVERGED = -14,  ///< an iteration used all its steps without reaching its tolerance
     /* Calibration slot (rcal_slot.h): not installed, nothing changed. */
     RCAL_E_STALE = -15,  ///< sequence number not newer than the active calibration's
-    RCAL_E_BUSY = -16    ///< a reader still holds the buffer an install needs; retry later
+    RCAL_E_BUSY = -16,   ///< a reader still holds the buffer an install needs; retry later
+    /* Joint correction (rcal_correction.h), continued. */
+    RCAL_E_ORIENTATION_LIMITED = -17,  ///< the tool point converged, its rotation did not (still a safe command)
+    RCAL_E_JOINT_LIMIT = -18           ///< a joint target outside the robot's joint limits: refused
 } rcal_status_t;
 
 /// Returns a static, human-readable name of status (never NULL; "unknown" for values

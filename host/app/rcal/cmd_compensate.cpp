@@ -38,7 +38,7 @@ int run(const std::vector<std::string>& argv)
             "task coordinates G. The correction is the firmware's rcal_correct_joints with its\n"
             "defaults, bit for bit what a controller computes, after the controller's own check\n"
             "of the calibration. CORRECTED.csv: id (if given), q1..qn, status (converged,\n"
-            "clamped, singular, not_converged); a summary goes to stderr.",
+            "orientation_limited, clamped, singular, not_converged); a summary goes to stderr.",
             specs);
         return 0;
     }
@@ -96,9 +96,10 @@ int run(const std::vector<std::string>& argv)
     write_file_atomic(*out_path, out.str());
     char line[320];
     std::snprintf(line, sizeof(line),
-                  "rcal compensate: %zu rows: %zu converged, %zu clamped, %zu singular, %zu not converged; "
-                  "max |q_c - q_d| %.6g %s (revolute), %.6g %s (prismatic)\n",
-                  summary.rows, summary.converged, summary.clamped, summary.singular, summary.not_converged,
+                  "rcal compensate: %zu rows: %zu converged, %zu orientation limited, %zu clamped, %zu singular, "
+                  "%zu not converged; max |q_c - q_d| %.6g %s (revolute), %.6g %s (prismatic)\n",
+                  summary.rows, summary.converged, summary.orientation_limited, summary.clamped, summary.singular,
+                  summary.not_converged,
                   summary.max_revolute, robot.units.angle.c_str(), summary.max_prismatic, robot.units.length.c_str());
     std::cerr << line;
     return 0;

@@ -51,6 +51,10 @@ Compensated compensate(const rcal_calibration_t& record, const Robot& robot, con
     }
     Compensated c;
     c.status = rcal_correct_joints(&record, &config, &data, in, out);
+    if (c.status == RCAL_E_JOINT_LIMIT) {
+        throw ComputeError("the joint target is beyond the robot's joint limits (rcal_correct_joints: " +
+                           std::string(rcal_status_str(c.status)) + ")");
+    }
     if (c.status == RCAL_E_NONFINITE || c.status == RCAL_E_ARG) {
         throw ComputeError(std::string("the correction failed: ") + rcal_status_str(c.status));
     }
@@ -66,6 +70,7 @@ void tally(CompensationSummary& summary, const Robot& robot, const Eigen::Vector
 {
     ++summary.rows;
     summary.converged += (c.status == RCAL_OK) ? 1U : 0U;
+    summary.orientation_limited += (c.status == RCAL_E_ORIENTATION_LIMITED) ? 1U : 0U;
     summary.clamped += (c.status == RCAL_E_CLAMPED) ? 1U : 0U;
     summary.singular += (c.status == RCAL_E_SINGULAR) ? 1U : 0U;
     summary.not_converged += (c.status == RCAL_E_NOT_CONVERGED) ? 1U : 0U;
@@ -82,6 +87,8 @@ std::string status_word(const rcal_status_t status)
     switch (status) {
     case RCAL_OK:
         return "converged";
+    case RCAL_E_ORIENTATION_LIMITED:
+        return "orientation_limited";
     case RCAL_E_CLAMPED:
         return "clamped";
     case RCAL_E_SINGULAR:

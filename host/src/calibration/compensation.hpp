@@ -35,6 +35,7 @@ struct Compensated {
 struct CompensationSummary {
     size_t rows = 0;
     size_t converged = 0;
+    size_t orientation_limited = 0;
     size_t clamped = 0;
     size_t singular = 0;
     size_t not_converged = 0;
@@ -44,14 +45,16 @@ struct CompensationSummary {
 
 /// Corrects one nominal target q_d (robot file units) with the firmware's default
 /// correction settings. Throws ComputeError for a status that leaves q_c unwritten
-/// (RCAL_E_NONFINITE from an overflow, RCAL_E_ARG).
+/// (RCAL_E_NONFINITE from an overflow, RCAL_E_ARG, RCAL_E_JOINT_LIMIT: a target beyond
+/// the calibration's joint limits).
 Compensated compensate(const rcal_calibration_t& record, const Robot& robot, const Eigen::VectorXd& q_d,
                        rcal_correction_data_t& data);
 
 /// Adds one result to the summary.
 void tally(CompensationSummary& summary, const Robot& robot, const Eigen::VectorXd& q_d, const Compensated& c);
 
-/// "converged", "clamped", "singular", "not_converged" (the CSV status column).
+/// "converged", "orientation_limited", "clamped", "singular", "not_converged" (the CSV
+/// status column).
 std::string status_word(rcal_status_t status);
 
 }  // namespace rcal

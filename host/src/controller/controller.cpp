@@ -339,6 +339,9 @@ void StatusReporter::add(const TickRecord& r, const double tool_error_mm)
     case RCAL_OK:
         ++t.converged;
         break;
+    case RCAL_E_ORIENTATION_LIMITED:
+        ++t.orientation_limited;
+        break;
     case RCAL_E_CLAMPED:
         ++t.clamped;
         break;
@@ -437,10 +440,11 @@ std::string format_summary(const SummaryInfo& info, const ControllerTotals& t, c
                   t.jitter.percentile_us(0.5), t.jitter.percentile_us(0.99), t.jitter.max_us(), t.period.mean_us());
     o << line;
     std::snprintf(line, sizeof(line),
-                  "  correction        mean %.2f us, p99 %.2f us, max %.2f us (converged %llu, clamped %llu, "
-                  "singular %llu, not converged %llu, invalid %llu)\n",
+                  "  correction        mean %.2f us, p99 %.2f us, max %.2f us (converged %llu, orientation "
+                  "limited %llu, clamped %llu, singular %llu, not converged %llu, invalid %llu)\n",
                   t.correction.mean_us(), t.correction.percentile_us(0.99), t.correction.max_us(),
-                  static_cast<unsigned long long>(t.converged), static_cast<unsigned long long>(t.clamped),
+                  static_cast<unsigned long long>(t.converged), static_cast<unsigned long long>(t.orientation_limited),
+                  static_cast<unsigned long long>(t.clamped),
                   static_cast<unsigned long long>(t.singular), static_cast<unsigned long long>(t.not_converged),
                   static_cast<unsigned long long>(t.invalid));
     o << line;

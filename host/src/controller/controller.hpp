@@ -151,7 +151,7 @@ struct ControllerTotals {
     TimingStats jitter;      ///< late_ns of every tick
     TimingStats correction;  ///< correction_ns of every tick
     TimingStats period;
-    std::uint64_t converged = 0, clamped = 0, singular = 0, not_converged = 0, invalid = 0;
+    std::uint64_t converged = 0, orientation_limited = 0, clamped = 0, singular = 0, not_converged = 0, invalid = 0;
     std::uint64_t active_sequence = 0;
     std::int64_t active_since_utime = 0;
     std::int64_t first_utime = 0;
