@@ -276,32 +276,32 @@ static rcal_real_t inverse_trace3(const factor3_t* const f)
  * conditioning (Nakamura & Hanafusa 1986; Chiaverini 1997): with the estimate s of the
  * squared smallest singular value sigma^2 of J_b,
  *   lambda^2 = max_damping^2 (1 - s / eps^2)^2   for s < eps^2, 0 above,
- * eps = damping_threshold: zero and flat at eps, max_damping^2 at a singularity, so it
- * is continuous with a continuous slope. s = 1 / trace((A + delta I)^-1) - delta with
- * delta = eps^2 / 4 always exists (A + delta I is positive definite) and lies in
- * [(sigma^2 + delta) / k - delta, sigma^2]: every block with sigma < eps is damped,
- * none with sigma >= sqrt(5k - 1) / 2 eps. Then f holds the factor of A + lambda^2 I. */
+ * eps = the block's threshold: zero and flat at eps, max_damping^2 at a singularity,
+ * so it is continuous with a continuous slope. s = 1 / trace(A^-1) lies in
+ * [sigma^2 / k, sigma^2] (0 where A is singular, the limit from either side): every
+ * block with sigma < eps is damped, none with sigma >= sqrt(k) eps. Then f holds the
+ * factor of A + lambda^2 I (undamped, the one factorisation serves both). */
 static void damped_factor(const rcal_real_t* const A, const uint32_t k, const rcal_real_t eps,
                           const rcal_real_t max_damping, factor3_t* const f, rcal_real_t* const sigma2,
                           rcal_real_t* const lambda2)
 {
     const rcal_real_t eps2 = eps * eps;
-    const rcal_real_t delta = RCAL_REAL_C(0.25) * eps2;
     rcal_real_t s = RCAL_REAL_C(0.0);
-    ldlt3(A, k, delta, f);
+    ldlt3(A, k, RCAL_REAL_C(0.0), f);
     if (f->ok) {
         const rcal_real_t trace = inverse_trace3(f);
-        s = (trace > RCAL_REAL_C(0.0)) ? (RCAL_REAL_C(1.0) / trace - delta) : RCAL_REAL_C(0.0);
-        s = (s > RCAL_REAL_C(0.0)) ? s : RCAL_REAL_C(0.0);
+        s = (trace > RCAL_REAL_C(0.0)) ? (RCAL_REAL_C(1.0) / trace) : RCAL_REAL_C(0.0);
     }
     rcal_real_t l2 = RCAL_REAL_C(0.0);
     if (s < eps2) {
         const rcal_real_t t = RCAL_REAL_C(1.0) - s / eps2;
         l2 = max_damping * max_damping * t * t;
+        if (l2 > RCAL_REAL_C(0.0)) {
+            ldlt3(A, k, l2, f);
+        }
     }
     *sigma2 = s;
     *lambda2 = l2;
-    ldlt3(A, k, l2, f);
 }
 
 /* --- one step ----------------------------------------------------------------------- */
@@ -439,7 +439,17 @@ static void priority_damping(rcal_real_t A[6][6], const uint32_t r, const rcal_r
 {
     rcal_real_t s0 = RCAL_REAL_C(0.0);
     if (b->f1.ok && b->f2.ok) {
-        const rcal_real_t trace = blocks_inverse_trace(b, r);
+        /* trace(Z S2^-1 Z^T) <= tr(S2^-1) |Z|_F^2: when even that bound leaves s0 above
+         * eps0^2 the whole task needs no damping, and the three solves are skipped
+         * (the result is the same either way). */
+        const rcal_real_t t1 = inverse_trace3(&b->f1);
+        const rcal_real_t t2 = (r > 0U) ? inverse_trace3(&b->f2) : RCAL_REAL_C(0.0);
+        rcal_real_t zz = RCAL_REAL_C(0.0);
+        for (uint32_t i = 0U; i < 3U; ++i) {
+            zz += b->Z[i][0] * b->Z[i][0] + b->Z[i][1] * b->Z[i][1] + b->Z[i][2] * b->Z[i][2];
+        }
+        const rcal_real_t bound = t1 + t2 * (RCAL_REAL_C(1.0) + zz);
+        const rcal_real_t trace = (bound * eps0 * eps0 <= RCAL_REAL_C(1.0)) ? bound : blocks_inverse_trace(b, r);
         s0 = (trace > RCAL_REAL_C(0.0)) ? (RCAL_REAL_C(1.0) / trace) : RCAL_REAL_C(0.0);
     }
     info->sigma2_task = s0;

@@ -346,7 +346,7 @@ static void check_against_truth_adjusted(const arm_t* arm, const uint32_t g, con
         assert_int_equal(rcal_correction_config_validate(&fixture.config), RCAL_OK);
     }
     /* Rows whose two task blocks both have sigma >= min_sigma must converge: a block is
-     * undamped from 1.9 x its threshold on, the whole task from sqrt(6) x its own. */
+     * undamped from sqrt(3) x its threshold on, the whole task from sqrt(6) x its own. */
     if (2.5 * (double)fixture.config.damping_threshold > min_sigma) {
         fixture.config.damping_threshold = (rcal_real_t)(min_sigma / 2.5);
     }
@@ -728,9 +728,9 @@ static void test_correct_elbow_stretched_is_damped_and_bounded(void** state)
 }
 
 /* The position block's conditioning estimate s brackets the true smallest singular
- * value sigma of the position Jacobian, (sigma^2 + eps^2/4) / 3 - eps^2/4 <= s <=
- * sigma^2, so every configuration with sigma < eps is damped and none with sigma >= 1.9
- * eps is; the damping is max_damping^2 (1 - s / eps^2)^2. */
+ * value sigma of the position Jacobian, sigma^2 / 3 <= s <= sigma^2, so every
+ * configuration with sigma < eps is damped and none with sigma >= sqrt(3) eps is; the
+ * damping is max_damping^2 (1 - s / eps^2)^2. */
 static void test_correct_singularity_estimate_brackets_sigma_min(void** state)
 {
     (void)state;
@@ -739,7 +739,6 @@ static void test_correct_singularity_estimate_brackets_sigma_min(void** state)
     fixture.config.position_tolerance = RCAL_REAL_C(0.0);
     fixture.config.damping_threshold = RCAL_REAL_C(0.12); /* many configurations on both sides */
     const double eps = 0.12;
-    const double delta = 0.25 * eps * eps;
     const double slack = RCAL_TOL(1e-12, 1e-5); /* float rounding of squares near 1 */
     uint64_t rng = 121;
     int damped = 0;
@@ -754,14 +753,14 @@ static void test_correct_singularity_estimate_brackets_sigma_min(void** state)
         (void)rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c);
         const double est = (double)fixture.data.sigma_estimate;
         assert_true(est * est <= sigma * sigma + slack);
-        assert_true(est * est >= (sigma * sigma + delta) / 3.0 - delta - slack);
+        assert_true(est * est >= sigma * sigma / 3.0 - slack);
         const double lambda = (double)fixture.data.damping;
         const double t = fmax(0.0, 1.0 - est * est / (eps * eps));
         RCAL_ASSERT_NEAR(lambda * lambda, 0.06 * 0.06 * t * t, RCAL_TOL(1e-12, 1e-6), 0.0);
         if (sigma < eps - 1e-6) {
             assert_true(fixture.data.damping > RCAL_REAL_C(0.0));
             ++damped;
-        } else if (sigma > 1.9 * eps) {
+        } else if (sigma > sqrt(3.0) * eps) {
             RCAL_ASSERT_NEAR(fixture.data.damping, 0.0, 0.0, 0.0);
             ++undamped;
         }

@@ -72,10 +72,11 @@ typedef struct {
     /// with its own pair below) is damped where the estimate s of its squared smallest singular value is below
     /// eps^2, by lambda^2 = max_damping^2 (1 - s / eps^2)^2: a smooth function of the
     /// conditioning, applied at every step, 0 with a zero slope at eps and max_damping^2
-    /// at a singularity. The estimate (rcal_correction_data_t.sigma_estimate) lies in
-    /// [(sigma^2 + eps^2/4) / k - eps^2/4, sigma^2] for a k-row block, so every block
-    /// with sigma < eps is damped and none with sigma >= 1.9 eps (k = 3). Scale it with
-    /// the robot: singular values grow with its link lengths.
+    /// at a singularity. The estimate (rcal_correction_data_t.sigma_estimate), from the
+    /// trace of the block's inverse, lies in [sigma / sqrt(k), sigma] for a k-row block,
+    /// so every block with sigma < eps is damped and none with sigma >= sqrt(k) eps (1.7
+    /// eps for k = 3). Scale it with the robot: singular values grow with its link
+    /// lengths.
     rcal_real_t damping_threshold;
     /// lambda_max [m/rad], >= 0 (default 0.06): the damping at a singularity, which bounds
     /// the slope of the correction there: a step's component along a direction of
