@@ -196,7 +196,7 @@ typedef struct {
 /* Factorises A + shift I; ok = 0 when a pivot is not positive (or NaN). */
 static void ldlt3(const rcal_real_t* const A, const uint32_t k, const rcal_real_t shift, factor3_t* const f)
 {
-    f->k = k;
+    f->k = (k < 1U) ? 1U : ((k > 3U) ? 3U : k); /* callers pass 1..3 */
     f->ok = 1;
     for (uint32_t i = 0U; i < 3U; ++i) {
         f->dinv[i] = RCAL_REAL_C(0.0);
@@ -205,7 +205,7 @@ static void ldlt3(const rcal_real_t* const A, const uint32_t k, const rcal_real_
         }
     }
     rcal_real_t d[3] = {RCAL_REAL_C(0.0), RCAL_REAL_C(0.0), RCAL_REAL_C(0.0)};
-    for (uint32_t i = 0U; (i < k) && (i < 3U); ++i) {
+    for (uint32_t i = 0U; i < f->k; ++i) {
         for (uint32_t j = 0U; j < i; ++j) {
             rcal_real_t s = A[3U * i + j];
             for (uint32_t m = 0U; m < j; ++m) {
@@ -229,7 +229,7 @@ static void ldlt3(const rcal_real_t* const A, const uint32_t k, const rcal_real_
 /* b = (L D L^T)^-1 b in place; b = 0 when the factorisation failed. */
 static void ldlt3_solve(const factor3_t* const f, rcal_real_t* const b)
 {
-    const uint32_t k = (f->k <= 3U) ? f->k : 3U;
+    const uint32_t k = f->k;
     if (!f->ok) {
         for (uint32_t i = 0U; i < k; ++i) {
             b[i] = RCAL_REAL_C(0.0);
@@ -254,7 +254,7 @@ static void ldlt3_solve(const factor3_t* const f, rcal_real_t* const b)
 /* trace((L D L^T)^-1) = sum_i |row i of L^-1|^2 / D_i. */
 static rcal_real_t inverse_trace3(const factor3_t* const f)
 {
-    const uint32_t k = (f->k <= 3U) ? f->k : 3U;
+    const uint32_t k = f->k;
     rcal_real_t Y[9] = {RCAL_REAL_C(0.0)};
     rcal_real_t trace = RCAL_REAL_C(0.0);
     for (uint32_t i = 0U; i < k; ++i) {
@@ -403,8 +403,7 @@ static void factor_blocks(rcal_real_t A[6][6], const uint32_t r, const rcal_real
         }
     }
     if (r == 0U) {
-        b->f2.k = 0U;
-        b->f2.ok = 1;
+        ldlt3(S, 3U, RCAL_REAL_C(1.0), &b->f2); /* unused without rotation rows: the identity */
     } else if (lambda2 == NULL) {
         damped_factor(S, r, config->rotation_damping_threshold, config->rotation_max_damping, &b->f2,
                       &info->sigma2[1], &info->lambda2[1]);
