@@ -87,6 +87,42 @@ static inline void vec3_cross(const rcal_real_t a[3], const rcal_real_t b[3], rc
  * double, 4000 in float builds, where a float's spacing is already 2.4e-4). */
 static inline int real_in_sincos_range(const rcal_real_t x) { return (RCAL_FABS(x) <= SINCOS_LIMIT) ? 1 : 0; }
 
+/* The Taylor series of sin and cos about 0, the one copy of their coefficients:
+ * sin r = r + r z sin_series(z), cos r = 1 + z cos_series(z) for z = r^2, truncated
+ * where the next term is below half an ulp at |r| = pi/4 (real_sincos's reduced range;
+ * rcal_compute_fk_near uses them for its steps of at most 0.25 rad too). */
+static inline rcal_real_t sin_series(const rcal_real_t z)
+{
+#if RCAL_SINGLE_PRECISION
+    return RCAL_REAL_C(-1.0 / 6.0) +
+           z * (RCAL_REAL_C(1.0 / 120.0) + z * (RCAL_REAL_C(-1.0 / 5040.0) + z * RCAL_REAL_C(1.0 / 362880.0)));
+#else
+    return RCAL_REAL_C(-1.0 / 6.0) +
+           z * (RCAL_REAL_C(1.0 / 120.0) +
+                z * (RCAL_REAL_C(-1.0 / 5040.0) +
+                     z * (RCAL_REAL_C(1.0 / 362880.0) +
+                          z * (RCAL_REAL_C(-1.0 / 39916800.0) +
+                               z * (RCAL_REAL_C(1.0 / 6227020800.0) + z * RCAL_REAL_C(-1.0 / 1307674368000.0))))));
+#endif
+}
+
+static inline rcal_real_t cos_series(const rcal_real_t z)
+{
+#if RCAL_SINGLE_PRECISION
+    return RCAL_REAL_C(-0.5) +
+           z * (RCAL_REAL_C(1.0 / 24.0) +
+                z * (RCAL_REAL_C(-1.0 / 720.0) + z * (RCAL_REAL_C(1.0 / 40320.0) + z * RCAL_REAL_C(-1.0 / 3628800.0))));
+#else
+    return RCAL_REAL_C(-0.5) +
+           z * (RCAL_REAL_C(1.0 / 24.0) +
+                z * (RCAL_REAL_C(-1.0 / 720.0) +
+                     z * (RCAL_REAL_C(1.0 / 40320.0) +
+                          z * (RCAL_REAL_C(-1.0 / 3628800.0) +
+                               z * (RCAL_REAL_C(1.0 / 479001600.0) +
+                                    z * (RCAL_REAL_C(-1.0 / 87178291200.0) + z * RCAL_REAL_C(1.0 / 20922789888000.0)))))));
+#endif
+}
+
 static inline void real_sincos(const rcal_real_t x, rcal_real_t* const s, rcal_real_t* const c)
 {
     if (!(RCAL_FABS(x) <= SINCOS_LIMIT)) {
@@ -101,30 +137,8 @@ static inline void real_sincos(const rcal_real_t x, rcal_real_t* const s, rcal_r
     const int32_t k = (int32_t)kf;
     const rcal_real_t r = ((x - kf * PIO2_1) - kf * PIO2_2) - kf * PIO2_3;
     const rcal_real_t z = r * r;
-#if RCAL_SINGLE_PRECISION
-    const rcal_real_t sp = RCAL_REAL_C(-1.0 / 6.0) +
-                           z * (RCAL_REAL_C(1.0 / 120.0) + z * (RCAL_REAL_C(-1.0 / 5040.0) + z * RCAL_REAL_C(1.0 / 362880.0)));
-    const rcal_real_t cp =
-        RCAL_REAL_C(-0.5) +
-        z * (RCAL_REAL_C(1.0 / 24.0) +
-             z * (RCAL_REAL_C(-1.0 / 720.0) + z * (RCAL_REAL_C(1.0 / 40320.0) + z * RCAL_REAL_C(-1.0 / 3628800.0))));
-#else
-    const rcal_real_t sp =
-        RCAL_REAL_C(-1.0 / 6.0) +
-        z * (RCAL_REAL_C(1.0 / 120.0) +
-             z * (RCAL_REAL_C(-1.0 / 5040.0) +
-                  z * (RCAL_REAL_C(1.0 / 362880.0) +
-                       z * (RCAL_REAL_C(-1.0 / 39916800.0) +
-                            z * (RCAL_REAL_C(1.0 / 6227020800.0) + z * RCAL_REAL_C(-1.0 / 1307674368000.0))))));
-    const rcal_real_t cp =
-        RCAL_REAL_C(-0.5) +
-        z * (RCAL_REAL_C(1.0 / 24.0) +
-             z * (RCAL_REAL_C(-1.0 / 720.0) +
-                  z * (RCAL_REAL_C(1.0 / 40320.0) +
-                       z * (RCAL_REAL_C(-1.0 / 3628800.0) +
-                            z * (RCAL_REAL_C(1.0 / 479001600.0) +
-                                 z * (RCAL_REAL_C(-1.0 / 87178291200.0) + z * RCAL_REAL_C(1.0 / 20922789888000.0)))))));
-#endif
+    const rcal_real_t sp = sin_series(z);
+    const rcal_real_t cp = cos_series(z);
     const rcal_real_t sr = r + r * z * sp;
     const rcal_real_t cr = RCAL_REAL_C(1.0) + z * cp;
     /* Quadrant k mod 4 without branches (a random quadrant would mispredict): swap

@@ -158,31 +158,13 @@ static void fk_unchecked(const rcal_model_t* const model, rcal_data_t* const dat
     fk_from_sincos(model, data, q, data->sin_q, data->cos_q);
 }
 
-/* sin and cos of a small angle |d| <= RCAL_FK_NEAR_STEP by their Taylor series, which
- * needs no argument reduction: truncated where the next term is below 1e-19 (double)
- * or 1e-11 (float) relative at |d| = 0.25. */
+/* sin and cos of a small angle |d| <= RCAL_FK_NEAR_STEP by their Taylor series
+ * (rcal_internal.h), which needs no argument reduction. */
 static inline void small_sincos(const rcal_real_t d, rcal_real_t* const s, rcal_real_t* const c)
 {
     const rcal_real_t z = d * d;
-#if RCAL_SINGLE_PRECISION
-    *s = d + d * z * (RCAL_REAL_C(-1.0 / 6.0) + z * (RCAL_REAL_C(1.0 / 120.0) + z * RCAL_REAL_C(-1.0 / 5040.0)));
-    *c = RCAL_REAL_C(1.0) +
-         z * (RCAL_REAL_C(-0.5) + z * (RCAL_REAL_C(1.0 / 24.0) + z * (RCAL_REAL_C(-1.0 / 720.0) +
-                                                                       z * RCAL_REAL_C(1.0 / 40320.0))));
-#else
-    *s = d + d * z *
-                 (RCAL_REAL_C(-1.0 / 6.0) +
-                  z * (RCAL_REAL_C(1.0 / 120.0) +
-                       z * (RCAL_REAL_C(-1.0 / 5040.0) +
-                            z * (RCAL_REAL_C(1.0 / 362880.0) +
-                                 z * (RCAL_REAL_C(-1.0 / 39916800.0) + z * RCAL_REAL_C(1.0 / 6227020800.0))))));
-    *c = RCAL_REAL_C(1.0) +
-         z * (RCAL_REAL_C(-0.5) +
-              z * (RCAL_REAL_C(1.0 / 24.0) +
-                   z * (RCAL_REAL_C(-1.0 / 720.0) +
-                        z * (RCAL_REAL_C(1.0 / 40320.0) +
-                             z * (RCAL_REAL_C(-1.0 / 3628800.0) + z * RCAL_REAL_C(1.0 / 479001600.0))))));
-#endif
+    *s = d + d * z * sin_series(z);
+    *c = RCAL_REAL_C(1.0) + z * cos_series(z);
 }
 
 rcal_status_t rcal_compute_fk(const rcal_model_t* const model, rcal_data_t* const data, const rcal_real_t* const q)
