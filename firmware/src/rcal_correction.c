@@ -183,13 +183,15 @@ static rcal_real_t norm2(const residual_t* const res)
     return s;
 }
 
-/* --- 3 x 3 (and smaller) LDL^T, the two blocks of a step ----------------------------
- * A k x k symmetric matrix (k <= 3) is held in a 3 x 3 array, lower triangle used;
- * the factor is L (unit lower, strict lower triangle in L) and the inverse pivots. */
+/* --- 3 x 3 LDL^T, the two blocks of a step ---------------------------------------
+ * A block of k <= 3 rows is held as a 3 x 3 symmetric matrix, lower triangle used,
+ * padded with identity rows (zero right-hand sides, so their unknowns stay 0): every
+ * kernel has constant bounds and unrolls. The factor is L (unit lower, strict lower
+ * triangle in L) and the inverse pivots. */
 typedef struct {
     rcal_real_t L[9];
     rcal_real_t dinv[3];
-    uint32_t k;
+    uint32_t k; /* rows that are the block's own, 1..3; the rest are padding */
     int ok;
 } factor3_t;
 
@@ -197,79 +199,52 @@ typedef struct {
 static void ldlt3(const rcal_real_t* const A, const uint32_t k, const rcal_real_t shift, factor3_t* const f)
 {
     f->k = (k < 1U) ? 1U : ((k > 3U) ? 3U : k); /* callers pass 1..3 */
-    f->ok = 1;
-    for (uint32_t i = 0U; i < 3U; ++i) {
-        f->dinv[i] = RCAL_REAL_C(0.0);
-        for (uint32_t j = 0U; j < 3U; ++j) {
-            f->L[3U * i + j] = RCAL_REAL_C(0.0);
-        }
-    }
-    rcal_real_t d[3] = {RCAL_REAL_C(0.0), RCAL_REAL_C(0.0), RCAL_REAL_C(0.0)};
-    for (uint32_t i = 0U; i < f->k; ++i) {
-        for (uint32_t j = 0U; j < i; ++j) {
-            rcal_real_t s = A[3U * i + j];
-            for (uint32_t m = 0U; m < j; ++m) {
-                s -= f->L[3U * i + m] * f->L[3U * j + m] * d[m];
-            }
-            f->L[3U * i + j] = s * f->dinv[j];
-        }
-        rcal_real_t di = A[3U * i + i] + shift;
-        for (uint32_t m = 0U; m < i; ++m) {
-            di -= f->L[3U * i + m] * f->L[3U * i + m] * d[m];
-        }
-        if (!(di > RCAL_REAL_C(0.0))) {
-            f->ok = 0;
-            return;
-        }
-        d[i] = di;
-        f->dinv[i] = RCAL_REAL_C(1.0) / di;
-    }
+    const rcal_real_t d0 = A[0] + shift;
+    const rcal_real_t i0 = RCAL_REAL_C(1.0) / d0;
+    const rcal_real_t l10 = A[3] * i0;
+    const rcal_real_t l20 = A[6] * i0;
+    const rcal_real_t d1 = (A[4] + shift) - l10 * A[3];
+    const rcal_real_t i1 = RCAL_REAL_C(1.0) / d1;
+    const rcal_real_t l21 = (A[7] - l20 * A[3]) * i1;
+    const rcal_real_t d2 = (A[8] + shift) - l20 * A[6] - l21 * l21 * d1;
+    f->L[3] = l10;
+    f->L[6] = l20;
+    f->L[7] = l21;
+    f->dinv[0] = i0;
+    f->dinv[1] = i1;
+    f->dinv[2] = RCAL_REAL_C(1.0) / d2;
+    f->ok = (d0 > RCAL_REAL_C(0.0)) && (d1 > RCAL_REAL_C(0.0)) && (d2 > RCAL_REAL_C(0.0)); /* NaN: 0 */
 }
 
 /* b = (L D L^T)^-1 b in place; b = 0 when the factorisation failed. */
 static void ldlt3_solve(const factor3_t* const f, rcal_real_t* const b)
 {
-    const uint32_t k = f->k;
     if (!f->ok) {
-        for (uint32_t i = 0U; i < k; ++i) {
-            b[i] = RCAL_REAL_C(0.0);
-        }
+        b[0] = RCAL_REAL_C(0.0);
+        b[1] = RCAL_REAL_C(0.0);
+        b[2] = RCAL_REAL_C(0.0);
         return;
     }
-    for (uint32_t i = 1U; i < k; ++i) {
-        for (uint32_t m = 0U; m < i; ++m) {
-            b[i] -= f->L[3U * i + m] * b[m];
-        }
-    }
-    for (uint32_t t = 0U; t < k; ++t) {
-        const uint32_t i = k - 1U - t;
-        rcal_real_t s = b[i] * f->dinv[i];
-        for (uint32_t m = i + 1U; m < k; ++m) {
-            s -= f->L[3U * m + i] * b[m];
-        }
-        b[i] = s;
-    }
+    const rcal_real_t y0 = b[0];
+    const rcal_real_t y1 = b[1] - f->L[3] * y0;
+    const rcal_real_t y2 = b[2] - f->L[6] * y0 - f->L[7] * y1;
+    const rcal_real_t x2 = y2 * f->dinv[2];
+    const rcal_real_t x1 = y1 * f->dinv[1] - f->L[7] * x2;
+    b[0] = y0 * f->dinv[0] - f->L[3] * x1 - f->L[6] * x2;
+    b[1] = x1;
+    b[2] = x2;
 }
 
-/* trace((L D L^T)^-1) = sum_i |row i of L^-1|^2 / D_i. */
+/* trace((L D L^T)^-1) of the block's own k rows = sum_i<k |row i of L^-1|^2 / D_i
+ * (the padding rows, which come last, add only their own 1 / D_i). */
 static rcal_real_t inverse_trace3(const factor3_t* const f)
 {
-    const uint32_t k = f->k;
-    rcal_real_t Y[9] = {RCAL_REAL_C(0.0)};
-    rcal_real_t trace = RCAL_REAL_C(0.0);
-    for (uint32_t i = 0U; i < k; ++i) {
-        rcal_real_t row = RCAL_REAL_C(1.0);
-        for (uint32_t j = 0U; j < i; ++j) {
-            rcal_real_t s = f->L[3U * i + j];
-            for (uint32_t m = j + 1U; m < i; ++m) {
-                s += f->L[3U * i + m] * Y[3U * m + j];
-            }
-            Y[3U * i + j] = -s;
-            row += s * s;
-        }
-        trace += row * f->dinv[i];
-    }
-    return trace;
+    const rcal_real_t y10 = -f->L[3];
+    const rcal_real_t y21 = -f->L[7];
+    const rcal_real_t y20 = -(f->L[6] + f->L[7] * y10);
+    const rcal_real_t t[3] = {f->dinv[0], (RCAL_REAL_C(1.0) + y10 * y10) * f->dinv[1],
+                              (RCAL_REAL_C(1.0) + y20 * y20 + y21 * y21) * f->dinv[2]};
+    return (f->k >= 3U) ? (t[0] + t[1] + t[2]) : ((f->k == 2U) ? (t[0] + t[1]) : t[0]);
 }
 
 /* The damping of one task block A = J_b J_b^T (k x k), a smooth function of its
@@ -325,6 +300,14 @@ static void task_rows(const rcal_data_t* const kin, const uint32_t r, const uint
     const rcal_real_t* const R = kin->world_T_tool.R;
     const rcal_real_t x[3] = {R[0], R[3], R[6]};
     const rcal_real_t y[3] = {R[1], R[4], R[7]};
+    /* Zero beyond n joints and 3 + r rows, so that the kernels run over constant bounds. */
+    RCAL_UNROLL
+    for (uint32_t a = 0U; a < 6U; ++a) {
+        RCAL_UNROLL
+        for (uint32_t j = 0U; j < (uint32_t)RCAL_MAX_JOINTS; ++j) {
+            rows[a][j] = RCAL_REAL_C(0.0);
+        }
+    }
     for (uint32_t j = 0U; (j < n) && (j < (uint32_t)RCAL_MAX_JOINTS); ++j) {
         const rcal_real_t wd = weight * d[j];
         const rcal_real_t w[3] = {J[3 * RCAL_JACOBIAN_STRIDE + j], J[4 * RCAL_JACOBIAN_STRIDE + j],
@@ -395,6 +378,9 @@ static void factor_blocks(rcal_real_t A[6][6], const uint32_t r, const rcal_real
         b->Z[2][c] = z[2];
     }
     rcal_real_t S[9] = {RCAL_REAL_C(0.0)};
+    for (uint32_t i = r; i < 3U; ++i) {
+        S[3U * i + i] = RCAL_REAL_C(1.0); /* padding */
+    }
     for (uint32_t i = 0U; (i < r) && (i < 3U); ++i) {
         for (uint32_t j = 0U; j <= i; ++j) {
             const rcal_real_t* const row = A[3U + i];
@@ -471,10 +457,12 @@ static void priority_step(rcal_real_t rows[6][RCAL_MAX_JOINTS], const uint32_t r
 {
     const uint32_t m = 3U + ((r <= 3U) ? r : 3U);
     rcal_real_t A[6][6];
-    for (uint32_t a = 0U; a < m; ++a) {
+    /* The lower triangle of J J^T over the zero-padded rows (task_rows). */
+    for (uint32_t a = 0U; a < 6U; ++a) {
         for (uint32_t b = 0U; b <= a; ++b) {
-            rcal_real_t s = RCAL_REAL_C(0.0);
-            for (uint32_t j = 0U; (j < n) && (j < (uint32_t)RCAL_MAX_JOINTS); ++j) {
+            rcal_real_t s = rows[a][0] * rows[b][0];
+            RCAL_UNROLL
+            for (uint32_t j = 1U; j < (uint32_t)RCAL_MAX_JOINTS; ++j) {
                 s += rows[a][j] * rows[b][j];
             }
             A[a][b] = s;
@@ -522,14 +510,9 @@ static void priority_step(rcal_real_t rows[6][RCAL_MAX_JOINTS], const uint32_t r
     /* dx = J^T y; the secondary part is J^T (y - (u, 0)). */
     rcal_real_t secondary = RCAL_REAL_C(0.0);
     for (uint32_t j = 0U; (j < n) && (j < (uint32_t)RCAL_MAX_JOINTS); ++j) {
-        rcal_real_t s = RCAL_REAL_C(0.0);
-        rcal_real_t p = RCAL_REAL_C(0.0);
-        for (uint32_t a = 0U; a < m; ++a) {
-            s += rows[a][j] * y[a];
-        }
-        for (uint32_t a = 0U; a < 3U; ++a) {
-            p += rows[a][j] * u[a];
-        }
+        const rcal_real_t p = rows[0][j] * u[0] + rows[1][j] * u[1] + rows[2][j] * u[2];
+        const rcal_real_t s = rows[0][j] * y[0] + rows[1][j] * y[1] + rows[2][j] * y[2] + rows[3][j] * y[3] +
+                              rows[4][j] * y[4] + rows[5][j] * y[5]; /* y is 0 from m on */
         dx[j] = s;
         const rcal_real_t part = (m > n) ? RCAL_FABS(s) : RCAL_FABS(s - p);
         secondary = (part > secondary) ? part : secondary;
