@@ -2,7 +2,7 @@
  * build's real type: slow sweeps through the singularities of a PUMA 560 and a UR5
  * (one joint moves 0.01 deg per row, 2001 rows, stateless corrections), and random
  * targets within 0.8 x the joint limits. The calibration is the true robot (link
- * errors of a few mm / 0.5 deg at the tool), so the errors printed are the true
+ * errors of 2-7 mm / up to 0.5 deg at the tool), so the errors printed are the true
  * robot's, from the tests' own double 4 x 4 products (tests/support).
  *   bench_continuity   prints one line per sweep and per arm */
 #include <math.h>
