@@ -199,21 +199,31 @@ typedef struct {
 static void ldlt3(const rcal_real_t* const A, const uint32_t k, const rcal_real_t shift, factor3_t* const f)
 {
     f->k = (k < 1U) ? 1U : ((k > 3U) ? 3U : k); /* callers pass 1..3 */
+    f->ok = 0;
     const rcal_real_t d0 = A[0] + shift;
+    if (!(d0 > RCAL_REAL_C(0.0))) {
+        return; /* NaN too */
+    }
     const rcal_real_t i0 = RCAL_REAL_C(1.0) / d0;
     const rcal_real_t l10 = A[3] * i0;
     const rcal_real_t l20 = A[6] * i0;
     const rcal_real_t d1 = (A[4] + shift) - l10 * A[3];
+    if (!(d1 > RCAL_REAL_C(0.0))) {
+        return;
+    }
     const rcal_real_t i1 = RCAL_REAL_C(1.0) / d1;
     const rcal_real_t l21 = (A[7] - l20 * A[3]) * i1;
     const rcal_real_t d2 = (A[8] + shift) - l20 * A[6] - l21 * l21 * d1;
+    if (!(d2 > RCAL_REAL_C(0.0))) {
+        return;
+    }
     f->L[3] = l10;
     f->L[6] = l20;
     f->L[7] = l21;
     f->dinv[0] = i0;
     f->dinv[1] = i1;
     f->dinv[2] = RCAL_REAL_C(1.0) / d2;
-    f->ok = (d0 > RCAL_REAL_C(0.0)) && (d1 > RCAL_REAL_C(0.0)) && (d2 > RCAL_REAL_C(0.0)); /* NaN: 0 */
+    f->ok = 1;
 }
 
 /* b = (L D L^T)^-1 b in place; b = 0 when the factorisation failed. */
