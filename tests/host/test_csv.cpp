@@ -1,9 +1,13 @@
 // The strict CSV reader: free column order, comments, and errors naming line and column.
+#include <cmath>
+#include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <string>
 
 #include "util/csv.hpp"
 #include "util/errors.hpp"
+#include "util/io.hpp"
 #include "rcal_test.h"  // last: see its comment
 
 namespace {
@@ -58,6 +62,28 @@ void test_csv_bad_files_name_line_and_column(void**)
     expect_error("x,y\n1,+-1\n", "'+-1' is not a number", "y");
     expect_error("x,y\n1,1 2\n", "'1 2' is not a number", "y");
     expect_error("x,y\n1,1_000\n", "'1_000' is not a number", "y");
+    expect_error("x,,y\n1,2,3\n", "d.csv:1: header: column 2 has no name", "x");
+    expect_error("", "d.csv:1: no header row (the file is empty)", "x");
+    expect_error("# a\n\n# b\n", "d.csv:3: no header row", "x");
+    // Lines end in \n or \r\n; the row count and the line numbers are the same.
+    expect_error("x,y\r\n1,2\r\n\r\n3,4,5\r\n", "d.csv:4: row has 3 fields, the header has 2", "x");
+    expect_error("# c\nx,y\n3,-\n", "d.csv:3: column 'y': '-' is not a number", "y");
+    expect_error("x,y\n\n3,  \t\n", "d.csv:3: column 'y' is empty", "y");
+}
+
+// The text of a cell and its value against values written out by hand, and a tiny
+// number (strtod's underflow to a subnormal or 0 is a finite number, as before).
+void test_csv_cells_and_extreme_values(void**)
+{
+    const rcal::CsvTable t = rcal::CsvTable::parse("id , v\r\n  p 1 ,1e-310\r\nq,1e-400\r\nr,-1.7976931348623157e308\r\n",
+                                                   "d.csv");
+    assert_int_equal(t.rows(), 3);
+    assert_string_equal(t.text(0, 0).c_str(), "p 1");
+    assert_true(t.cell(1, 0) == "q");
+    RCAL_ASSERT_NEAR(t.number(0, 1), 1e-310, 0, 0);
+    RCAL_ASSERT_NEAR(t.number(1, 1), 0.0, 0, 0);
+    RCAL_ASSERT_NEAR(t.number(2, 1), -1.7976931348623157e308, 0, 0);
+    assert_int_equal(t.line(2), 4);
 }
 
 void test_csv_plain_decimals_in_every_spelling(void**)
@@ -70,6 +96,49 @@ void test_csv_plain_decimals_in_every_spelling(void**)
     }
 }
 
+// parse_decimal against strtod, the independent reference, bit for bit: random plain
+// decimals of 1 to 25 digits with and without a point and an exponent (the fast path
+// and the std::from_chars path both), and spellings it must refuse.
+void test_parse_decimal_matches_strtod(void**)
+{
+    std::uint64_t state = 12345;
+    const auto next = [&state](const unsigned n) {
+        state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+        return static_cast<unsigned>((state >> 33) % n);
+    };
+    for (int i = 0; i < 200000; ++i) {
+        std::string t = next(3) == 0 ? "-" : next(4) == 0 ? "+" : "";
+        const unsigned len = 1 + next(25);
+        const unsigned point = next(len + 2);
+        for (unsigned k = 0; k < len; ++k) {
+            if (k == point) {
+                t += '.';
+            }
+            t += static_cast<char>('0' + next(10));
+        }
+        if (next(2) == 0) {
+            t += next(2) == 0 ? 'e' : 'E';
+            t += next(3) == 0 ? "-" : next(2) == 0 ? "+" : "";
+            t += std::to_string(next(next(5) == 0 ? 330 : 30));
+        }
+        double v = 0.0;
+        const double want = std::strtod(t.c_str(), nullptr);
+        const bool ok = rcal::parse_decimal(t, &v);
+        if (!std::isfinite(want)) {
+            assert_false(ok);
+            continue;
+        }
+        if (!ok || std::memcmp(&v, &want, sizeof v) != 0) {
+            fail_msg("'%s': %.17g (ok %d), strtod %.17g", t.c_str(), v, ok, want);
+        }
+    }
+    for (const char* bad : {"", "+", "-", ".", "e5", "1e", "1e+", "1.2.3", "--1", "1 ", " 1", "0x1", "1f", "inf"}) {
+        double v = 7.0;
+        assert_false(rcal::parse_decimal(bad, &v));
+        RCAL_ASSERT_NEAR(v, 7.0, 0, 0);
+    }
+}
+
 }  // namespace
 
 int main()
@@ -78,6 +147,8 @@ int main()
         cmocka_unit_test(test_csv_reads_named_columns_in_any_order),
         cmocka_unit_test(test_csv_bad_files_name_line_and_column),
         cmocka_unit_test(test_csv_plain_decimals_in_every_spelling),
+        cmocka_unit_test(test_csv_cells_and_extreme_values),
+        cmocka_unit_test(test_parse_decimal_matches_strtod),
     };
     return cmocka_run_group_tests_name("csv", tests, nullptr, nullptr);
 }

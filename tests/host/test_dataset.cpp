@@ -138,13 +138,22 @@ void test_dataset_bad_files_name_file_line_and_column(void**)
     expect_error(good3 + "1,2,3,4\n", r3, "d.csv:2: row has 4 fields, the header has 5");
     expect_error(good3, r3, "d.csv:1: no data rows");
     expect_error("q1,q2,x,y,z,set\n1,2,3,4,5,train\n", r3, "d.csv:2: column 'set': 'train' must be cal or ctl");
-    expect_error("q1,q2,x,y,z,ux,uy\n1,2,3,4,5,0,1\n", r3, "d.csv:1: missing column 'uz'");
+    expect_error("q1,q2,x,y,z,ux,uy\n1,2,3,4,5,0,1\n", r3,
+                 "d.csv:1: missing column 'uz' (the ux..uz columns come together)");
+    expect_error(good3 + "1,2, ,4,5\n", r3, "d.csv:2: column 'x' is empty");
+    expect_error(good3 + "1,2,3,4,5\r\n1,2,3,4,5,6\r\n", r3, "d.csv:3: row has 6 fields, the header has 5");
     expect_error("q1,q2,x,y,z\n1,2,3,4,5\n", r5, "d.csv:1: missing column 'ux' (measure: axis");
     expect_error("q1,q2,x,y,z,ux,uy,uz\n1,2,3,4,5,0,0,1.000002\n", r5,
                  "d.csv:2: columns 'ux', 'uy', 'uz': the axis has norm 1.000002, not 1 within 1e-6");
     expect_error("q1,q2,x,y,z\n1,2,3,4,5\n", r6, "d.csv:1: missing column 'qw' (measure: pose");
     expect_error("q1,q2,x,y,z,qw,qx,qy,qz\n1,2,3,4,5,1,0,0,0\n1,2,3,4,5,0.9,0,0,0\n", r6,
                  "d.csv:3: columns 'qw', 'qx', 'qy', 'qz': the quaternion has norm 0.9, not 1");
+    try {
+        (void)rcal::load_dataset("/nonexistent/d.csv", r3);
+        fail_msg("no error for a missing file");
+    } catch (const rcal::InputError& e) {
+        assert_non_null(std::strstr(e.what(), "/nonexistent/d.csv: cannot open: No such file"));
+    }
     // Within 1e-6 of unit is accepted.
     const rcal::Dataset d = rcal::parse_dataset("q1,q2,x,y,z,ux,uy,uz\n1,2,3,4,5,0,0,1.0000009\n", "d.csv", r5);
     RCAL_ASSERT_NEAR(d.poses[0].axis.norm(), 1.0, 1e-15, 0);

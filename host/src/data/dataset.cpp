@@ -68,12 +68,13 @@ std::string names_text(const std::vector<std::string>& names)
     return s;
 }
 
-// The group's numbers as a vector, checked to be a unit vector within 1e-6.
-Eigen::VectorXd unit_vector(const CsvTable& t, const size_t row, const std::vector<size_t>& cols,
+// The group's numbers (3 or 4 of them, the rest 0), checked to be a unit vector
+// within 1e-6.
+Eigen::Vector4d unit_vector(const CsvTable& t, const size_t row, const std::vector<size_t>& cols,
                             const std::vector<std::string>& names, const char* what)
 {
-    Eigen::VectorXd v(static_cast<Eigen::Index>(cols.size()));
-    for (size_t i = 0; i < cols.size(); ++i) {
+    Eigen::Vector4d v = Eigen::Vector4d::Zero();
+    for (size_t i = 0; i < cols.size() && i < 4; ++i) {
         v[static_cast<Eigen::Index>(i)] = t.number(row, cols[i]);
     }
     const double norm = v.norm();
@@ -174,11 +175,11 @@ Dataset dataset_from_table(const CsvTable& t, const Robot& robot)
         }
         Eigen::Vector3d axis = Eigen::Vector3d::UnitZ();
         if (ucol) {
-            axis = unit_vector(t, r, *ucol, axis_names, "axis");
+            axis = unit_vector(t, r, *ucol, axis_names, "axis").head<3>();
         }
         Eigen::Matrix3d rotation = Eigen::Matrix3d::Identity();
         if (qwcol) {
-            const Eigen::VectorXd w = unit_vector(t, r, *qwcol, quat_names, "quaternion");
+            const Eigen::Vector4d w = unit_vector(t, r, *qwcol, quat_names, "quaternion");
             rotation = Eigen::Quaterniond(w[0], w[1], w[2], w[3]).toRotationMatrix();
         }
         if (G == 6) {
@@ -192,13 +193,13 @@ Dataset dataset_from_table(const CsvTable& t, const Robot& robot)
             p.id = t.text(r, *idcol);
         }
         if (setcol) {
-            const std::string& s = t.text(r, *setcol);
+            const std::string_view s = t.cell(r, *setcol);
             if (s == "cal") {
                 p.set = PoseSet::Calibration;
             } else if (s == "ctl") {
                 p.set = PoseSet::Control;
             } else {
-                throw InputError(t.file(), t.line(r), "column 'set': '" + s + "' must be cal or ctl");
+                throw InputError(t.file(), t.line(r), "column 'set': '" + std::string(s) + "' must be cal or ctl");
             }
         }
     }

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <sstream>
 
 #include "util/errors.hpp"
@@ -12,59 +13,71 @@ namespace rcal {
 
 namespace {
 
-std::string trim(const std::string& s)
-{
-    const size_t a = s.find_first_not_of(" \t\r");
-    if (a == std::string::npos) {
-        return "";
-    }
-    const size_t b = s.find_last_not_of(" \t\r");
-    return s.substr(a, b - a + 1);
-}
+bool blank(const char c) { return c == ' ' || c == '\t' || c == '\r'; }
 
-std::vector<std::string> split(const std::string& line)
+// [a, b) without the blanks at either end.
+void trim(const std::string& s, size_t* a, size_t* b)
 {
-    std::vector<std::string> out;
-    std::string cur;
-    for (const char c : line) {
-        if (c == ',') {
-            out.push_back(trim(cur));
-            cur.clear();
-        } else {
-            cur += c;
-        }
+    while (*a < *b && blank(s[*a])) {
+        ++*a;
     }
-    out.push_back(trim(cur));
-    return out;
+    while (*b > *a && blank(s[*b - 1])) {
+        --*b;
+    }
 }
 
 }  // namespace
 
-CsvTable CsvTable::parse(const std::string& text, const std::string& file)
+CsvTable CsvTable::parse(std::string text, const std::string& file)
 {
     CsvTable t;
     t.file_ = file;
-    std::istringstream in(text);
-    std::string raw;
+    t.text_ = std::move(text);
+    const std::string& s = t.text_;
+    if (s.size() > UINT32_MAX) {
+        throw InputError(file, 1, "the file is larger than 4 GiB");
+    }
+    std::vector<Span> fields;
     int line_no = 0;
-    while (std::getline(in, raw)) {
+    size_t pos = 0;
+    while (pos < s.size()) {
         ++line_no;
-        const std::string line = trim(raw);
-        if (line.empty() || line[0] == '#') {
+        size_t end = s.find('\n', pos);
+        if (end == std::string::npos) {
+            end = s.size();
+        }
+        size_t a = pos;
+        size_t b = end;
+        pos = end + 1;
+        trim(s, &a, &b);
+        if (a == b || s[a] == '#') {
             continue;
         }
-        std::vector<std::string> fields = split(line);
+        fields.clear();
+        for (size_t f = a;;) {
+            const void* comma = std::memchr(s.data() + f, ',', b - f);
+            const size_t fe = comma != nullptr ? static_cast<size_t>(static_cast<const char*>(comma) - s.data()) : b;
+            size_t ca = f;
+            size_t cb = fe;
+            trim(s, &ca, &cb);
+            fields.push_back(Span{static_cast<std::uint32_t>(ca), static_cast<std::uint32_t>(cb - ca)});
+            if (comma == nullptr) {
+                break;
+            }
+            f = fe + 1;
+        }
         if (t.columns_.empty()) {
             t.header_line_ = line_no;
             for (size_t i = 0; i < fields.size(); ++i) {
-                if (fields[i].empty()) {
+                std::string name = s.substr(fields[i].offset, fields[i].length);
+                if (name.empty()) {
                     throw InputError(file, line_no, "header: column " + std::to_string(i + 1) + " has no name");
                 }
-                if (!t.index_.emplace(fields[i], i).second) {
-                    throw InputError(file, line_no, "header: column '" + fields[i] + "' repeated");
+                if (!t.index_.emplace(name, i).second) {
+                    throw InputError(file, line_no, "header: column '" + name + "' repeated");
                 }
+                t.columns_.push_back(std::move(name));
             }
-            t.columns_ = fields;
             continue;
         }
         if (fields.size() != t.columns_.size()) {
@@ -72,7 +85,7 @@ CsvTable CsvTable::parse(const std::string& text, const std::string& file)
                              "row has " + std::to_string(fields.size()) + " fields, the header has " +
                                  std::to_string(t.columns_.size()));
         }
-        t.cells_.push_back(std::move(fields));
+        t.cells_.insert(t.cells_.end(), fields.begin(), fields.end());
         t.lines_.push_back(line_no);
     }
     if (t.columns_.empty()) {
@@ -103,20 +116,20 @@ size_t CsvTable::require(const std::string& column) const
 
 double CsvTable::number(const size_t row, const size_t col) const
 {
-    const std::string& s = cells_[row][col];
+    const std::string_view s = cell(row, col);
+    double v = 0.0;
+    if (parse_decimal(s, &v)) {
+        return v;
+    }
     const std::string where = "column '" + columns_[col] + "'";
     if (s.empty()) {
         throw InputError(file_, lines_[row], where + " is empty");
     }
-    double v = 0.0;
-    if (!parse_decimal(s, &v)) {
-        // A plain decimal that overflows is a number, but not a finite one.
-        const bool infinite = is_decimal_number(s) || spells_non_finite(s);
-        throw InputError(file_, lines_[row],
-                         where + ": '" + s + "' is " +
-                             (infinite ? "not finite" : "not a number (plain decimal digits, optionally an exponent)"));
-    }
-    return v;
+    // A plain decimal that overflows is a number, but not a finite one.
+    const bool infinite = is_decimal_number(s) || spells_non_finite(s);
+    throw InputError(file_, lines_[row],
+                     where + ": '" + std::string(s) + "' is " +
+                         (infinite ? "not finite" : "not a number (plain decimal digits, optionally an exponent)"));
 }
 
 std::string format_csv_number(const double v, const int digits)

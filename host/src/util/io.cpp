@@ -4,13 +4,15 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cctype>
 #include <cerrno>
+#include <charconv>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <cstdlib>
 #include <cstring>
-#include <fstream>
-#include <sstream>
 
 #include "util/errors.hpp"
 
@@ -54,16 +56,32 @@ void write_file_atomic(const std::string& path, const std::string& content)
 
 std::string read_file(const std::string& path)
 {
-    std::ifstream in(path, std::ios::binary);
-    if (!in) {
+    // One read into a buffer of the file's size (a CSV of 10 000 poses is about 1 MB).
+    std::FILE* f = std::fopen(path.c_str(), "rb");
+    if (f == nullptr) {
         throw InputError(path + ": cannot open: " + std::strerror(errno));
     }
-    std::ostringstream ss;
-    ss << in.rdbuf();
-    return ss.str();
+    std::string text;
+    struct stat st {};
+    if (::fstat(::fileno(f), &st) == 0 && st.st_size > 0) {
+        text.resize(static_cast<size_t>(st.st_size));
+        text.resize(std::fread(&text[0], 1, text.size(), f));
+    }
+    char buf[65536];
+    size_t n = 0;
+    while ((n = std::fread(buf, 1, sizeof(buf), f)) > 0) {  // what fstat did not announce
+        text.append(buf, n);
+    }
+    const bool failed = std::ferror(f) != 0;
+    const int err = errno;
+    std::fclose(f);
+    if (failed) {
+        throw InputError(path + ": cannot read: " + std::strerror(err));
+    }
+    return text;
 }
 
-bool is_decimal_number(const std::string& text)
+bool is_decimal_number(const std::string_view text)
 {
     const auto digit = [&text](const size_t k) {
         return k < text.size() && std::isdigit(static_cast<unsigned char>(text[k])) != 0;
@@ -99,7 +117,7 @@ bool is_decimal_number(const std::string& text)
     return k == text.size();
 }
 
-bool spells_non_finite(const std::string& text)
+bool spells_non_finite(const std::string_view text)
 {
     std::string t;
     for (const char c : text) {
@@ -111,12 +129,122 @@ bool spells_non_finite(const std::string& text)
     return rest == "inf" || rest == "infinity" || rest == "nan" || (rest.rfind("nan(", 0) == 0 && rest.back() == ')');
 }
 
-bool parse_decimal(const std::string& text, double* const value)
+namespace {
+
+// Exact powers of ten in double (10^22 is the largest).
+// Eight ASCII digits at p, if they are eight digits: their value (the classic SWAR
+// conversion, three multiplications); -1 otherwise. Little-endian loads only.
+std::int64_t eight_digits(const char* const p)
 {
-    if (!is_decimal_number(text)) {
+#if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
+    std::uint64_t v = 0;
+    std::memcpy(&v, p, sizeof v);
+    const bool all = ((v & 0xF0F0F0F0F0F0F0F0ULL) | (((v + 0x0606060606060606ULL) & 0xF0F0F0F0F0F0F0F0ULL) >> 4)) ==
+                     0x3333333333333333ULL;
+    if (!all) {
+        return -1;
+    }
+    v -= 0x3030303030303030ULL;
+    v = (v * 10) + (v >> 8);  // pairs of digits in each 16-bit half
+    v = (((v & 0x000000FF000000FFULL) * (100 + (1000000ULL << 32))) +
+         (((v >> 16) & 0x000000FF000000FFULL) * (1 + (10000ULL << 32)))) >>
+        32;
+    return static_cast<std::int64_t>(v & 0xFFFFFFFFULL);
+#else
+    (void)p;
+    return -1;
+#endif
+}
+
+constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
+                             1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
+
+}  // namespace
+
+bool parse_decimal(const std::string_view text, double* const value)
+{
+    // One pass checks the spelling of is_decimal_number and gathers the digits. With at
+    // most 19 significant digits, a mantissa m <= 2^53 and |exponent| <= 22, m and 10^e
+    // are exact doubles and one multiplication or division rounds correctly (Clinger's
+    // fast path): the value strtod gives. Anything else goes to std::from_chars.
+    const size_t n = text.size();
+    size_t k = 0;
+    const bool negative = n > 0 && text[0] == '-';
+    k += (n > 0 && (text[0] == '+' || text[0] == '-')) ? 1U : 0U;
+    // m gathers digits while below 10^18 (then 10 m + d still fits in 64 bits); a
+    // nonzero digit beyond that truncates.
+    constexpr std::uint64_t kFull = 1000000000000000000ULL;
+    std::uint64_t m = 0;
+    long exponent = 0;
+    bool truncated = false;
+    const size_t first = k;
+    for (std::int64_t d8 = 0; k + 8 <= n && m < 10000000000ULL && (d8 = eight_digits(&text[k])) >= 0; k += 8) {
+        m = 100000000 * m + static_cast<std::uint64_t>(d8);
+    }
+    for (; k < n && static_cast<unsigned>(text[k] - '0') < 10U; ++k) {
+        const unsigned d = static_cast<unsigned>(text[k] - '0');
+        if (m < kFull) {
+            m = 10 * m + d;
+        } else {
+            truncated = truncated || d != 0;
+            ++exponent;
+        }
+    }
+    size_t digits = k - first;
+    if (k < n && text[k] == '.') {
+        const size_t after = ++k;
+        for (std::int64_t d8 = 0; k + 8 <= n && m < 10000000000ULL && (d8 = eight_digits(&text[k])) >= 0; k += 8) {
+            m = 100000000 * m + static_cast<std::uint64_t>(d8);
+            exponent -= 8;
+        }
+        for (; k < n && static_cast<unsigned>(text[k] - '0') < 10U; ++k) {
+            const unsigned d = static_cast<unsigned>(text[k] - '0');
+            if (m < kFull) {
+                m = 10 * m + d;
+                --exponent;
+            } else {
+                truncated = truncated || d != 0;
+            }
+        }
+        digits += k - after;
+    }
+    if (digits == 0) {
         return false;
     }
-    const double v = std::strtod(text.c_str(), nullptr);
+    if (k < n && (text[k] == 'e' || text[k] == 'E')) {
+        ++k;
+        const bool minus = k < n && text[k] == '-';
+        k += (k < n && (text[k] == '+' || text[k] == '-')) ? 1U : 0U;
+        if (k == n || static_cast<unsigned>(text[k] - '0') >= 10U) {
+            return false;
+        }
+        long e = 0;
+        for (; k < n && static_cast<unsigned>(text[k] - '0') < 10U; ++k) {
+            e = std::min(10 * e + (text[k] - '0'), 100000L);  // far beyond any double
+        }
+        exponent += minus ? -e : e;
+    }
+    if (k != n) {
+        return false;
+    }
+    double v = 0.0;
+    if (!truncated && m <= (std::uint64_t{1} << 53) && exponent >= -22 && exponent <= 22) {
+        v = static_cast<double>(m);
+        v = exponent >= 0 ? v * kPow10[exponent] : v / kPow10[-exponent];
+        v = negative ? -v : v;
+    } else {
+        // from_chars takes no '+'.
+        const std::string_view digits_text = text[0] == '+' ? text.substr(1) : text;
+        const std::from_chars_result r =
+            std::from_chars(digits_text.data(), digits_text.data() + digits_text.size(), v);
+        if (r.ec == std::errc::result_out_of_range) {
+            // Overflow (not finite) or underflow (strtod's 0 or subnormal): strtod
+            // decides, on this rare path only.
+            v = std::strtod(std::string(text).c_str(), nullptr);
+        } else if (r.ec != std::errc() || r.ptr != digits_text.data() + digits_text.size()) {
+            return false;
+        }
+    }
     if (!std::isfinite(v)) {
         return false;
     }
