@@ -224,7 +224,7 @@ HOST_TESTS_$(1) := $$(patsubst tests/host/%.cpp,$(B)/tests/host-$(1)/host/%,$(HO
 endef
 $(foreach v,rel san,$(eval $(call host_build,$(v))))
 
-# $(1): program name (host/app/$(1)/*.cpp -> build/bin/$(1))
+# $(1): program name (host/app/$(1)/*.cpp -> build/bin/$(1)); host/app/rcal is apart
 define host_app
 APP_OBJS_$(1) := $$(patsubst host/app/$(1)/%.cpp,$(B)/app/$(1)/%.o,$$(wildcard host/app/$(1)/*.cpp))
 $(B)/app/$(1)/%.o: host/app/$(1)/%.cpp $(GEN_STAMP)
@@ -236,8 +236,36 @@ $(B)/bin/$(1): $$(APP_OBJS_$(1)) $(B)/host/rel/librcalhost.a $(B)/firmware/host-
 	  $(B)/firmware/host-double/librcal.a $$(HOST_LIBS) -o $$@
 -include $$(APP_OBJS_$(1):.o=.d)
 endef
-$(foreach a,$(HOST_APPS),$(eval $(call host_app,$(a))))
-BINS := $(addprefix $(B)/bin/,$(HOST_APPS))
+$(foreach a,$(filter-out rcal,$(HOST_APPS)),$(eval $(call host_app,$(a))))
+
+# rcal is three programs (host/app/rcal/commands.def says which links which command):
+# rcal itself (no solver, no LCM: libstdc++ and yaml-cpp linked in, so it starts in
+# about a millisecond), rcal-fit (Ipopt, MUMPS, SuiteSparse, NLopt) and rcal-link
+# (LCM); rcal runs the other two's commands by exec. main.cpp is each one's main.
+RCAL_DEF := host/app/rcal/commands.def
+# (\x28 is an opening parenthesis, which make would count.)
+RCAL_PROGRAMS := $(sort $(shell sed -n 's/^RCAL_COMMAND\x28[a-z_]*, *\([a-z-]*\),.*/\1/p' $(RCAL_DEF)))
+rcal_cmds = $(shell sed -n 's/^RCAL_COMMAND\x28\([a-z_]*\), *$(1),.*/\1/p' $(RCAL_DEF))
+LIBS_rcal := -static-libstdc++ -static-libgcc -Wl,--as-needed -l:libyaml-cpp.a -lm
+LIBS_rcal-fit := -Wl,--as-needed $(HOST_LIBS)
+LIBS_rcal-link := -Wl,--as-needed $(HOST_LIBS)
+$(B)/app/rcal/cmd_%.o: host/app/rcal/cmd_%.cpp $(GEN_STAMP)
+	@mkdir -p $(@D)
+	$(call say,CXX,$@)$(CXX) $(HOSTV_FLAGS_rel) $(HOST_WARN) $(HOST_INC) -MMD -MP -c $< -o $@
+# $(1): program of commands.def
+define rcal_program
+APP_OBJS_$(1) := $(B)/app/rcal/main-$(1).o $$(patsubst %,$(B)/app/rcal/cmd_%.o,$$(call rcal_cmds,$(1)))
+$(B)/app/rcal/main-$(1).o: host/app/rcal/main.cpp $(GEN_STAMP)
+	@mkdir -p $$(@D)
+	$$(call say,CXX,$$@)$(CXX) $$(HOSTV_FLAGS_rel) $$(HOST_WARN) $$(HOST_INC) -DRCAL_PROGRAM='"$(1)"' -MMD -MP -c $$< -o $$@
+$(B)/bin/$(1): $$(APP_OBJS_$(1)) $(B)/host/rel/librcalhost.a $(B)/firmware/host-double/librcal.a
+	@mkdir -p $$(@D)
+	$$(call say,LD,$$@)$(CXX) $$(HOSTV_FLAGS_rel) $$(APP_OBJS_$(1)) $(B)/host/rel/librcalhost.a \
+	  $(B)/firmware/host-double/librcal.a $$(LIBS_$(1)) -o $$@
+-include $$(APP_OBJS_$(1):.o=.d)
+endef
+$(foreach p,$(RCAL_PROGRAMS),$(eval $(call rcal_program,$(p))))
+BINS := $(addprefix $(B)/bin/,$(filter-out rcal,$(HOST_APPS)) $(RCAL_PROGRAMS))
 
 # Generated code (LCM) lands in build/gen; nothing generated is committed.
 .PHONY: gen

@@ -13,10 +13,12 @@
 #include "model/robot.hpp"
 #include "util/csv.hpp"
 #include "util/random.hpp"
+#include "util/format.hpp"
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
+using rcal::Clock;
+using rcal::since;
 
 template <class F>
 double best_seconds(const int n, F f)
@@ -25,7 +27,7 @@ double best_seconds(const int n, F f)
     for (int i = 0; i < n; ++i) {
         const Clock::time_point t = Clock::now();
         f();
-        best = std::min(best, std::chrono::duration<double>(Clock::now() - t).count());
+        best = std::min(best, since(t));
     }
     return best;
 }

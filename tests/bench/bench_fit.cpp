@@ -43,17 +43,17 @@
 #include "model/error_model.hpp"
 #include "model/robot.hpp"
 #include "util/random.hpp"
+#include "util/format.hpp"
 
 extern char** environ;
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-constexpr double kDeg = 0.017453292519943295;
+using rcal::Clock;
+using rcal::since;
+constexpr double kDeg = rcal::kRadPerDeg;
 const char* const kRobot = "tests/data/robots/seed5.yaml";
 const char* const kRcal = "build/bin/rcal";
-
-double since(const Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 /// Eq. 38's reduced set in the names of the ModInc model of seed5: the base position
 /// and orientation (dX0 dY0 dchi0 dpsi0 = da0 db0 dalpha0 dbeta0), the joint offsets
@@ -311,15 +311,21 @@ Proc run_rcal(const std::vector<std::string>& args, const int n, const std::stri
     return best;
 }
 
-std::string stages_text(const nlohmann::json& j)
+// The stages the process reports, and "start": the rest of the whole time (process
+// start of rcal and of rcal-fit, which rcal execs, dynamic linking, exit).
+std::string stages_text(const nlohmann::json& j, const double whole)
 {
     const nlohmann::json& s = j.at("stages");
+    double sum = 0.0;
+    for (const auto& kv : s.items()) {
+        sum += kv.value().get<double>();
+    }
     char buf[400];
     std::snprintf(buf, sizeof(buf),
-                  "load %.2f, registration %.2f, model %.2f, assembly %.2f, solve %.2f, analysis %.2f, statistics %.2f "
-                  "ms",
-                  1e3 * s["load"].get<double>(), 1e3 * s["registration"].get<double>(), 1e3 * s["model"].get<double>(),
-                  1e3 * s["assembly"].get<double>(), 1e3 * s["solve"].get<double>(),
+                  "start %.2f, load %.2f, registration %.2f, model %.2f, assembly %.2f, solve %.2f, analysis %.2f, "
+                  "statistics %.2f ms",
+                  1e3 * (whole - sum), 1e3 * s["load"].get<double>(), 1e3 * s["registration"].get<double>(),
+                  1e3 * s["model"].get<double>(), 1e3 * s["assembly"].get<double>(), 1e3 * s["solve"].get<double>(),
                   1e3 * s["analysis"].get<double>(), 1e3 * s["statistics"].get<double>());
     return buf;
 }
@@ -348,7 +354,13 @@ void process_benchmarks(const std::string& dir, const bool quick)
     const std::string m81 = make_data(dir, "m81.csv", 81, false);
     const std::string d81 = make_data(dir, "d81.csv", 81, true);
     const Proc version = run_rcal({"--version"}, 30);
-    std::printf("  rcal --version (process start, dynamic linking): %6.2f ms\n", 1e3 * version.seconds);
+    std::printf("  rcal --version (process start: no solver, no LCM):      %6.2f ms (target <= 2 ms)\n",
+                1e3 * version.seconds);
+    const Proc model = run_rcal({"model", kRobot}, 30);
+    std::printf("  rcal model seed5 (start and the redundancy elimination): %6.2f ms\n", 1e3 * model.seconds);
+    const Proc fit_version = run_rcal({"fit", "--help"}, 30);
+    std::printf("  rcal fit --help (rcal, exec of rcal-fit: Ipopt, MUMPS, SuiteSparse): %6.2f ms\n",
+                1e3 * fit_version.seconds);
     struct Case {
         const char* what;
         std::vector<std::string> args;
@@ -362,15 +374,23 @@ void process_benchmarks(const std::string& dir, const bool quick)
     };
     for (const Case& c : cases) {
         const Proc p = run_rcal(c.args, 30, dir + "/out.json");
-        std::printf("  81 poses, %-38s %6.2f ms (target <= 10 ms), exit %d\n", c.what, 1e3 * p.seconds, p.status);
+        std::printf("  81 poses, %-38s %6.2f ms (target <= 6 ms), exit %d\n", c.what, 1e3 * p.seconds, p.status);
         if (p.status == 0 && p.out.find('{') == 0) {
-            std::printf("      stages: %s\n", stages_text(nlohmann::json::parse(p.out)).c_str());
+            std::printf("      stages: %s\n", stages_text(nlohmann::json::parse(p.out), p.seconds).c_str());
+        }
+    }
+    const std::string m10k = make_data(dir, "m10k.csv", 10000, false);
+    {
+        const Proc p = run_rcal({"fit", kRobot, m10k, "--json"}, 5, dir + "/out.json");
+        std::printf("  10 000 poses, measuring, --json (best of 5)        %6.2f ms (target <= 70 ms), exit %d\n",
+                    1e3 * p.seconds, p.status);
+        if (p.status == 0 && p.out.find('{') == 0) {
+            std::printf("      stages: %s\n", stages_text(nlohmann::json::parse(p.out), p.seconds).c_str());
         }
     }
 
     std::printf("\n== speed: the solve at 10 000 poses (in process, measuring, best of 5) ==\n");
     const rcal::Robot robot = rcal::load_robot(kRobot);
-    const std::string m10k = make_data(dir, "m10k.csv", 10000, false);
     const rcal::Dataset data10k = rcal::load_dataset(m10k, robot);
     for (const int threads : {1, 2}) {
         double best = 1e9;
@@ -447,7 +467,7 @@ void process_benchmarks(const std::string& dir, const bool quick)
         const Proc p = run_rcal(m.args, 1, dir + "/out.json", dir + "/rss.txt");
         std::printf("  %-28s RSS %7.1f MB, %8.3f s, exit %d\n", m.what, static_cast<double>(p.rss_kb) / 1024.0, p.seconds, p.status);
         if (p.status == 0 && p.out.find('{') == 0) {
-            std::printf("      stages: %s\n", stages_text(nlohmann::json::parse(p.out)).c_str());
+            std::printf("      stages: %s\n", stages_text(nlohmann::json::parse(p.out), p.seconds).c_str());
         }
     }
 }

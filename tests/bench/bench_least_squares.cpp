@@ -13,12 +13,12 @@
 
 #include "fit/ipopt_adapter.hpp"
 #include "fit/least_squares.hpp"
+#include "util/format.hpp"
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-
-double since(const Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+using rcal::Clock;
+using rcal::since;
 
 // Well-conditioned pseudo-random Jacobian entries in [-1, 1), from a hash of the
 // position (no storage per pose), with a mild nonlinearity in the residual.

@@ -122,6 +122,74 @@ void test_eliminate_drops_a_duplicate_and_an_unseen_column(void**)
     assert_true(p.relation[7].empty());
 }
 
+// n numbers uniform in [-1, 1).
+Eigen::VectorXd random_vector(rcal::Rng& rng, const Eigen::Index n)
+{
+    return Eigen::VectorXd::NullaryExpr(n, [&rng] { return 2.0 * rng.uniform() - 1.0; });
+}
+
+// The fixed-order rank-revealing QR (moved here from the SPQR layer, with its tests)
+// against constructed truth: columns made dependent on known earlier ones.
+void test_fixed_order_qr_dead_columns_in_given_order_and_relations(void**)
+{
+    rcal::Rng rng(1);
+    const Eigen::VectorXd a = random_vector(rng, 30);
+    const Eigen::VectorXd b = random_vector(rng, 30);
+    const Eigen::VectorXd c = random_vector(rng, 30);
+    Eigen::MatrixXd A(30, 7);
+    A << a, b, 2 * a - b, c, Eigen::VectorXd::Zero(30), a + c, b.normalized();
+    const rcal::FixedOrderQr r = rcal::fixed_order_qr(A, 1e-10, true);
+    assert_int_equal(r.live.size(), 3);
+    const bool want[7] = {false, false, true, false, true, true, true};
+    for (int j = 0; j < 7; ++j) {
+        assert_int_equal(r.dead[static_cast<size_t>(j)], want[j]);
+    }
+    // The relations, by construction: 2a - b, 0, a + c and b / |b| on the live a, b, c.
+    const double rel[4][3] = {{2, -1, 0}, {0, 0, 0}, {1, 0, 1}, {0, 1 / b.norm(), 0}};
+    const int dead_col[4] = {2, 4, 5, 6};
+    for (int k = 0; k < 4; ++k) {
+        const size_t j = static_cast<size_t>(dead_col[k]);
+        assert_int_equal(r.coefficients[j].size(), 3);
+        for (Eigen::Index i = 0; i < 3; ++i) {
+            RCAL_ASSERT_NEAR(r.coefficients[j][i], rel[k][i], 1e-12, 0);
+        }
+        RCAL_ASSERT_NEAR(r.residual[j], 0.0, 1e-12, 0);
+    }
+    assert_int_equal(r.coefficients[0].size(), 0);
+    // The order decides which one goes: the combination first, then its parts.
+    Eigen::MatrixXd B(30, 3);
+    B << a + b, a, b;
+    const rcal::FixedOrderQr s = rcal::fixed_order_qr(B, 1e-10, false);
+    assert_int_equal(s.live.size(), 2);
+    assert_false(s.dead[0]);
+    assert_false(s.dead[1]);
+    assert_true(s.dead[2]);
+}
+
+void test_fixed_order_qr_tolerance_separates_near_dependence(void**)
+{
+    rcal::Rng rng(2);
+    const Eigen::VectorXd a = random_vector(rng, 40).normalized();
+    const Eigen::VectorXd b = random_vector(rng, 40).normalized();
+    // A unit vector orthogonal to span(a, b) (Gram-Schmidt), so a + b + 1e-6 e lies
+    // exactly 1e-6 from that span.
+    const Eigen::VectorXd b1 = (b - a.dot(b) * a).normalized();
+    Eigen::VectorXd e = random_vector(rng, 40);
+    e -= a.dot(e) * a;
+    e -= b1.dot(e) * b1;
+    e.normalize();
+    Eigen::MatrixXd A(40, 3);
+    A << a, b, (a + b + 1e-6 * e).eval();
+    const rcal::FixedOrderQr kept = rcal::fixed_order_qr(A, 1e-8, false);
+    assert_false(kept.dead[2]);
+    const rcal::FixedOrderQr dropped = rcal::fixed_order_qr(A, 1e-5, true);
+    assert_true(dropped.dead[2]);
+    // What the relation a + b leaves is the 1e-6 e put in.
+    RCAL_ASSERT_NEAR(dropped.residual[2], 1e-6, 1e-15, 0);
+    RCAL_ASSERT_NEAR(dropped.coefficients[2][0], 1.0, 1e-12, 0);
+    RCAL_ASSERT_NEAR(dropped.coefficients[2][1], 1.0, 1e-12, 0);
+}
+
 }  // namespace
 
 int main()
@@ -130,6 +198,8 @@ int main()
         cmocka_unit_test(test_sample_configurations_within_limits_and_repeatable),
         cmocka_unit_test(test_rows_of_joint_offsets_equal_firmware_jacobian),
         cmocka_unit_test(test_eliminate_drops_a_duplicate_and_an_unseen_column),
+        cmocka_unit_test(test_fixed_order_qr_dead_columns_in_given_order_and_relations),
+        cmocka_unit_test(test_fixed_order_qr_tolerance_separates_near_dependence),
     };
     return cmocka_run_group_tests_name("identifiability", tests, nullptr, nullptr);
 }

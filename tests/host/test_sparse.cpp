@@ -19,50 +19,6 @@ Eigen::VectorXd random_vector(rcal::Rng& rng, const Eigen::Index n)
     return v;
 }
 
-void test_sparse_dependent_columns_are_dead_in_given_order(void**)
-{
-    rcal::Rng rng(1);
-    const Eigen::VectorXd a = random_vector(rng, 30);
-    const Eigen::VectorXd b = random_vector(rng, 30);
-    const Eigen::VectorXd c = random_vector(rng, 30);
-    Eigen::MatrixXd A(30, 7);
-    A << a, b, 2 * a - b, c, Eigen::VectorXd::Zero(30), a + c, b.normalized();
-    rcal::SparseQr qr;
-    const rcal::RankReport r = qr.rank_fixed_order(rcal::sparse_from_dense(A), 1e-10);
-    assert_int_equal(r.rank, 3);
-    const bool want[7] = {false, false, true, false, true, true, true};
-    for (int j = 0; j < 7; ++j) {
-        assert_int_equal(r.dead[static_cast<size_t>(j)], want[j]);
-    }
-    // The order decides which one goes: the combination first, then its parts.
-    Eigen::MatrixXd B(30, 3);
-    B << a + b, a, b;
-    const rcal::RankReport s = qr.rank_fixed_order(rcal::sparse_from_dense(B), 1e-10);
-    assert_int_equal(s.rank, 2);
-    assert_false(s.dead[0]);
-    assert_false(s.dead[1]);
-    assert_true(s.dead[2]);
-}
-
-void test_sparse_tolerance_separates_near_dependence(void**)
-{
-    rcal::Rng rng(2);
-    const Eigen::VectorXd a = random_vector(rng, 40).normalized();
-    const Eigen::VectorXd b = random_vector(rng, 40).normalized();
-    // A unit vector orthogonal to span(a, b) (Gram-Schmidt), so a + b + 1e-6 e lies
-    // exactly 1e-6 from that span.
-    const Eigen::VectorXd b1 = (b - a.dot(b) * a).normalized();
-    Eigen::VectorXd e = random_vector(rng, 40);
-    e -= a.dot(e) * a;
-    e -= b1.dot(e) * b1;
-    e.normalize();
-    Eigen::MatrixXd A(40, 3);
-    A << a, b, (a + b + 1e-6 * e).eval();
-    rcal::SparseQr qr;
-    assert_false(qr.rank_fixed_order(rcal::sparse_from_dense(A), 1e-8).dead[2]);
-    assert_true(qr.rank_fixed_order(rcal::sparse_from_dense(A), 1e-5).dead[2]);
-}
-
 void test_sparse_basic_solution_recovers_known_x(void**)
 {
     rcal::Rng rng(3);
@@ -119,8 +75,6 @@ void test_sparse_bad_sizes_throw(void**)
 int main()
 {
     const struct CMUnitTest tests[] = {
-        cmocka_unit_test(test_sparse_dependent_columns_are_dead_in_given_order),
-        cmocka_unit_test(test_sparse_tolerance_separates_near_dependence),
         cmocka_unit_test(test_sparse_basic_solution_recovers_known_x),
         cmocka_unit_test(test_sparse_min_norm_matches_closed_form),
         cmocka_unit_test(test_sparse_bad_sizes_throw),

@@ -104,7 +104,7 @@ int run(const std::vector<std::string>& argv)
     return 0;
 }
 
-const RegisterCommand reg({"compensate", "corrected joint commands for nominal targets (firmware library)", 50, run});
+const RegisterCommand reg("compensate", run);
 
 }  // namespace
 }  // namespace rcal

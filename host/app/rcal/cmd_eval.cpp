@@ -99,7 +99,7 @@ int run(const std::vector<std::string>& argv)
     return 0;
 }
 
-const RegisterCommand reg({"eval", "errors of a calibration (or the nominal chain) on a data set", 40, run});
+const RegisterCommand reg("eval", run);
 
 }  // namespace
 }  // namespace rcal

@@ -31,29 +31,20 @@
 #include "model/robot.hpp"
 #include "util/cli.hpp"
 #include "util/errors.hpp"
+#include "util/format.hpp"
 #include "util/io.hpp"
 
 namespace rcal {
 namespace {
 
-using Clock = std::chrono::steady_clock;
 using Json = nlohmann::ordered_json;
 
-constexpr double kDeg = 0.017453292519943295;
+constexpr double kDeg = kRadPerDeg;
 
 const char* const kUsage =
     "rcal fit ROBOT.yaml DATA.csv [--approach edh|inc|modinc] [--solver ipopt|linear|amoeba|kalman|LIST|all]\n"
     "         [--mode measuring|matching] [--eiv|--no-eiv] [--params all|LIST] [--select]\n"
     "         [--control N|FRACTION] [--seed S] [-o CALIB.yaml] [--report DIR] [--json] [--verbose] [...]";
-
-double since(const Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
-std::string fmt(const char* f, const double v)
-{
-    char buf[64];
-    std::snprintf(buf, sizeof(buf), f, v);
-    return buf;
-}
 
 double positive(const Args& args, const std::string& name, const double fallback, const double to_si)
 {
@@ -692,7 +683,7 @@ int run(const std::vector<std::string>& argv)
     return 0;
 }
 
-const RegisterCommand reg({"fit", "identify the error parameters from measured poses", 30, run});
+const RegisterCommand reg("fit", run);
 
 }  // namespace
 }  // namespace rcal

@@ -84,7 +84,7 @@ int run(const std::vector<std::string>& argv)
     return 0;
 }
 
-const RegisterCommand reg({"fk", "nominal forward kinematics of a robot description", 90, run});
+const RegisterCommand reg("fk", run);
 
 }  // namespace
 }  // namespace rcal

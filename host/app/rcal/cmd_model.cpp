@@ -14,6 +14,7 @@
 #include "model/robot.hpp"
 #include "util/cli.hpp"
 #include "util/errors.hpp"
+#include "util/format.hpp"
 
 namespace rcal {
 namespace {
@@ -51,13 +52,6 @@ double file_value(const Robot& r, const Parameter& p)
 {
     const double v = p.nominal * to_file(r, p.kind);
     return std::abs(v) < 1e-9 ? 0.0 : v;
-}
-
-std::string fmt(const char* f, double v)
-{
-    char buf[64];
-    std::snprintf(buf, sizeof(buf), f, v);
-    return buf;
 }
 
 ParamKind kind_by_name(const ErrorModel& m, const std::string& name)
@@ -269,7 +263,7 @@ int run(const std::vector<std::string>& argv)
     return 0;
 }
 
-const RegisterCommand reg({"model", "the MCPC error-parameter set of a robot (Sec. 4-10)", 10, run});
+const RegisterCommand reg("model", run);
 
 }  // namespace
 }  // namespace rcal

@@ -130,7 +130,7 @@ int run(const std::vector<std::string>& argv)
     return 0;
 }
 
-const RegisterCommand reg({"publish", "send a calibration to the controllers over LCM", 70, run});
+const RegisterCommand reg("publish", run);
 
 }  // namespace
 }  // namespace rcal

@@ -16,6 +16,7 @@
 #include "model/robot.hpp"
 #include "util/cli.hpp"
 #include "util/errors.hpp"
+#include "util/format.hpp"
 #include "util/random.hpp"
 
 namespace rcal {
@@ -26,7 +27,6 @@ const char* const kUsage =
     "              [--truth-in CALIB] [--noise-joint DEG] [--noise-joint-length MM] [--noise-position MM]\n"
     "              [--noise-angle DEG] [--seed S] -o DATA.csv [--truth-out CALIB.yaml]";
 
-constexpr double kDeg = 0.017453292519943295;
 
 double option(const Args& args, const std::string& name, const double fallback, const double to_si)
 {
@@ -93,10 +93,10 @@ int run(const std::vector<std::string>& argv)
     SimulationOptions so;
     so.poses = static_cast<int>(*n);
     so.seed = seed;
-    so.noise_joint = option(args, "noise-joint", 0.0, kDeg);
+    so.noise_joint = option(args, "noise-joint", 0.0, kRadPerDeg);
     so.noise_joint_length = option(args, "noise-joint-length", 0.0, 1e-3);
     so.noise_position = option(args, "noise-position", 0.05, 1e-3);
-    so.noise_angle = option(args, "noise-angle", 0.01, kDeg);
+    so.noise_angle = option(args, "noise-angle", 0.01, kRadPerDeg);
 
     Calibration truth = calibration_for(robot, "simulate");
     std::string what;
@@ -112,7 +112,7 @@ int run(const std::vector<std::string>& argv)
         what = "true robot from " + *in;
     } else {
         const double error_length = option(args, "error-length", 0.5, 1e-3);
-        const double error_angle = option(args, "error-angle", 0.05, kDeg);
+        const double error_angle = option(args, "error-angle", 0.05, kRadPerDeg);
         const ErrorModel model = build_error_model(robot, approach, ModelDetail::Parameters);
         Rng rng(error_seed(seed));
         const Eigen::VectorXd delta = random_errors(model, error_length, error_angle, rng);
@@ -130,14 +130,14 @@ int run(const std::vector<std::string>& argv)
         truth.calibrated = model.chain.compile(delta);
         char buf[160];
         std::snprintf(buf, sizeof(buf), "true robot: %s model, errors N(0, %g mm) and N(0, %g deg)", truth.approach.c_str(),
-                      error_length * 1e3, error_angle / kDeg);
+                      error_length * 1e3, error_angle / kRadPerDeg);
         what = buf;
     }
     Dataset data = simulate_poses(robot, truth.calibrated, so);
     data.file = *out;
     char noise[200];
     std::snprintf(noise, sizeof(noise), "noise: joints %g deg / %g mm, position %g mm, angle %g deg (one sigma)",
-                  so.noise_joint / kDeg, so.noise_joint_length * 1e3, so.noise_position * 1e3, so.noise_angle / kDeg);
+                  so.noise_joint / kRadPerDeg, so.noise_joint_length * 1e3, so.noise_position * 1e3, so.noise_angle / kRadPerDeg);
     const std::vector<std::string> comments = {
         "rcal simulate " + robot.source + " -n " + std::to_string(*n) + " --seed " + std::to_string(seed),
         what, noise};
@@ -148,7 +148,7 @@ int run(const std::vector<std::string>& argv)
     return 0;
 }
 
-const RegisterCommand reg({"simulate", "a synthetic data set of a robot with known errors", 25, run});
+const RegisterCommand reg("simulate", run);
 
 }  // namespace
 }  // namespace rcal

@@ -191,7 +191,7 @@ int run(const std::vector<std::string>& argv)
     }
 }
 
-const RegisterCommand reg({"status", "print the status messages of the controllers", 75, run});
+const RegisterCommand reg("status", run);
 
 }  // namespace
 }  // namespace rcal

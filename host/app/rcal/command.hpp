@@ -1,5 +1,6 @@
-// The rcal subcommands register themselves here, one file each (cmd_<name>.cpp), so
-// adding a command touches no shared file.
+// The rcal subcommands: commands.def lists them all (name, program, place in --help,
+// summary); each cmd_<name>.cpp registers the function that runs it, so adding a
+// command touches that list and its own file only.
 #pragma once
 
 #include <string>
@@ -7,19 +8,28 @@
 
 namespace rcal {
 
-struct Command {
-    std::string name;
-    std::string summary;  ///< one line for `rcal --help`
+/// Runs a command on the arguments after its name; returns the exit code or throws
+/// InputError / UsageError (exit 2) or ComputeError (exit 1).
+using CommandRun = int (*)(const std::vector<std::string>& args);
+
+struct CommandInfo {
+    const char* name;
+    const char* program;  ///< the executable that links it (commands.def)
     int order;            ///< position in `rcal --help`
-    /// Runs the command on the arguments after its name; returns the exit code or
-    /// throws InputError / UsageError (exit 2) or ComputeError (exit 1).
-    int (*run)(const std::vector<std::string>& args);
+    const char* summary;  ///< one line for `rcal --help`
 };
 
-std::vector<Command>& commands();
+/// commands.def, in its order.
+const std::vector<CommandInfo>& command_list();
+
+struct RegisteredRun {
+    std::string name;
+    CommandRun run;
+};
+std::vector<RegisteredRun>& registered_runs();
 
 struct RegisterCommand {
-    explicit RegisterCommand(const Command& c) { commands().push_back(c); }
+    RegisterCommand(const char* name, const CommandRun run) { registered_runs().push_back({name, run}); }
 };
 
 }  // namespace rcal

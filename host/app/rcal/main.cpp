@@ -1,7 +1,15 @@
 // rcal: kinematic calibration of serial robot arms. Dispatches to the subcommands and
-// maps exceptions to exit codes (INTERFACE §5).
+// maps exceptions to exit codes (INTERFACE §5). The same file is the main of rcal,
+// rcal-fit and rcal-link (RCAL_PROGRAM names the one being built, commands.def says
+// which links which command): a command of another program is run by exec'ing that
+// program, which lies next to this one.
+#include <unistd.h>
+
 #include <algorithm>
+#include <cerrno>
+#include <climits>
 #include <cstdio>
+#include <cstring>
 #include <exception>
 #include <iostream>
 #include <string>
@@ -13,11 +21,25 @@
 #include "rcal/rcal.h"
 #include "util/errors.hpp"
 
+#ifndef RCAL_PROGRAM
+#error "RCAL_PROGRAM (the program's name in commands.def) is set by the Makefile"
+#endif
+
 namespace rcal {
 
-std::vector<Command>& commands()
+const std::vector<CommandInfo>& command_list()
 {
-    static std::vector<Command> all;
+    static const std::vector<CommandInfo> all = {
+#define RCAL_COMMAND(name, program, order, summary) {#name, #program, order, summary},
+#include "commands.def"
+#undef RCAL_COMMAND
+    };
+    return all;
+}
+
+std::vector<RegisteredRun>& registered_runs()
+{
+    static std::vector<RegisteredRun> all;
     return all;
 }
 
@@ -41,9 +63,36 @@ void print_error_json(const rcal::ComputeError& e)
     std::cout << j.dump(2) << "\n";
 }
 
+// Replaces this process by PROGRAM (next to this executable) running the command;
+// returns only when that fails.
+int exec_sibling(const char* program, const std::vector<std::string>& args)
+{
+    char exe[PATH_MAX];
+    const ssize_t n = readlink("/proc/self/exe", exe, sizeof(exe) - 1);
+    if (n <= 0) {
+        std::cerr << "rcal: error: cannot find this executable to run " << program << ": " << std::strerror(errno)
+                  << "\n";
+        return 1;
+    }
+    exe[n] = '\0';
+    std::string path = exe;
+    path = path.substr(0, path.rfind('/') + 1) + program;
+    std::vector<std::string> argv_s = {program};
+    argv_s.insert(argv_s.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (std::string& a : argv_s) {
+        argv.push_back(&a[0]);
+    }
+    argv.push_back(nullptr);
+    execv(path.c_str(), argv.data());
+    std::cerr << "rcal: error: cannot run " << path << " (rcal '" << args[0] << "' lives there; make, or make install, "
+              << "builds it): " << std::strerror(errno) << "\n";
+    return 1;
+}
+
 void print_help()
 {
-    auto cmds = rcal::commands();
+    auto cmds = rcal::command_list();
     std::sort(cmds.begin(), cmds.end(), [](const auto& a, const auto& b) { return a.order < b.order; });
     std::cout << "usage: rcal COMMAND [ARGS...]   (rcal COMMAND --help for each)\n\n"
                  "Kinematic calibration of serial robot arms: error models, identification from\n"
@@ -74,12 +123,21 @@ int main(int argc, char** argv)
         std::cout << "rcal " << RCAL_VERSION_STRING << "\n";
         return 0;
     }
-    for (const auto& c : rcal::commands()) {
+    for (const auto& c : rcal::command_list()) {
         if (c.name != args[0]) {
             continue;
         }
+        if (std::strcmp(c.program, RCAL_PROGRAM) != 0) {
+            return exec_sibling(c.program, args);
+        }
+        const auto& runs = rcal::registered_runs();
+        const auto run = std::find_if(runs.begin(), runs.end(), [&c](const auto& r) { return r.name == c.name; });
+        if (run == runs.end()) {
+            std::cerr << "rcal: error: internal: " << RCAL_PROGRAM << " does not link the command '" << c.name << "'\n";
+            return 1;
+        }
         try {
-            return c.run(std::vector<std::string>(args.begin() + 1, args.end()));
+            return run->run(std::vector<std::string>(args.begin() + 1, args.end()));
         } catch (const rcal::InputError& e) {
             std::cerr << "rcal: error: " << e.what() << "\n";
             return 2;

@@ -53,6 +53,7 @@
 #include "model/error_model.hpp"
 #include "model/identifiability.hpp"
 #include "rcal/rcal_kinematics.h"
+#include "util/format.hpp"
 
 namespace rcal {
 
@@ -64,8 +65,8 @@ constexpr double kUnitAngle = 1e-3;   ///< one scaled rotation variable [rad]
 /// measuring robot (0.018 deg, Sec. 11.2).
 struct Sigmas {
     double position = 0.05e-3;                         ///< tool point, per coordinate [m]
-    double angle = 0.01 * 0.017453292519943295;        ///< tool axis / orientation, per component [rad]
-    double joint = 0.018 * 0.017453292519943295;       ///< revolute joint reading [rad]
+    double angle = 0.01 * kRadPerDeg;        ///< tool axis / orientation, per component [rad]
+    double joint = 0.018 * kRadPerDeg;       ///< revolute joint reading [rad]
     double joint_length = 0.01e-3;                     ///< prismatic joint reading [m]
 };
 
@@ -88,7 +89,7 @@ struct CalibrationProblem {
     Sigmas sigma;
     bool eiv = false;                    ///< estimate each pose's joint corrections too
     double bound_length = 0.05;          ///< |translation error| <= this [m], every selected parameter
-    double bound_angle = 5.0 * 0.017453292519943295;  ///< |rotation error| <= this [rad]
+    double bound_angle = 5.0 * kRadPerDeg;  ///< |rotation error| <= this [rad]
 
     int G() const { return model->G; }
     int joints() const { return model->chain.joint_count(); }

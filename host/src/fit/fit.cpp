@@ -17,13 +17,13 @@
 #include "fit/nlopt_adapter.hpp"
 #include "model/identifiability.hpp"
 #include "util/errors.hpp"
+#include "util/format.hpp"
 #include "util/sparse.hpp"
 
 namespace rcal {
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kInf = std::numeric_limits<double>::infinity();
 /// amoeba's default evaluation cap: Nelder-Mead's cost grows about with the square of
@@ -35,8 +35,6 @@ constexpr int kEvaluationsPerSquare = 2000;
 /// SPQR's default rank tolerance (20 (m + n) eps max column norm) for the linear steps.
 constexpr double kSpqrDefaultTolerance = -2.0;
 
-double since(const Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
-
 }  // namespace
 
 int default_evaluations(const int parameters)
@@ -46,13 +44,6 @@ int default_evaluations(const int parameters)
 }
 
 namespace {
-
-std::string fmt(const char* f, const double v)
-{
-    char buf[64];
-    std::snprintf(buf, sizeof(buf), f, v);
-    return buf;
-}
 
 const std::string& param_name(const CalibrationProblem& p, const int j)
 {
@@ -489,8 +480,7 @@ Resolution analyze(const CalibrationProblem& p, const Eigen::VectorXd& x, const 
             res.condition = std::sqrt(l[L - 1] / l[0]);
         }
         const Eigen::MatrixXd R = l.cwiseSqrt().asDiagonal() * es.eigenvectors().transpose();
-        SparseQr qr;
-        const RankReport rr = qr.rank_fixed_order(sparse_from_dense(R), kRankTolerance);
+        const FixedOrderQr rr = fixed_order_qr(R, kRankTolerance, true);
         std::vector<Eigen::Index> kept;
         std::vector<Eigen::Index> dropped;
         for (Eigen::Index a = 0; a < L; ++a) {
@@ -515,12 +505,9 @@ Resolution analyze(const CalibrationProblem& p, const Eigen::VectorXd& x, const 
             }
         }
         for (const Eigen::Index a : dropped) {
-            // Its unit column as a combination of the kept ones: Nk c = Nn(kept, a).
-            Eigen::VectorXd b(nk);
-            for (Eigen::Index i = 0; i < nk; ++i) {
-                b[i] = Nn(kept[static_cast<size_t>(i)], a);
-            }
-            const Eigen::VectorXd c = llt.solve(b);
+            // Its unit column as a combination of the kept ones (the least squares of
+            // R's columns, whose Gram matrix is Nn: Nk c = Nn(kept, a)).
+            const Eigen::VectorXd& c = rr.coefficients[static_cast<size_t>(a)];
             std::vector<Eigen::Index> order(static_cast<size_t>(nk));
             std::iota(order.begin(), order.end(), Eigen::Index{0});
             std::sort(order.begin(), order.end(),

@@ -8,14 +8,11 @@
 
 #include "model/chain.hpp"
 #include "util/errors.hpp"
+#include "util/format.hpp"
 
 namespace rcal {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double since(const Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 std::string joined(const std::vector<std::string>& names)
 {
@@ -47,7 +44,7 @@ std::string joint_spread(const Robot& robot, const Dataset& data, const std::vec
         const bool revolute = robot.joints[static_cast<size_t>(i)].type == JointType::Revolute;
         const double span = hi - lo;
         // Under 10 deg, or under 1 % of the robot's length scale for a prismatic joint.
-        if (revolute ? span < 10.0 * 0.017453292519943295 : span < 0.01 * length_scale(robot)) {
+        if (revolute ? span < 10.0 * kRadPerDeg : span < 0.01 * length_scale(robot)) {
             char buf[96];
             std::snprintf(buf, sizeof(buf), "%sjoint %d moves over %.3g %s only", s.empty() ? "" : ", ", i + 1,
                           span / robot.joint_to_si(i), revolute ? robot.units.angle.c_str() : robot.units.length.c_str());

@@ -18,6 +18,7 @@
 #include "fit/statistics.hpp"
 #include "model/error_model.hpp"
 #include "model/robot.hpp"
+#include "util/format.hpp"
 
 namespace rcal {
 
@@ -43,7 +44,7 @@ struct IdentifyOptions {
     std::uint64_t seed = 1;                          ///< of the split
     Sigmas sigma;
     double bound_length = 0.05;                      ///< [m]
-    double bound_angle = 5.0 * 0.017453292519943295; ///< [rad]
+    double bound_angle = 5.0 * kRadPerDeg;  ///< [rad]
     double register_threshold = kRegisterAboveMeanError;
     FitOptions fit;                                  ///< solver is set per run
 };

@@ -12,13 +12,11 @@
 #include <exception>
 #include <vector>
 
+#include "util/format.hpp"
+
 namespace rcal {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double seconds_since(const Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
 
 // Ipopt reads any bound beyond +-1e19 as infinite (nlp_lower/upper_bound_inf).
 constexpr double kIpoptInf = 1e20;
@@ -152,7 +150,7 @@ public:
             extrapolated_ = true;
             return false;
         }
-        const double elapsed = seconds_since(t0_);
+        const double elapsed = since(t0_);
         if (options_.max_seconds > 0.0 && elapsed > options_.max_seconds) {
             timed_out_ = true;
             return false;
@@ -230,7 +228,7 @@ private:
         } catch (...) {
             error_ = std::current_exception();
         }
-        evaluation_seconds_ += seconds_since(t);
+        evaluation_seconds_ += since(t);
         return ok;
     }
 
@@ -430,7 +428,7 @@ SolveReport solve_with_ipopt(const LeastSquaresProblem& problem, const IpoptOpti
         }
         report.termination = Termination::EvaluationError;
         report.message = "the problem cannot be evaluated at the start point";
-        report.seconds = seconds_since(t0);
+        report.seconds = since(t0);
         return report;
     }
     report.initial_cost = initial;
@@ -457,7 +455,7 @@ SolveReport solve_with_ipopt(const LeastSquaresProblem& problem, const IpoptOpti
         if (!set_option(*app, nv.first, nv.second)) {
             report.termination = Termination::Failure;
             report.message = "unknown Ipopt option '" + nv.first + "' or bad value '" + nv.second + "'";
-            report.seconds = seconds_since(t0);
+            report.seconds = since(t0);
             return report;
         }
     }
@@ -465,7 +463,7 @@ SolveReport solve_with_ipopt(const LeastSquaresProblem& problem, const IpoptOpti
     if (app->Initialize("") != Ipopt::Solve_Succeeded) {
         report.termination = Termination::Failure;
         report.message = "Ipopt failed to initialise";
-        report.seconds = seconds_since(t0);
+        report.seconds = since(t0);
         return report;
     }
     const Ipopt::ApplicationReturnStatus status = app->OptimizeTNLP(Ipopt::SmartPtr<Ipopt::TNLP>(Ipopt::GetRawPtr(tnlp)));
@@ -484,7 +482,7 @@ SolveReport solve_with_ipopt(const LeastSquaresProblem& problem, const IpoptOpti
             report.final_cost = tnlp->final_cost();
         }
     }
-    report.seconds = seconds_since(t0);
+    report.seconds = since(t0);
     return report;
 }
 

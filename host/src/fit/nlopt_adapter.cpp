@@ -8,11 +8,11 @@
 #include <limits>
 #include <memory>
 
+#include "util/format.hpp"
+
 namespace rcal {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
 
 struct Context {
     const ObjectiveFunction* f = nullptr;
@@ -36,7 +36,7 @@ double objective(const unsigned n, const double* x, double* /*gradient*/, void* 
         ctx->error = std::current_exception();
         nlopt_force_stop(ctx->opt);
     }
-    ctx->seconds += std::chrono::duration<double>(Clock::now() - t).count();
+    ctx->seconds += since(t);
     return std::isnan(v) ? std::numeric_limits<double>::infinity() : v;
 }
 
@@ -169,7 +169,7 @@ SolveReport minimize_nelder_mead(const ObjectiveFunction& f, const Eigen::Vector
         report.x = x;
         report.final_cost = fx;
     }
-    report.seconds = std::chrono::duration<double>(Clock::now() - t0).count();
+    report.seconds = since(t0);
     return report;
 }
 

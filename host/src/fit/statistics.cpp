@@ -10,13 +10,13 @@
 #include "model/geometry.hpp"
 #include "rcal/rcal_kinematics.h"
 #include "util/errors.hpp"
+#include "util/format.hpp"
 
 namespace rcal {
 
 namespace {
 
 constexpr double kMm = 1e3;
-constexpr double kDeg = 57.295779513082320876798154814105;
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 double norm3(const rcal_real_t* v)
@@ -228,10 +228,10 @@ Statistics summarize(const PoseErrors& errors, const std::vector<size_t>& subset
     s.poses = subset.size();
     s.position_mm = summarize_values(errors.position, subset, kMm);
     if (errors.G >= 5) {
-        s.axis_deg = summarize_values(errors.axis, subset, kDeg);
+        s.axis_deg = summarize_values(errors.axis, subset, kDegPerRad);
     }
     if (errors.G == 6) {
-        s.orientation_deg = summarize_values(errors.orientation, subset, kDeg);
+        s.orientation_deg = summarize_values(errors.orientation, subset, kDegPerRad);
     }
     return s;
 }

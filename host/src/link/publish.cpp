@@ -6,17 +6,11 @@
 
 #include "rcal/rcal_params.h"
 #include "util/errors.hpp"
+#include "util/format.hpp"
 
 namespace rcal {
 
 namespace {
-
-std::string fmt(const char* f, const double v)
-{
-    char buf[64];
-    std::snprintf(buf, sizeof(buf), f, v);
-    return buf;
-}
 
 void put_chain(std::array<std::array<double, 12>, 9>& out, const rcal_model_t& m)
 {

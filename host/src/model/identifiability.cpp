@@ -9,7 +9,6 @@
 
 #include "rcal/rcal.h"
 #include "util/errors.hpp"
-#include "util/sparse.hpp"
 
 namespace rcal {
 
@@ -138,6 +137,67 @@ double length_scale(const Robot& robot)
     return std::max(L, 0.01);
 }
 
+FixedOrderQr fixed_order_qr(const Eigen::MatrixXd& A, const double tol, const bool relations)
+{
+    const Eigen::Index m = A.rows();
+    const Eigen::Index n = A.cols();
+    FixedOrderQr out;
+    out.dead.assign(static_cast<size_t>(n), false);
+    out.coefficients.assign(static_cast<size_t>(n), Eigen::VectorXd());
+    out.residual.assign(static_cast<size_t>(n), 0.0);
+    // W holds the reflected columns; reflection k (vector v_k on rows k.., v_k(0) = 1,
+    // with factor tau_k) zeroes live column k below row k.
+    Eigen::MatrixXd W = A;
+    std::vector<Eigen::VectorXd> v;
+    std::vector<double> tau;
+    const auto reflect = [&](Eigen::Ref<Eigen::VectorXd> w, const size_t upto) {
+        for (size_t k = 0; k < upto; ++k) {
+            const Eigen::Index r = static_cast<Eigen::Index>(k);
+            auto tail = w.tail(m - r);
+            tail -= (tau[k] * v[k].dot(tail)) * v[k];
+        }
+    };
+    for (Eigen::Index j = 0; j < n; ++j) {
+        const auto r = static_cast<Eigen::Index>(v.size());
+        reflect(W.col(j), v.size());
+        const double rest = r < m ? W.col(j).tail(m - r).norm() : 0.0;
+        if (rest <= tol) {
+            out.dead[static_cast<size_t>(j)] = true;
+            continue;
+        }
+        Eigen::VectorXd h = W.col(j).tail(m - r);
+        double beta = 0.0;
+        double t = 0.0;
+        Eigen::VectorXd essential(m - r - 1);
+        h.makeHouseholder(essential, t, beta);
+        Eigen::VectorXd vk(m - r);
+        vk << 1.0, essential;
+        W.col(j).tail(m - r).setZero();
+        W(r, j) = beta;
+        v.push_back(std::move(vk));
+        tau.push_back(t);
+        out.live.push_back(j);
+    }
+    if (!relations || out.live.empty()) {
+        return out;
+    }
+    // The relations by a dense Householder QR of the live columns (Eigen's), an
+    // independent factorisation of the same span.
+    Eigen::MatrixXd live(m, static_cast<Eigen::Index>(out.live.size()));
+    for (size_t k = 0; k < out.live.size(); ++k) {
+        live.col(static_cast<Eigen::Index>(k)) = A.col(out.live[k]);
+    }
+    const Eigen::HouseholderQR<Eigen::MatrixXd> hqr(live);
+    for (Eigen::Index j = 0; j < n; ++j) {
+        if (out.dead[static_cast<size_t>(j)]) {
+            Eigen::VectorXd c = hqr.solve(A.col(j));
+            out.residual[static_cast<size_t>(j)] = (A.col(j) - live * c).norm();
+            out.coefficients[static_cast<size_t>(j)] = std::move(c);
+        }
+    }
+    return out;
+}
+
 ColumnElimination eliminate_columns(const ParamFrames& frames, const std::vector<int>& order,
                                     const std::vector<Eigen::VectorXd>& configurations, const double length,
                                     const bool relations)
@@ -187,8 +247,7 @@ ColumnElimination eliminate_columns(const ParamFrames& frames, const std::vector
         }
     }
 
-    SparseQr qr;
-    const RankReport rr = qr.rank_fixed_order(sparse_from_dense(J), kRankTolerance);
+    const FixedOrderQr rr = fixed_order_qr(J, kRankTolerance, relations);
     std::vector<Eigen::Index> kept;
     std::vector<Eigen::Index> dropped;
     for (Eigen::Index j = 0; j < cols; ++j) {
@@ -207,8 +266,8 @@ ColumnElimination eliminate_columns(const ParamFrames& frames, const std::vector
     for (size_t k = 0; k < kept.size(); ++k) {
         Jk.col(static_cast<Eigen::Index>(k)) = J.col(kept[k]);
     }
-    // The cross-check and the relations from one dense Householder QR of the kept
-    // columns, independent of SPQR: J_k = Q R has the singular values of R.
+    // The cross-check from a dense Householder QR of the kept columns: J_k = Q R has
+    // the singular values of R.
     const Eigen::HouseholderQR<Eigen::MatrixXd> hqr(Jk);
     const Eigen::Index nk = Jk.cols();
     const Eigen::MatrixXd R = hqr.matrixQR().topRows(nk).triangularView<Eigen::Upper>();
@@ -224,8 +283,9 @@ ColumnElimination eliminate_columns(const ParamFrames& frames, const std::vector
         if (!relations || norm[static_cast<size_t>(jd)] == 0.0) {
             continue;
         }
-        const Eigen::VectorXd x = hqr.solve(J.col(jd));
-        out.residual[pd] = (J.col(jd) - Jk * x).norm();
+        // A zero-norm column is dead in the QR too, so live == kept here.
+        const Eigen::VectorXd& x = rr.coefficients[static_cast<size_t>(jd)];
+        out.residual[pd] = rr.residual[static_cast<size_t>(jd)];
         for (size_t k = 0; k < kept.size(); ++k) {
             const double c = x[static_cast<Eigen::Index>(k)];
             if (std::abs(c) > kRelationThreshold) {

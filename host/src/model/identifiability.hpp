@@ -1,7 +1,7 @@
 // The identification Jacobian of Sec. 9 (Eq. 26-31) for any factor chain, and the
 // numerical elimination of redundant parameters built on it: stack the Jacobian over
 // deterministic pseudo-random configurations, normalise it, and run a rank-revealing
-// sparse QR in a chosen column order, so a parameter is dropped exactly when its column
+// QR in a chosen column order (fixed_order_qr, which the fit's analysis shares), so a parameter is dropped exactly when its column
 // lies in the span of the columns kept before it.
 // The error models (error_model.hpp) are built on these; so is the identification
 // (a solver's Jacobian is the same rows at the measured poses).
@@ -86,6 +86,27 @@ constexpr int kAnalysisConfigurations = 96;
 /// Seed of those configurations.
 constexpr std::uint64_t kAnalysisSeed = 0x5ec9a11b2a7e5eedULL;
 
+/// Result of fixed_order_qr().
+struct FixedOrderQr {
+    std::vector<bool> dead;            ///< per column of A
+    std::vector<Eigen::Index> live;    ///< the live columns, in order
+    /// Per column: for a dead one (when relations were asked for), its least-squares
+    /// coefficients on the live columns (live.size() long); empty for a live one.
+    std::vector<Eigen::VectorXd> coefficients;
+    std::vector<double> residual;      ///< per dead column: |a_j - A_live c_j| (relations only)
+};
+
+/// The rank-revealing QR in a fixed column order that both the error models' redundancy
+/// elimination (eliminate_columns) and the fit's resolution analysis use: a dense
+/// Householder QR of A (m x n) taking the columns in their order, where column j is
+/// dead when what remains of it after the reflections of the live columns before it
+/// has norm <= tol (Heath's rank detection, as SuiteSparseQR's fixed ordering does it),
+/// so with unit-norm columns j is dropped exactly when it lies within tol of the span
+/// of the live columns before it. With relations, each dead column's least-squares
+/// combination of all live columns (by Eigen's Householder QR of the live columns) and
+/// the norm of what it leaves. Cost O(m n rank); allocates.
+FixedOrderQr fixed_order_qr(const Eigen::MatrixXd& A, double tol, bool relations);
+
 struct RelationTerm {
     int param;           ///< a kept parameter index
     double coefficient;  ///< SI: column(dropped) = sum coefficient * column(kept)
@@ -106,17 +127,17 @@ struct ColumnElimination {
 /// Runs the elimination over the parameters listed in order (each index once; indices
 /// not listed take no part and count as dead): stacks the identification rows of
 /// frames at every configuration (G rows each), divides translation rows by length,
-/// normalises each column, and factors the columns in the given order with SPQR's
-/// fixed ordering and tolerance kRankTolerance. A column whose row-scaled norm is
+/// normalises each column, and factors the columns in the given order with
+/// fixed_order_qr and tolerance kRankTolerance. A column whose row-scaled norm is
 /// below kRankTolerance * sqrt(rows) is a parameter without effect on the measured
 /// coordinates (its entries are rounding noise): it is zeroed, and so dropped. For
 /// each dropped column it solves for its combination of the kept ones (least squares
-/// by a dense Householder QR of the kept columns, which also gives the singular values
-/// that cross-check SPQR) and lists the terms above kRelationThreshold.
-/// Throws ComputeError if SPQR fails, or if the kept columns' smallest singular value
+/// by a dense Householder QR of the kept columns) and lists the terms above
+/// kRelationThreshold; the singular values of the kept columns cross-check the QR.
+/// Throws ComputeError if the kept columns' smallest singular value
 /// contradicts the QR (below kRankTolerance / 10: the decision would not be
-/// trustworthy). Cost: one FK and identification_rows per configuration, a sparse and
-/// a dense QR of the (G * configurations) x order.size() matrix; allocates. With
+/// trustworthy). Cost: one FK and identification_rows per configuration, dense QRs of
+/// the (G * configurations) x order.size() matrix; allocates. With
 /// relations false the relations are not solved (relation stays empty, residual 0):
 /// the same kept set and cross-check, for callers that need only those.
 ColumnElimination eliminate_columns(const ParamFrames& frames, const std::vector<int>& order,

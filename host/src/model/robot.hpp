@@ -8,6 +8,8 @@
 
 #include <Eigen/Geometry>
 
+#include "util/format.hpp"
+
 namespace rcal {
 
 enum class JointType : unsigned char { Revolute, Prismatic };
@@ -20,7 +22,7 @@ struct Units {
     std::string length = "mm";  ///< "mm" or "m"
     std::string angle = "deg";  ///< "deg" or "rad"
     double length_to_si = 1e-3;
-    double angle_to_si = 0.017453292519943295;
+    double angle_to_si = kRadPerDeg;
 };
 
 /// One joint row. theta, alpha [rad]; d, a [m]; limits in joint units (rad or m).

@@ -100,36 +100,6 @@ Eigen::MatrixXd take_dense(cholmod_dense* X, cholmod_common* cc, const char* wha
 
 }  // namespace
 
-RankReport SparseQr::rank_fixed_order(const SparseMatrix& A, const double tol)
-{
-    check_compressed(A);
-    cholmod_common* cc = common_.get();
-    cholmod_sparse a = view(A);
-    SuiteSparseQR_factorization<double>* qr = SuiteSparseQR_factorize<double>(SPQR_ORDERING_FIXED, tol, &a, cc);
-    if (qr == nullptr) {
-        check_status(cc, "SuiteSparseQR_factorize");
-        throw ComputeError("sparse QR: SuiteSparseQR_factorize returned no factorization");
-    }
-    RankReport report;
-    report.rank = qr->rank;
-    report.dead.assign(static_cast<size_t>(A.cols()), false);
-    // With the fixed ordering there is no column permutation (Q1fill is NULL) and
-    // Rmap[j] >= rank marks column j dead; Rmap is NULL when no column is.
-    const bool permuted = qr->Q1fill != nullptr;
-    if (!permuted && qr->Rmap != nullptr) {
-        for (long j = 0; j < A.cols(); ++j) {
-            report.dead[static_cast<size_t>(j)] = qr->Rmap[j] >= qr->rank;
-        }
-    }
-    report.dead_norm = cc->SPQR_norm_E_fro;
-    SuiteSparseQR_free<double>(&qr, cc);
-    check_status(cc, "SuiteSparseQR_free");
-    if (permuted) {
-        throw ComputeError("sparse QR: the fixed ordering permuted the columns");
-    }
-    return report;
-}
-
 LeastSquares SparseQr::solve(const SparseMatrix& A, const Eigen::MatrixXd& B, const double tol, const bool min_norm)
 {
     check_compressed(A);

@@ -20,15 +20,6 @@ namespace rcal {
 /// Column-compressed sparse matrix of the host's sparse linear algebra.
 using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, long>;
 
-/// Rank-revealing QR with the column order kept as given.
-struct RankReport {
-    long rank = 0;             ///< number of live columns
-    /// Per column of A: true when it lies within tol of the span of the live columns
-    /// before it.
-    std::vector<bool> dead;
-    double dead_norm = 0.0;    ///< 2-norm of the vector of the dead columns' remaining norms (SPQR's norm_E_fro)
-};
-
 /// Solution of a least-squares problem.
 struct LeastSquares {
     Eigen::MatrixXd x;  ///< n x nrhs
@@ -41,15 +32,6 @@ public:
     ~SparseQr();
     SparseQr(const SparseQr&) = delete;
     SparseQr& operator=(const SparseQr&) = delete;
-
-    /// Factors A (m x n) as Q R with SPQR_ORDERING_FIXED, so column j is tested
-    /// against exactly the live columns 0..j-1 (Heath's rank detection, as SPQR
-    /// does it): j is dead when the norm of what remains of it after the Householder
-    /// reflections of the live columns before it is <= tol. With unit-norm columns
-    /// that norm is the distance of column j from the span of the earlier live ones.
-    /// Writes nothing but the returned report. Throws ComputeError if SPQR fails
-    /// (out of memory, invalid matrix). Cost: one sparse QR of A; allocates.
-    RankReport rank_fixed_order(const SparseMatrix& A, double tol);
 
     /// Basic least-squares solution X = A \ B (SPQR's backslash with the column order
     /// kept): minimises |A X - B| column by column; when A is rank deficient (by tol,
