@@ -243,15 +243,22 @@ endef
 $(foreach a,$(filter-out rcal,$(HOST_APPS)),$(eval $(call host_app,$(a))))
 
 # rcal is three programs (host/app/rcal/commands.def says which links which command):
-# rcal itself (no solver, no LCM: libstdc++ and yaml-cpp linked in, so it starts in
-# about a millisecond), rcal-fit (Ipopt, MUMPS, SuiteSparse, NLopt) and rcal-link
+# rcal itself (no solver, no LCM, so it starts in about a millisecond), rcal-fit (Ipopt, MUMPS, SuiteSparse, NLopt) and rcal-link
 # (LCM); rcal runs the other two's commands by exec. main.cpp is each one's main.
 RCAL_DEF := host/app/rcal/commands.def
 # (\x28 is an opening parenthesis, which make would count.)
 RCAL_PROGRAMS := $(sort $(shell sed -n 's/^RCAL_COMMAND\x28[a-z_]*, *\([a-z-]*\),.*/\1/p' $(RCAL_DEF)))
 rcal_cmds = $(shell sed -n 's/^RCAL_COMMAND\x28\([a-z_]*\), *$(1),.*/\1/p' $(RCAL_DEF))
-LIBS_rcal := -static-libstdc++ -static-libgcc -Wl,--as-needed -l:libyaml-cpp.a -lm
-LIBS_rcal-fit := -Wl,--as-needed $(HOST_LIBS)
+# rcal links yaml-cpp from its archive; rcal-fit links Ipopt, MUMPS (sequential),
+# SuiteSparse, LAPACK/BLAS and the Fortran and OpenMP runtimes from their archives
+# (Debian's -dev packages ship them): loading ~30 shared objects took about 4 ms of
+# every fit. tinyxml2 (URDF), METIS, SCOTCH and NLopt have no archive in Debian and
+# stay shared, and with tinyxml2 so does libstdc++.
+LIBS_rcal := -Wl,--as-needed -l:libyaml-cpp.a -ltinyxml2 -lm
+LIBS_rcal-fit := -Wl,--as-needed -Wl,-Bstatic -lipopt -ldmumps_seq -lmumps_common_seq -lmpiseq_seq -lpord_seq \
+  -lspqr -lcholmod -lamd -lcolamd -lccolamd -lcamd -lsuitesparseconfig -llapack -lblas -lgfortran -lquadmath \
+  -lgomp -lyaml-cpp -Wl,-Bdynamic -ltinyxml2 -lnlopt -l:libmetis.so.5 -l:libesmumps-7.0.so -l:libscotch-7.0.so \
+  -l:libscotcherr-7.0.so -lpthread -lm -ldl
 LIBS_rcal-link := -Wl,--as-needed $(HOST_LIBS)
 $(B)/app/rcal/cmd_%.o: host/app/rcal/cmd_%.cpp $(GEN_STAMP)
 	@mkdir -p $(@D)

@@ -27,6 +27,10 @@ const char* const kUsage =
     "              [--truth-in CALIB] [--noise-joint DEG] [--noise-joint-length MM] [--noise-position MM]\n"
     "              [--noise-angle DEG] [--seed S] -o DATA.csv [--truth-out CALIB.yaml]";
 
+using D = SimulateDefaults;
+
+// " (default X)" for the option list.
+std::string deflt(const double v) { return " (default " + fmt("%g", v) + ")"; }
 
 double option(const Args& args, const std::string& name, const double fallback, const double to_si)
 {
@@ -42,14 +46,15 @@ int run(const std::vector<std::string>& argv)
     const std::vector<OptionSpec> specs = {
         {"n", true, "number of poses K (required)"},
         {"approach", true, "edh | inc | modinc: the error model of the true robot (default modinc)"},
-        {"error-length", true, "std of each translation error of the true robot, mm (default 0.5)"},
-        {"error-angle", true, "std of each rotation error of the true robot, deg (default 0.05)"},
+        {"error-length", true, "std of each translation error of the true robot, mm" + deflt(D::error_length_mm)},
+        {"error-angle", true, "std of each rotation error of the true robot, deg" + deflt(D::error_angle_deg)},
         {"truth-in", true, "use this calibration file's calibrated chain as the true robot instead"},
         {"noise-joint", true, "std of the noise on each recorded revolute joint, deg (default 0)"},
         {"noise-joint-length", true, "std of the noise on each recorded prismatic joint, mm (default 0)"},
-        {"noise-position", true, "std of the noise on each measured coordinate, mm (default 0.05)"},
-        {"noise-angle", true, "std of the noise on the measured axis / orientation per axis, deg (default 0.01)"},
-        {"seed", true, "seed of every random draw (default 1)"},
+        {"noise-position", true, "std of the noise on each measured coordinate, mm" + deflt(D::noise_position_mm)},
+        {"noise-angle", true,
+         "std of the noise on the measured axis / orientation per axis, deg" + deflt(D::noise_angle_deg)},
+        {"seed", true, "seed of every random draw" + deflt(D::seed)},
         {"o", true, "the data file to write (required)"},
         {"truth-out", true, "also write the true robot as a calibration file (std 0, solver simulate)"},
     };
@@ -80,7 +85,7 @@ int run(const std::vector<std::string>& argv)
     if (!out) {
         throw UsageError("-o DATA.csv is required");
     }
-    const long seed_in = args.integer("seed").value_or(1);
+    const long seed_in = args.integer("seed").value_or(D::seed);
     if (seed_in < 0) {
         throw UsageError("--seed must be >= 0");
     }
@@ -95,8 +100,8 @@ int run(const std::vector<std::string>& argv)
     so.seed = seed;
     so.noise_joint = option(args, "noise-joint", 0.0, kRadPerDeg);
     so.noise_joint_length = option(args, "noise-joint-length", 0.0, 1e-3);
-    so.noise_position = option(args, "noise-position", 0.05, 1e-3);
-    so.noise_angle = option(args, "noise-angle", 0.01, kRadPerDeg);
+    so.noise_position = option(args, "noise-position", D::noise_position_mm, 1e-3);
+    so.noise_angle = option(args, "noise-angle", D::noise_angle_deg, kRadPerDeg);
 
     Calibration truth = calibration_for(robot, "simulate");
     std::string what;
@@ -111,8 +116,8 @@ int run(const std::vector<std::string>& argv)
         truth.calibrated = given.calibrated;
         what = "true robot from " + *in;
     } else {
-        const double error_length = option(args, "error-length", 0.5, 1e-3);
-        const double error_angle = option(args, "error-angle", 0.05, kRadPerDeg);
+        const double error_length = option(args, "error-length", D::error_length_mm, 1e-3);
+        const double error_angle = option(args, "error-angle", D::error_angle_deg, kRadPerDeg);
         const ErrorModel model = build_error_model(robot, approach, ModelDetail::Parameters);
         Rng rng(error_seed(seed));
         const Eigen::VectorXd delta = random_errors(model, error_length, error_angle, rng);

@@ -33,6 +33,16 @@ struct SimulationOptions {
     bool validate(std::string* why) const;
 };
 
+/// The defaults of `rcal simulate`, in its options' units (its --help prints these):
+/// the true robot's error sizes and the measurement noise of a tracker-like device.
+struct SimulateDefaults {
+    static constexpr double error_length_mm = 0.5;
+    static constexpr double error_angle_deg = 0.05;
+    static constexpr double noise_position_mm = 0.05;
+    static constexpr double noise_angle_deg = 0.01;
+    static constexpr long seed = 1;
+};
+
 /// Parameter errors for model, drawn in parameter order: translations ~ N(0,
 /// error_length), rotations ~ N(0, error_angle) [SI].
 Eigen::VectorXd random_errors(const ErrorModel& model, double error_length, double error_angle, Rng& rng);

@@ -8,6 +8,7 @@
 #include <Eigen/Cholesky>
 
 #include "model/geometry.hpp"
+#include "util/enum_names.hpp"
 #include "util/errors.hpp"
 
 namespace rcal {
@@ -324,32 +325,21 @@ bool PoseResiduals::evaluate(const size_t k, const double* z, double* r, double*
     return true;
 }
 
+namespace {
+
+const EnumName<EivForm> kEivForms[] = {{EivForm::Auto, "auto"}, {EivForm::Full, "full"}, {EivForm::Reduced, "reduced"}};
+
+}  // namespace
+
 EivForm parse_eiv_form(const std::string& text)
 {
-    if (text == "auto") {
-        return EivForm::Auto;
+    if (const auto f = enum_value(kEivForms, text)) {
+        return *f;
     }
-    if (text == "full") {
-        return EivForm::Full;
-    }
-    if (text == "reduced") {
-        return EivForm::Reduced;
-    }
-    throw UsageError("unknown EIV form '" + text + "' (auto, full or reduced)");
+    throw UsageError("unknown EIV form '" + text + "' (" + enum_choices(kEivForms) + ")");
 }
 
-const char* eiv_form_name(const EivForm f)
-{
-    switch (f) {
-    case EivForm::Auto:
-        return "auto";
-    case EivForm::Full:
-        return "full";
-    case EivForm::Reduced:
-        return "reduced";
-    }
-    return "?";
-}
+const char* eiv_form_name(const EivForm f) { return enum_name(kEivForms, f); }
 
 void set_global_layout(const CalibrationProblem& problem, LeastSquaresSpec& spec)
 {

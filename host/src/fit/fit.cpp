@@ -16,6 +16,7 @@
 #include "fit/least_squares.hpp"
 #include "fit/nlopt_adapter.hpp"
 #include "model/identifiability.hpp"
+#include "util/enum_names.hpp"
 #include "util/errors.hpp"
 #include "util/format.hpp"
 #include "util/sparse.hpp"
@@ -355,30 +356,22 @@ void run_kalman(const CalibrationProblem& p, const FitOptions& o, FitResult& out
 
 }  // namespace
 
+namespace {
+
+const EnumName<Solver> kSolvers[] = {
+    {Solver::Ipopt, "ipopt"}, {Solver::Linear, "linear"}, {Solver::Amoeba, "amoeba"}, {Solver::Kalman, "kalman"}};
+
+}  // namespace
+
 Solver parse_solver(const std::string& text)
 {
-    for (const Solver s : {Solver::Ipopt, Solver::Linear, Solver::Amoeba, Solver::Kalman}) {
-        if (text == solver_name(s)) {
-            return s;
-        }
+    if (const auto s = enum_value(kSolvers, text)) {
+        return *s;
     }
     throw UsageError("unknown solver '" + text + "' (ipopt, linear, amoeba, kalman, a comma list of them, or all)");
 }
 
-const char* solver_name(const Solver s)
-{
-    switch (s) {
-    case Solver::Ipopt:
-        return "ipopt";
-    case Solver::Linear:
-        return "linear";
-    case Solver::Amoeba:
-        return "amoeba";
-    case Solver::Kalman:
-        return "kalman";
-    }
-    return "?";
-}
+const char* solver_name(const Solver s) { return enum_name(kSolvers, s); }
 
 std::vector<Solver> parse_solver_list(const std::string& text)
 {

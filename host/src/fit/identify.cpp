@@ -7,6 +7,7 @@
 #include <limits>
 
 #include "model/chain.hpp"
+#include "util/enum_names.hpp"
 #include "util/errors.hpp"
 #include "util/format.hpp"
 
@@ -56,18 +57,21 @@ std::string joint_spread(const Robot& robot, const Dataset& data, const std::vec
 
 }  // namespace
 
+namespace {
+
+const EnumName<Mode> kModes[] = {{Mode::Measuring, "measuring"}, {Mode::Matching, "matching"}};
+
+}  // namespace
+
 Mode parse_mode(const std::string& text)
 {
-    if (text == "measuring") {
-        return Mode::Measuring;
+    if (const auto m = enum_value(kModes, text)) {
+        return *m;
     }
-    if (text == "matching") {
-        return Mode::Matching;
-    }
-    throw UsageError("unknown mode '" + text + "' (measuring or matching)");
+    throw UsageError("unknown mode '" + text + "' (" + enum_choices(kModes) + ")");
 }
 
-const char* mode_name(const Mode m) { return m == Mode::Measuring ? "measuring" : "matching"; }
+const char* mode_name(const Mode m) { return enum_name(kModes, m); }
 
 SetStatistics set_statistics(const PoseErrors& errors, const Split& split)
 {

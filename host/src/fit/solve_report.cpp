@@ -1,28 +1,24 @@
 #include "fit/solve_report.hpp"
 
+#include "util/enum_names.hpp"
+
 namespace rcal {
 
-const char* termination_name(const Termination t)
-{
-    switch (t) {
-    case Termination::NotRun:
-        return "not-run";
-    case Termination::Converged:
-        return "converged";
-    case Termination::Acceptable:
-        return "acceptable";
-    case Termination::MaxIterations:
-        return "max-iterations";
-    case Termination::MaxTime:
-        return "max-time";
-    case Termination::UserStop:
-        return "user-stop";
-    case Termination::EvaluationError:
-        return "evaluation-error";
-    case Termination::Failure:
-        return "failure";
-    }
-    return "failure";
-}
+namespace {
+
+const EnumName<Termination> kTerminations[] = {
+    {Termination::NotRun, "not-run"},
+    {Termination::Converged, "converged"},
+    {Termination::Acceptable, "acceptable"},
+    {Termination::MaxIterations, "max-iterations"},
+    {Termination::MaxTime, "max-time"},
+    {Termination::UserStop, "user-stop"},
+    {Termination::EvaluationError, "evaluation-error"},
+    {Termination::Failure, "failure"},
+};
+
+}  // namespace
+
+const char* termination_name(const Termination t) { return enum_name(kTerminations, t, "failure"); }
 
 }  // namespace rcal

@@ -9,38 +9,29 @@
 
 #include "model/error_model_candidates.hpp"
 #include "model/geometry.hpp"
+#include "util/enum_names.hpp"
 #include "util/errors.hpp"
 
 namespace rcal {
 
+namespace {
+
+const EnumName<Approach> kApproaches[] = {{Approach::EDH, "edh"}, {Approach::Inc, "inc"}, {Approach::ModInc, "modinc"}};
+const EnumName<ParamKind> kKinds[] = {{ParamKind::Rotation, "rotation"}, {ParamKind::Translation, "translation"}};
+
+}  // namespace
+
 Approach parse_approach(const std::string& text)
 {
-    if (text == "edh") {
-        return Approach::EDH;
+    if (const auto a = enum_value(kApproaches, text)) {
+        return *a;
     }
-    if (text == "inc") {
-        return Approach::Inc;
-    }
-    if (text == "modinc") {
-        return Approach::ModInc;
-    }
-    throw UsageError("unknown approach '" + text + "' (edh, inc or modinc)");
+    throw UsageError("unknown approach '" + text + "' (" + enum_choices(kApproaches) + ")");
 }
 
-const char* approach_name(const Approach a)
-{
-    switch (a) {
-    case Approach::EDH:
-        return "edh";
-    case Approach::Inc:
-        return "inc";
-    case Approach::ModInc:
-        return "modinc";
-    }
-    return "?";
-}
+const char* approach_name(const Approach a) { return enum_name(kApproaches, a); }
 
-const char* kind_name(const ParamKind k) { return k == ParamKind::Rotation ? "rotation" : "translation"; }
+const char* kind_name(const ParamKind k) { return enum_name(kKinds, k); }
 
 void Candidates::add(Factor f, const std::string& name, const std::string& frame, const int joint_offset)
 {
