@@ -7,15 +7,13 @@
 #include <limits>
 
 #include "model/chain.hpp"
+#include "util/enum_names.hpp"
 #include "util/errors.hpp"
+#include "util/format.hpp"
 
 namespace rcal {
 
 namespace {
-
-using Clock = std::chrono::steady_clock;
-
-double since(const Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 std::string joined(const std::vector<std::string>& names)
 {
@@ -47,7 +45,7 @@ std::string joint_spread(const Robot& robot, const Dataset& data, const std::vec
         const bool revolute = robot.joints[static_cast<size_t>(i)].type == JointType::Revolute;
         const double span = hi - lo;
         // Under 10 deg, or under 1 % of the robot's length scale for a prismatic joint.
-        if (revolute ? span < 10.0 * 0.017453292519943295 : span < 0.01 * length_scale(robot)) {
+        if (revolute ? span < 10.0 * kRadPerDeg : span < 0.01 * length_scale(robot)) {
             char buf[96];
             std::snprintf(buf, sizeof(buf), "%sjoint %d moves over %.3g %s only", s.empty() ? "" : ", ", i + 1,
                           span / robot.joint_to_si(i), revolute ? robot.units.angle.c_str() : robot.units.length.c_str());
@@ -59,18 +57,21 @@ std::string joint_spread(const Robot& robot, const Dataset& data, const std::vec
 
 }  // namespace
 
+namespace {
+
+const EnumName<Mode> kModes[] = {{Mode::Measuring, "measuring"}, {Mode::Matching, "matching"}};
+
+}  // namespace
+
 Mode parse_mode(const std::string& text)
 {
-    if (text == "measuring") {
-        return Mode::Measuring;
+    if (const auto m = enum_value(kModes, text)) {
+        return *m;
     }
-    if (text == "matching") {
-        return Mode::Matching;
-    }
-    throw UsageError("unknown mode '" + text + "' (measuring or matching)");
+    throw UsageError("unknown mode '" + text + "' (" + enum_choices(kModes) + ")");
 }
 
-const char* mode_name(const Mode m) { return m == Mode::Measuring ? "measuring" : "matching"; }
+const char* mode_name(const Mode m) { return enum_name(kModes, m); }
 
 SetStatistics set_statistics(const PoseErrors& errors, const Split& split)
 {
