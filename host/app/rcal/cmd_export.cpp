@@ -50,7 +50,7 @@ int run(const std::vector<std::string>& argv)
     return 0;
 }
 
-const RegisterCommand reg({"export", "the calibrated robot as a URDF", 65, run});
+const RegisterCommand reg("export", run);
 
 }  // namespace
 }  // namespace rcal

@@ -20,13 +20,13 @@
 #include "model/robot.hpp"
 #include "util/cli.hpp"
 #include "util/errors.hpp"
+#include "util/format.hpp"
 #include "util/io.hpp"
 #include "util/report_dir.hpp"
 
 namespace rcal {
 namespace {
 
-using Clock = std::chrono::steady_clock;
 using Json = nlohmann::ordered_json;
 
 const char* const kUsage =
@@ -34,8 +34,6 @@ const char* const kUsage =
     "         [--mode measuring|matching] [--eiv|--no-eiv] [--params all|LIST] [--select]\n"
     "         [--outliers auto|off|LIST] [--control N|FRACTION] [--seed S] [-o CALIB.yaml] [--report DIR]\n"
     "         [--json] [--verbose] [...]";
-
-double since(const Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 // "(default 0.05)": a default of IdentifyOptions in the option's unit (value / to_si).
 std::string by_default(const double si, const double to_si)
@@ -283,7 +281,7 @@ int run(const std::vector<std::string>& argv)
     return 0;
 }
 
-const RegisterCommand reg({"fit", "identify the error parameters from measured poses", 30, run});
+const RegisterCommand reg("fit", run);
 
 }  // namespace
 }  // namespace rcal

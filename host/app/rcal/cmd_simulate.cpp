@@ -17,6 +17,7 @@
 #include "model/robot.hpp"
 #include "util/cli.hpp"
 #include "util/errors.hpp"
+#include "util/format.hpp"
 #include "util/random.hpp"
 
 namespace rcal {
@@ -27,7 +28,10 @@ const char* const kUsage =
     "              [--truth-in CALIB] [--noise-joint DEG] [--noise-joint-length MM] [--noise-position MM]\n"
     "              [--noise-angle DEG] [--seed S] -o DATA.csv [--truth-out CALIB.yaml]";
 
-constexpr double kDeg = 0.017453292519943295;
+using D = SimulateDefaults;
+
+// " (default X)" for the option list.
+std::string deflt(const double v) { return " (default " + fmt("%g", v) + ")"; }
 
 double option(const Args& args, const std::string& name, const double fallback, const double to_si)
 {
@@ -43,14 +47,15 @@ int run(const std::vector<std::string>& argv)
     const std::vector<OptionSpec> specs = {
         {"n", true, "number of poses K (required)"},
         {"approach", true, "edh | inc | modinc: the error model of the true robot (default modinc)"},
-        {"error-length", true, "std of each translation error of the true robot, mm (default 0.5)"},
-        {"error-angle", true, "std of each rotation error of the true robot, deg (default 0.05)"},
+        {"error-length", true, "std of each translation error of the true robot, mm" + deflt(D::error_length_mm)},
+        {"error-angle", true, "std of each rotation error of the true robot, deg" + deflt(D::error_angle_deg)},
         {"truth-in", true, "use this calibration file's calibrated chain as the true robot instead"},
         {"noise-joint", true, "std of the noise on each recorded revolute joint, deg (default 0)"},
         {"noise-joint-length", true, "std of the noise on each recorded prismatic joint, mm (default 0)"},
-        {"noise-position", true, "std of the noise on each measured coordinate, mm (default 0.05)"},
-        {"noise-angle", true, "std of the noise on the measured axis / orientation per axis, deg (default 0.01)"},
-        {"seed", true, "seed of every random draw (default 1)"},
+        {"noise-position", true, "std of the noise on each measured coordinate, mm" + deflt(D::noise_position_mm)},
+        {"noise-angle", true,
+         "std of the noise on the measured axis / orientation per axis, deg" + deflt(D::noise_angle_deg)},
+        {"seed", true, "seed of every random draw" + deflt(D::seed)},
         {"o", true, "the data file to write (required)"},
         {"truth-out", true, "also write the true robot as a calibration file (std 0, solver simulate)"},
     };
@@ -81,7 +86,7 @@ int run(const std::vector<std::string>& argv)
     if (!out) {
         throw UsageError("-o DATA.csv is required");
     }
-    const long seed_in = args.integer("seed").value_or(1);
+    const long seed_in = args.integer("seed").value_or(D::seed);
     if (seed_in < 0) {
         throw UsageError("--seed must be >= 0");
     }
@@ -94,10 +99,10 @@ int run(const std::vector<std::string>& argv)
     SimulationOptions so;
     so.poses = static_cast<int>(*n);
     so.seed = seed;
-    so.noise_joint = option(args, "noise-joint", 0.0, kDeg);
+    so.noise_joint = option(args, "noise-joint", 0.0, kRadPerDeg);
     so.noise_joint_length = option(args, "noise-joint-length", 0.0, 1e-3);
-    so.noise_position = option(args, "noise-position", 0.05, 1e-3);
-    so.noise_angle = option(args, "noise-angle", 0.01, kDeg);
+    so.noise_position = option(args, "noise-position", D::noise_position_mm, 1e-3);
+    so.noise_angle = option(args, "noise-angle", D::noise_angle_deg, kRadPerDeg);
 
     Calibration truth = calibration_for(robot, "simulate");
     rcal_model_t true_chain{};  // in the measurement frame
@@ -115,8 +120,8 @@ int run(const std::vector<std::string>& argv)
         true_chain = measurement_chain(given);
         what = "true robot from " + *in;
     } else {
-        const double error_length = option(args, "error-length", 0.5, 1e-3);
-        const double error_angle = option(args, "error-angle", 0.05, kDeg);
+        const double error_length = option(args, "error-length", D::error_length_mm, 1e-3);
+        const double error_angle = option(args, "error-angle", D::error_angle_deg, kRadPerDeg);
         const ErrorModel model = build_error_model(robot, approach, ModelDetail::Parameters);
         Rng rng(error_seed(seed));
         const Eigen::VectorXd delta = random_errors(model, error_length, error_angle, rng);
@@ -135,14 +140,14 @@ int run(const std::vector<std::string>& argv)
         truth.calibrated = in_link_frames_of(true_chain, truth.nominal);
         char buf[160];
         std::snprintf(buf, sizeof(buf), "true robot: %s model, errors N(0, %g mm) and N(0, %g deg)", truth.approach.c_str(),
-                      error_length * 1e3, error_angle / kDeg);
+                      error_length * 1e3, error_angle / kRadPerDeg);
         what = buf;
     }
     Dataset data = simulate_poses(robot, true_chain, so);
     data.file = *out;
     char noise[200];
     std::snprintf(noise, sizeof(noise), "noise: joints %g deg / %g mm, position %g mm, angle %g deg (one sigma)",
-                  so.noise_joint / kDeg, so.noise_joint_length * 1e3, so.noise_position * 1e3, so.noise_angle / kDeg);
+                  so.noise_joint / kRadPerDeg, so.noise_joint_length * 1e3, so.noise_position * 1e3, so.noise_angle / kRadPerDeg);
     const std::vector<std::string> comments = {
         "rcal simulate " + robot.source + " -n " + std::to_string(*n) + " --seed " + std::to_string(seed),
         what, noise};
@@ -153,7 +158,7 @@ int run(const std::vector<std::string>& argv)
     return 0;
 }
 
-const RegisterCommand reg({"simulate", "a synthetic data set of a robot with known errors", 25, run});
+const RegisterCommand reg("simulate", run);
 
 }  // namespace
 }  // namespace rcal

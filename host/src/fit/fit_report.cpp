@@ -8,19 +8,13 @@
 
 #include "fit/statistics.hpp"
 #include "model/geometry.hpp"
+#include "util/format.hpp"
 
 namespace rcal {
 
 namespace {
 
 using Json = nlohmann::ordered_json;
-
-std::string fmt(const char* f, const double v)
-{
-    char buf[64];
-    std::snprintf(buf, sizeof(buf), f, v);
-    return buf;
-}
 
 // The robot file's units per SI unit of a parameter, and the unit's name.
 double to_file(const Robot& r, const ParamKind k)

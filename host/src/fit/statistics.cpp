@@ -10,6 +10,7 @@
 #include "model/geometry.hpp"
 #include "rcal/rcal_kinematics.h"
 #include "util/errors.hpp"
+#include "util/format.hpp"
 
 namespace rcal {
 

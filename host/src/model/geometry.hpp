@@ -4,11 +4,9 @@
 #include <Eigen/Geometry>
 
 #include "rcal/rcal_model.h"
+#include "util/format.hpp"
 
 namespace rcal {
-
-constexpr double kRadPerDeg = 0.017453292519943295;  ///< radians in a degree
-constexpr double kDegPerRad = 57.295779513082320876798154814105;  ///< degrees in a radian
 
 enum class Axis : unsigned char { X = 0, Y = 1, Z = 2 };
 
