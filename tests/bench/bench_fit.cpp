@@ -424,7 +424,8 @@ void process_benchmarks(const std::string& dir, const bool quick)
             const Eigen::Vector3d u = Eigen::Vector3d(pick.normal(), pick.normal(), pick.normal()).normalized();
             dirty.poses[k].position += pick.uniform(5e-3, 50e-3) * u;
         }
-        for (const rcal::Dataset* d : {&data10k, &dirty}) {
+        const rcal::Dataset* const sets[] = {&data10k, &dirty};
+        for (const rcal::Dataset* d : sets) {
             double seconds[2] = {1e9, 1e9};
             size_t removed = 0;
             int rounds = 0;
