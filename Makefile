@@ -412,7 +412,7 @@ SAN_FW_TESTS := $(FW_TESTS_san-double) $(FW_TESTS_san-float)
 ALL_HOST_TESTS := $(HOST_TESTS_rel)
 SAN_HOST_TESTS := $(HOST_TESTS_san)
 
-.PHONY: all firmware host tests unit sanitize lint layers standalone lcm-check cross firmware-arm symbols fuzz test bench demo install clean
+.PHONY: all firmware host tests unit sanitize lint layers standalone lcm-check cross firmware-arm symbols fuzz test bench demo install clean compile
 all: firmware host tests
 firmware: $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a
 host: $(BINS)
@@ -498,6 +498,9 @@ TEST_BUILD := $(ALL_FW_TESTS) $(ALL_HOST_TESTS) $(SAN_FW_TESTS) $(SAN_HOST_TESTS
   $(B)/firmware/cortex-m4f/librcal.a $(B)/firmware/cortex-m7/librcal.a \
   $(B)/firmware/host-double/librcal.a $(B)/firmware/host-float/librcal.a $(SYMBOL_PROBES) $(LINK_PROBES) \
   $(FUZZERS) $(B)/fuzz/seeds.stamp $(INTEGRATION)
+# Everything `make test` and `make bench` compile, without running anything.
+compile: $(TEST_BUILD) $(BENCH_host-double) $(BENCH_host-float) $(M4_FLASH_ELF)
+
 test: $(TEST_BUILD)
 	$(RUN_STANDALONE)
 	@tools/check-lcm $(LCM_TYPES)
