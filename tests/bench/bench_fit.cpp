@@ -12,9 +12,10 @@
 // error on them.
 //
 // Speed: the whole `rcal fit` process at 81 poses (fork/exec of build/bin/rcal, best
-// of several); the solve at 10 000 poses on one and two threads; 100 000 poses with
-// errors in variables, full space and reduced; memory (maximum RSS) against poses; the
-// time per stage, so the bottleneck is visible.
+// of several); the solve at 10 000 poses on one and two threads; the outlier test
+// against the plain fit at 10 000 poses (clean, and with 5% gross errors); 100 000
+// poses with errors in variables, full space and reduced; memory (maximum RSS) against
+// poses; the time per stage, so the bottleneck is visible.
 //   bench_fit            everything
 //   bench_fit --quick    the speed part only, without the 100 000-pose full space
 #include <fcntl.h>
@@ -43,17 +44,17 @@
 #include "model/error_model.hpp"
 #include "model/robot.hpp"
 #include "util/random.hpp"
+#include "util/format.hpp"
 
 extern char** environ;
 
 namespace {
 
-using Clock = std::chrono::steady_clock;
-constexpr double kDeg = 0.017453292519943295;
+using rcal::Clock;
+using rcal::since;
+constexpr double kDeg = rcal::kRadPerDeg;
 const char* const kRobot = "tests/data/robots/seed5.yaml";
 const char* const kRcal = "build/bin/rcal";
-
-double since(const Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
 /// Eq. 38's reduced set in the names of the ModInc model of seed5: the base position
 /// and orientation (dX0 dY0 dchi0 dpsi0 = da0 db0 dalpha0 dbeta0), the joint offsets
@@ -311,15 +312,21 @@ Proc run_rcal(const std::vector<std::string>& args, const int n, const std::stri
     return best;
 }
 
-std::string stages_text(const nlohmann::json& j)
+// The stages the process reports, and "start": the rest of the whole time (process
+// start of rcal and of rcal-fit, which rcal execs, dynamic linking, exit).
+std::string stages_text(const nlohmann::json& j, const double whole)
 {
     const nlohmann::json& s = j.at("stages");
+    double sum = 0.0;
+    for (const auto& kv : s.items()) {
+        sum += kv.value().get<double>();
+    }
     char buf[400];
     std::snprintf(buf, sizeof(buf),
-                  "load %.2f, registration %.2f, model %.2f, assembly %.2f, solve %.2f, analysis %.2f, statistics %.2f "
-                  "ms",
-                  1e3 * s["load"].get<double>(), 1e3 * s["registration"].get<double>(), 1e3 * s["model"].get<double>(),
-                  1e3 * s["assembly"].get<double>(), 1e3 * s["solve"].get<double>(),
+                  "start %.2f, load %.2f, registration %.2f, model %.2f, assembly %.2f, solve %.2f, analysis %.2f, "
+                  "statistics %.2f ms",
+                  1e3 * (whole - sum), 1e3 * s["load"].get<double>(), 1e3 * s["registration"].get<double>(),
+                  1e3 * s["model"].get<double>(), 1e3 * s["assembly"].get<double>(), 1e3 * s["solve"].get<double>(),
                   1e3 * s["analysis"].get<double>(), 1e3 * s["statistics"].get<double>());
     return buf;
 }
@@ -348,7 +355,13 @@ void process_benchmarks(const std::string& dir, const bool quick)
     const std::string m81 = make_data(dir, "m81.csv", 81, false);
     const std::string d81 = make_data(dir, "d81.csv", 81, true);
     const Proc version = run_rcal({"--version"}, 30);
-    std::printf("  rcal --version (process start, dynamic linking): %6.2f ms\n", 1e3 * version.seconds);
+    std::printf("  rcal --version (process start: no solver, no LCM):      %6.2f ms (target <= 2 ms)\n",
+                1e3 * version.seconds);
+    const Proc model = run_rcal({"model", kRobot}, 30);
+    std::printf("  rcal model seed5 (start and the redundancy elimination): %6.2f ms\n", 1e3 * model.seconds);
+    const Proc fit_version = run_rcal({"fit", "--help"}, 30);
+    std::printf("  rcal fit --help (rcal, exec of rcal-fit: Ipopt, MUMPS, SuiteSparse): %6.2f ms\n",
+                1e3 * fit_version.seconds);
     struct Case {
         const char* what;
         std::vector<std::string> args;
@@ -362,15 +375,23 @@ void process_benchmarks(const std::string& dir, const bool quick)
     };
     for (const Case& c : cases) {
         const Proc p = run_rcal(c.args, 30, dir + "/out.json");
-        std::printf("  81 poses, %-38s %6.2f ms (target <= 10 ms), exit %d\n", c.what, 1e3 * p.seconds, p.status);
+        std::printf("  81 poses, %-38s %6.2f ms (target <= 6 ms), exit %d\n", c.what, 1e3 * p.seconds, p.status);
         if (p.status == 0 && p.out.find('{') == 0) {
-            std::printf("      stages: %s\n", stages_text(nlohmann::json::parse(p.out)).c_str());
+            std::printf("      stages: %s\n", stages_text(nlohmann::json::parse(p.out), p.seconds).c_str());
+        }
+    }
+    const std::string m10k = make_data(dir, "m10k.csv", 10000, false);
+    {
+        const Proc p = run_rcal({"fit", kRobot, m10k, "--json"}, 5, dir + "/out.json");
+        std::printf("  10 000 poses, measuring, --json (best of 5)        %6.2f ms (target <= 70 ms), exit %d\n",
+                    1e3 * p.seconds, p.status);
+        if (p.status == 0 && p.out.find('{') == 0) {
+            std::printf("      stages: %s\n", stages_text(nlohmann::json::parse(p.out), p.seconds).c_str());
         }
     }
 
     std::printf("\n== speed: the solve at 10 000 poses (in process, measuring, best of 5) ==\n");
     const rcal::Robot robot = rcal::load_robot(kRobot);
-    const std::string m10k = make_data(dir, "m10k.csv", 10000, false);
     const rcal::Dataset data10k = rcal::load_dataset(m10k, robot);
     for (const int threads : {1, 2}) {
         double best = 1e9;
@@ -391,6 +412,41 @@ void process_benchmarks(const std::string& dir, const bool quick)
                     "%.2f, Ipopt/MUMPS %.2f, analysis %.2f ms\n",
                     threads, threads == 1 ? " " : "s", 1e3 * best, iterations, 1e3 * st.model, 1e3 * st.assembly,
                     1e3 * st.solve, 1e3 * st.analysis);
+    }
+
+    std::printf("\n== speed: the outlier test at 10 000 poses (in process, whole identify(), best of 3; "
+                "target: --outliers auto <= 3x off) ==\n");
+    {
+        // The clean data, and the same with 5% of the poses 5-50 mm off.
+        rcal::Dataset dirty = data10k;
+        rcal::Rng pick(4242);
+        for (size_t k = 0; k < dirty.poses.size(); k += 20) {
+            const Eigen::Vector3d u = Eigen::Vector3d(pick.normal(), pick.normal(), pick.normal()).normalized();
+            dirty.poses[k].position += pick.uniform(5e-3, 50e-3) * u;
+        }
+        const rcal::Dataset* const sets[] = {&data10k, &dirty};
+        for (const rcal::Dataset* d : sets) {
+            double seconds[2] = {1e9, 1e9};
+            size_t removed = 0;
+            int rounds = 0;
+            for (int rep = 0; rep < 3; ++rep) {
+                for (const rcal::OutlierMode mode : {rcal::OutlierMode::Off, rcal::OutlierMode::Auto}) {
+                    rcal::IdentifyOptions o;
+                    o.outliers.mode = mode;
+                    const Clock::time_point t = Clock::now();
+                    const rcal::Identification id = rcal::identify(robot, *d, o);
+                    double& best = seconds[mode == rcal::OutlierMode::Auto ? 1 : 0];
+                    best = std::min(best, since(t));
+                    if (mode == rcal::OutlierMode::Auto) {
+                        removed = id.outliers.removed.size();
+                        rounds = id.outliers.detection.rounds;
+                    }
+                }
+            }
+            std::printf("  %s: off %.1f ms, auto %.1f ms (%.2fx; %d IRLS rounds, %zu poses removed)\n",
+                        d == &data10k ? "clean data     " : "5% gross errors", 1e3 * seconds[0], 1e3 * seconds[1],
+                        seconds[1] / seconds[0], rounds, removed);
+        }
     }
 
     std::printf("\n== speed: errors in variables, full space against reduced (in process, dime data) ==\n");
@@ -447,7 +503,7 @@ void process_benchmarks(const std::string& dir, const bool quick)
         const Proc p = run_rcal(m.args, 1, dir + "/out.json", dir + "/rss.txt");
         std::printf("  %-28s RSS %7.1f MB, %8.3f s, exit %d\n", m.what, static_cast<double>(p.rss_kb) / 1024.0, p.seconds, p.status);
         if (p.status == 0 && p.out.find('{') == 0) {
-            std::printf("      stages: %s\n", stages_text(nlohmann::json::parse(p.out)).c_str());
+            std::printf("      stages: %s\n", stages_text(nlohmann::json::parse(p.out), p.seconds).c_str());
         }
     }
 }

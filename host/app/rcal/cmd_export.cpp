@@ -62,7 +62,7 @@ int run(const std::vector<std::string>& argv)
     return 0;
 }
 
-const RegisterCommand reg({"export", "the calibrated robot as a URDF (or a D&H table)", 65, run});
+const RegisterCommand reg("export", run);
 
 }  // namespace
 }  // namespace rcal

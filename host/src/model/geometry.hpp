@@ -4,6 +4,7 @@
 #include <Eigen/Geometry>
 
 #include "rcal/rcal_model.h"
+#include "util/format.hpp"
 
 namespace rcal {
 
