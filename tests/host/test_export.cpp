@@ -3,16 +3,22 @@
 // same joint readings to 1e-9 m / 1e-9 rad, joint offsets included; everything else of
 // the file is kept; a nominal calibration gives back the file's own origins; the
 // registration is a fixed joint from a world link; a D&H robot gets a generated URDF.
+// `--dh`: the D&H table with Hayati's beta, read back, gives the calibrated chain's
+// poses to 1e-9 for every kind of chain, the real UR10's included.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
+#include <nlohmann/json.hpp>
 
 #include "calibration/calibration_file.hpp"
 #include "model/chain.hpp"
 #include "model/geometry.hpp"
 #include "model/robot.hpp"
 #include "rcal_test_cli.hpp"
+#include "rcal_test_fk.hpp"
 #include "rcal_test_urdf.hpp"
 #include "util/io.hpp"
 #include "util/random.hpp"
@@ -36,22 +42,6 @@ void run_ok(const std::string& args)
 
 using rcal_test::urdfdom_fk;
 
-// The calibrated chain's pose, L0 M1(q1) L1 ... Mn(qn) Ln, multiplied out here.
-Eigen::Isometry3d chain_fk(const rcal_model_t& m, const Eigen::VectorXd& q)
-{
-    Eigen::Isometry3d T = rcal::from_firmware(m.link[0]);
-    for (uint32_t i = 0; i < m.joint_count; ++i) {
-        Eigen::Isometry3d M = Eigen::Isometry3d::Identity();
-        if (m.joint_type[i] == RCAL_JOINT_REVOLUTE) {
-            M.linear() = Eigen::AngleAxisd(q[i], Eigen::Vector3d::UnitZ()).toRotationMatrix();
-        } else {
-            M.translation().z() = q[i];
-        }
-        T = T * M * rcal::from_firmware(m.link[i + 1]);
-    }
-    return T;
-}
-
 void expect_same_pose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, const double tol,
                       const std::string& what = "")
 {
@@ -60,6 +50,17 @@ void expect_same_pose(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b, co
     if (!(dp <= tol && dr <= tol)) {
         fail_msg("%s: poses differ by %.3g m, %.3g rad", what.c_str(), dp, dr);
     }
+}
+
+// Joint readings uniform within the robot's limits.
+Eigen::VectorXd random_q(const rcal::Robot& robot, rcal::Rng& rng)
+{
+    Eigen::VectorXd q(robot.joint_count());
+    for (int i = 0; i < robot.joint_count(); ++i) {
+        const rcal::JointDesc& j = robot.joints[static_cast<size_t>(i)];
+        q[i] = j.lower + (j.upper - j.lower) * rng.uniform();
+    }
+    return q;
 }
 
 // A robot YAML for the exported URDF, with the original's base (or auto) and tool.
@@ -85,12 +86,8 @@ void check_export(const rcal::Robot& robot, const std::string& cal_file, const s
     rcal::Rng rng(11);
     double moved = 0.0;
     for (int k = 0; k < 12; ++k) {
-        Eigen::VectorXd q(robot.joint_count());
-        for (int i = 0; i < robot.joint_count(); ++i) {
-            const rcal::JointDesc& j = robot.joints[static_cast<size_t>(i)];
-            q[i] = j.lower + (j.upper - j.lower) * rng.uniform();
-        }
-        const Eigen::Isometry3d want = chain_fk(cal.calibrated, q);
+        const Eigen::VectorXd q = random_q(robot, rng);
+        const Eigen::Isometry3d want = rcal_test::chain_pose(cal.calibrated, q);
         expect_same_pose(chain.fk(q), want, 1e-9, urdf + " read by rcal");
         expect_same_pose(back.world_T_base * urdfdom_fk(urdf, base_link, tip_link, q) * back.flange_T_tool, want,
                          1e-9, urdf + " read by urdfdom");
@@ -176,7 +173,7 @@ void test_export_panda_and_registered_prismatic_chain(void**)
     const rcal::Robot robot = rcal::load_robot(rpr);
     const Eigen::VectorXd q = Eigen::Vector3d(0.3, 0.4, -0.5);
     expect_same_pose(urdfdom_fk(out, "world", "flange", q) * robot.flange_T_tool,
-                     chain_fk(rcal::measurement_chain(fitted), q), 1e-9, "from world");
+                     rcal_test::chain_pose(rcal::measurement_chain(fitted), q), 1e-9, "from world");
 }
 
 // A D&H robot: a URDF generated from the calibrated chain.
@@ -219,36 +216,103 @@ void test_export_tip_without_fixed_joint_adds_one(void**)
                  "{xyz: [0, 80, 0], rpy: [-90, 0, 0]}");
 }
 
-// --dh: a standard D&H table of the calibrated chain where no consecutive axes are
-// parallel (the Panda, the RPR chain with its prismatic joint), read back by rcal to the calibrated poses;
-// the UR10's parallel axes need Hayati's beta: exit 1 naming them, no file.
-void test_export_dh_table_where_representable(void**)
+// --dh: the table read back, multiplied out by the tests' own D&H product of its
+// numbers (rcal_test::dh_fk, Ry(beta) included), and by rcal, against the calibrated
+// chain multiplied out here; the rows with beta are exactly the links whose
+// calibrated axes are parallel to the next (Hayati, Eq. 16).
+void check_dh_table(const rcal::Robot& robot, const rcal::Calibration& c, const std::string& table_file,
+                    const std::vector<int>& hayati_rows)
 {
-    for (const char* name : {"panda_urdf", "rpr_urdf"}) {
-        const std::string robot_file = kRobots + name + ".yaml";
-        const std::string cal = truth_of(robot_file, std::string("dh-") + name);
-        const std::string out = dir + "/" + name + "-dh.yaml";
-        run_ok("export " + robot_file + " " + cal + " --dh " + out);
-        const rcal::Robot robot = rcal::load_robot(robot_file);
-        const rcal::Robot table = rcal::load_robot(out);
-        assert_true(table.convention == rcal::Convention::DH);
-        const rcal::Calibration c = rcal::load_calibration(cal);
-        rcal::Rng rng(5);
-        for (int k = 0; k < 10; ++k) {
-            Eigen::VectorXd q(robot.joint_count());
-            for (int i = 0; i < robot.joint_count(); ++i) {
-                const rcal::JointDesc& j = robot.joints[static_cast<size_t>(i)];
-                q[i] = j.lower + (j.upper - j.lower) * rng.uniform();
-            }
-            expect_same_pose(rcal::nominal_chain(table).fk(q), chain_fk(c.calibrated, q), 1e-9, out);
+    const rcal::Robot table = rcal::load_robot(table_file);
+    assert_true(table.convention == rcal::Convention::DH);
+    assert_int_equal(table.joint_count(), robot.joint_count());
+    assert_true(table.joint_string() == robot.joint_string());
+    const std::string text = rcal::read_file(table_file);
+    size_t rows_with_beta = 0;
+    for (size_t at = text.find("beta:"); at != std::string::npos; at = text.find("beta:", at + 1)) {
+        ++rows_with_beta;
+    }
+    assert_int_equal(rows_with_beta, hayati_rows.size());
+    for (const int row : hayati_rows) {
+        if (table.joints[static_cast<size_t>(row)].beta == 0.0) {
+            fail_msg("%s: row %d has no beta", table_file.c_str(), row + 1);
         }
     }
-    const std::string ur10 = kRobots + "ur10_urdf.yaml";
-    const std::string cal = truth_of(ur10, "dh-ur10");
-    const rcal_test::Run r = rcal_test::run_rcal("export " + ur10 + " " + cal + " --dh " + dir + "/ur10-dh.yaml");
-    assert_int_equal(r.status, 1);
-    assert_true(r.err.find("joints 2 and 3 are parallel") != std::string::npos);
-    assert_true(std::fopen((dir + "/ur10-dh.yaml").c_str(), "r") == nullptr);
+    const rcal_test::DhRobot numbers = rcal_test::dh_of(table);
+    const rcal::Chain chain = rcal::nominal_chain(table);
+    rcal::Rng rng(5);
+    double moved = 0.0;
+    for (int k = 0; k < 20; ++k) {
+        const Eigen::VectorXd q = random_q(robot, rng);
+        const Eigen::Isometry3d want = rcal_test::chain_pose(c.calibrated, q);
+        expect_same_pose(rcal_test::isometry_of(rcal_test::dh_fk(numbers, q)), want, 1e-9, table_file + " (D&H product)");
+        expect_same_pose(chain.fk(q), want, 1e-9, table_file + " read by rcal");
+        moved = std::max(moved, (rcal::nominal_chain(robot).fk(q).translation() - want.translation()).norm());
+    }
+    assert_true(moved > 1e-4);  // the calibration is not the nominal robot
+}
+
+void test_export_dh_table_of_every_chain(void**)
+{
+    struct Case {
+        const char* robot;
+        std::vector<int> hayati;  // 0-based rows whose axis is parallel to the next one
+    };
+    const Case cases[] = {
+        {"puma560", {1}},           // axes 2 and 3
+        {"ur5", {1, 2}},            // axes 2, 3 and 4
+        {"ur10_dh", {1, 2}},        //
+        {"ur10_urdf", {1, 2}},      // the same arm from its URDF
+        {"stanford", {2}},          // the prismatic joint 3 and axis 4 (a PR link)
+        {"panda_urdf", {}},         // axes every way, none consecutive parallel
+        {"rpr_urdf", {}},           // a prismatic joint between two revolute ones
+    };
+    for (const Case& cs : cases) {
+        const std::string robot_file = kRobots + cs.robot + ".yaml";
+        const std::string cal = truth_of(robot_file, std::string("dh-") + cs.robot);
+        const std::string out = dir + "/" + cs.robot + "-dh.yaml";
+        run_ok("export " + robot_file + " " + cal + " --dh " + out);
+        check_dh_table(rcal::load_robot(robot_file), rcal::load_calibration(cal), out, cs.hayati);
+    }
+}
+
+// The real UR10 (tests/data/ur10-leica), fitted from its tracker data: the D&H table
+// with beta is its calibrated chain, has the MCPC counts of a 6R arm in every
+// approach, and fitted again from the same data reaches the same control error.
+// (Not with modinc: at axes parallel to within a fraction of a degree, not exactly,
+// its elimination keeps an ill-conditioned set, a table without beta alike.)
+void test_export_dh_of_the_real_ur10(void**)
+{
+    const std::string ur10 = "tests/data/ur10-leica";
+    const std::string robot = ur10 + "/robot.yaml";
+    const std::string cal = dir + "/leica.cal.yaml";
+    run_ok("fit " + robot + " " + ur10 + "/cal.csv -o " + cal);
+    const std::string table = dir + "/leica-dh.yaml";
+    run_ok("export " + robot + " " + cal + " --dh " + table);
+    check_dh_table(rcal::load_robot(robot), rcal::load_calibration(cal), table, {1, 2});
+    for (const char* approach : {"edh", "inc", "modinc"}) {
+        const rcal_test::Run m = rcal_test::run_rcal("model " + table + " --approach " + approach + " --json");
+        assert_int_equal(m.status, 0);
+        assert_int_equal(nlohmann::json::parse(m.out)["N"].get<int>(), 4 * 6 + 6);
+    }
+    const auto control_mm = [&](const std::string& r, const std::string& c) {
+        const rcal_test::Run e = rcal_test::run_rcal("eval " + r + " " + c + " " + ur10 + "/ctl.csv --json");
+        assert_int_equal(e.status, 0);
+        return nlohmann::json::parse(e.out)["position_mm"]["mean"].get<double>();
+    };
+    const double first = control_mm(robot, cal);
+    const double as_is = control_mm(table, "nominal");
+    std::printf("    UR10 on ctl.csv: fitted (%s) %.9f mm; its D&H table as it stands %.9f mm\n",
+                rcal::load_calibration(cal).approach.c_str(), first, as_is);
+    RCAL_ASSERT_NEAR(as_is, first, 1e-6, 0);
+    // Fitted again from the table (ED&H: its Hayati links are Eq. 16's; Incremental).
+    for (const char* approach : {"edh", "inc"}) {
+        const std::string again = dir + "/leica-dh." + approach + ".cal.yaml";
+        run_ok("fit " + table + " " + ur10 + "/cal.csv --approach " + approach + " -o " + again);
+        const double second = control_mm(table, again);
+        std::printf("    the table fitted again (%s): %.9f mm\n", approach, second);
+        RCAL_ASSERT_NEAR(second, first, 1e-6, 0);
+    }
 }
 
 void test_export_bad_usage_exits_2_and_writes_nothing(void**)
@@ -272,7 +336,8 @@ int main()
         cmocka_unit_test(test_export_panda_and_registered_prismatic_chain),
         cmocka_unit_test(test_export_dh_robot_generates_a_urdf),
         cmocka_unit_test(test_export_tip_without_fixed_joint_adds_one),
-        cmocka_unit_test(test_export_dh_table_where_representable),
+        cmocka_unit_test(test_export_dh_table_of_every_chain),
+        cmocka_unit_test(test_export_dh_of_the_real_ur10),
         cmocka_unit_test(test_export_bad_usage_exits_2_and_writes_nothing),
     };
     return cmocka_run_group_tests_name("export", tests, setup, teardown);

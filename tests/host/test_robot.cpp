@@ -127,6 +127,27 @@ void test_robot_bad_descriptions_name_line_and_field(void**)
     expect_error(nine, 6, "1 to 8 joints, this one has 9");
 }
 
+// Hayati's beta (Eq. 16) on a dh row: optional, in the file's angle unit; refused in
+// mdh and when not a number, naming line and field; no beta and beta: 0 are the same
+// robot (and hash), a beta is a different one.
+void test_robot_hayati_beta(void**)
+{
+    const std::string with = edit("a: 320, alpha: 0,", "a: 320, alpha: 0, beta: 0.5,");
+    const rcal::Robot r = rcal::parse_robot(with, "beta.yaml");
+    RCAL_ASSERT_NEAR(r.joints[1].beta, 0.5 * M_PI / 180.0, 1e-17, 0);
+    assert_true(r.joints[0].beta == 0.0 && r.joints[2].beta == 0.0);
+    const rcal::Robot plain = rcal::parse_robot(kSeed5, "a.yaml");
+    const rcal::Robot zero = rcal::parse_robot(edit("a: 320, alpha: 0,", "a: 320, alpha: 0, beta: 0,"), "z.yaml");
+    assert_true(rcal::model_hash(plain) == rcal::model_hash(zero));
+    assert_true(rcal::model_hash(plain) != rcal::model_hash(r));
+    expect_error(edit("a: 320, alpha: 0,", "a: 320, alpha: 0, beta: tilted,"), 7, "joints[1].beta must be a number");
+    expect_error(edit("a: 320, alpha: 0,", "a: 320, alpha: 0, beta: .inf,"), 7, "must be finite");
+    std::string mdh = edit("a: 320, alpha: 0,", "a: 320, alpha: 0, beta: 1,");
+    mdh.replace(mdh.find("convention: dh"), 14, "convention: mdh");
+    expect_error(mdh, 7, "joints[1].beta: Hayati's beta is a parameter of convention dh");
+    expect_error(edit("a: 320, alpha: 0,", "a: 320, alpha: 0, beta: 1, beta: 2,"), 7, "key 'beta' repeated");
+}
+
 void test_robot_model_hash_is_stable_and_sensitive(void**)
 {
     const rcal::Robot a = rcal::parse_robot(kSeed5, "a.yaml");
@@ -146,6 +167,7 @@ int main()
         cmocka_unit_test(test_robot_metres_radians_and_mdh_load),
         cmocka_unit_test(test_robot_base_auto_is_accepted),
         cmocka_unit_test(test_robot_bad_descriptions_name_line_and_field),
+        cmocka_unit_test(test_robot_hayati_beta),
         cmocka_unit_test(test_robot_model_hash_is_stable_and_sensitive),
     };
     return cmocka_run_group_tests_name("robot", tests, nullptr, nullptr);

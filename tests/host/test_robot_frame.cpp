@@ -35,22 +35,6 @@ rcal::Robot robot_file(const std::string& name)
     return rcal::load_robot("tests/data/robots/" + name + ".yaml");  // tests run from the repository root
 }
 
-// world_T_tool of a compiled chain by the plain product of Eigen transforms (the
-// test's own, independent of the firmware and of rcal::Chain).
-Eigen::Isometry3d product_fk(const rcal_model_t& m, const Eigen::VectorXd& q)
-{
-    Eigen::Isometry3d T = rcal::from_firmware(m.link[0]);
-    for (uint32_t i = 0; i < m.joint_count; ++i) {
-        Eigen::Isometry3d M = Eigen::Isometry3d::Identity();
-        if (m.joint_type[i] == RCAL_JOINT_REVOLUTE) {
-            M.linear() = Eigen::AngleAxisd(q[i], Eigen::Vector3d::UnitZ()).toRotationMatrix();
-        } else {
-            M.translation() = Eigen::Vector3d(0, 0, q[i]);
-        }
-        T = T * M * rcal::from_firmware(m.link[i + 1]);
-    }
-    return T;
-}
 
 double transform_difference(const Eigen::Isometry3d& a, const Eigen::Isometry3d& b)
 {
@@ -105,8 +89,8 @@ void test_robot_frame_link_frames_are_recovered(void**)
         double worst_fk = 0.0;
         for (int k = 0; k < 50; ++k) {
             const Eigen::VectorXd q = random_q(robot, rng);
-            worst_fk = std::max(worst_fk, transform_difference(product_fk(back, q), product_fk(truth.calibrated, q)));
-            worst_fk = std::max(worst_fk, transform_difference(product_fk(moved, q), product_fk(truth.calibrated, q)));
+            worst_fk = std::max(worst_fk, transform_difference(rcal_test::chain_pose(back, q), rcal_test::chain_pose(truth.calibrated, q)));
+            worst_fk = std::max(worst_fk, transform_difference(rcal_test::chain_pose(moved, q), rcal_test::chain_pose(truth.calibrated, q)));
         }
         std::printf("    %s: links recovered to %.2e, kinematics kept to %.2e\n", name, worst_link, worst_fk);
         assert_true(worst_link < 1e-12);
@@ -201,8 +185,8 @@ void fits_agree(const Case& c)
     double worst_truth = 0.0;
     for (int k = 0; k < 20; ++k) {
         const Eigen::VectorXd q = random_q(robot, rng);
-        worst_truth = std::max(worst_truth, (product_fk(rcal::measurement_chain(cals[0]), q).translation() -
-                                             product_fk(truth_in_G, q).translation())
+        worst_truth = std::max(worst_truth, (rcal_test::chain_pose(rcal::measurement_chain(cals[0]), q).translation() -
+                                             rcal_test::chain_pose(truth_in_G, q).translation())
                                                 .norm());
     }
     std::printf("    %s, %s, %s data: commands of edh/inc/modinc agree to %.2e deg, links to %.2e; "

@@ -4,8 +4,9 @@
 //   - a compiled chain (rcal_model_t, read as data): link[0] M_1(q_1) link[1] ... link[n],
 //     M_i = Rz(q_i) for a revolute joint, Tz(q_i) for a prismatic one;
 //   - a D&H description (the robot YAML's numbers): base A_1(q_1) ... A_n(q_n) tool with
-//     A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i) (dh) or Rx(alpha_i) Tx(a_i)
-//     Rz(theta_i) Tz(d_i) (mdh), theta_i = q_i + theta (R) or d_i = q_i + d (P).
+//     A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i) Ry(beta_i) (dh; beta_i = 0 where the
+//     row has none) or Rx(alpha_i) Tx(a_i) Rz(theta_i) Tz(d_i) (mdh), theta_i = q_i +
+//     theta (R) or d_i = q_i + d (P).
 // reference_poses() makes simulated measurements with this FK, drawing the same
 // random numbers in the same order as rcal::simulate_poses (data/simulate.hpp), so a
 // test can both fit data whose truth it computed itself and check the simulator
@@ -142,10 +143,28 @@ inline Mat4 chain_fk(const rcal_model_t& chain, const Eigen::VectorXd& q)
     return T;
 }
 
+/// A Mat4 as an Eigen transform, to compare with the host's poses.
+inline Eigen::Isometry3d isometry_of(const Mat4& t)
+{
+    Eigen::Isometry3d T = Eigen::Isometry3d::Identity();
+    for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 4; ++j) {
+            T.matrix()(i, j) = t.m[i][j];
+        }
+    }
+    return T;
+}
+
+/// chain_fk as an Eigen transform.
+inline Eigen::Isometry3d chain_pose(const rcal_model_t& chain, const Eigen::VectorXd& q)
+{
+    return isometry_of(chain_fk(chain, q));
+}
+
 /// One joint of a D&H table in SI (rad, m).
 struct DhJoint {
     bool prismatic = false;
-    double theta = 0.0, d = 0.0, a = 0.0, alpha = 0.0;
+    double theta = 0.0, d = 0.0, a = 0.0, alpha = 0.0, beta = 0.0;
 };
 
 /// A robot as its D&H numbers: what a robot YAML says, in SI.
@@ -170,7 +189,7 @@ inline DhRobot dh_of(const rcal::Robot& r)
     out.base = ref_of(r.world_T_base);
     out.tool = ref_of(r.flange_T_tool);
     for (const rcal::JointDesc& j : r.joints) {
-        out.joints.push_back({j.type == rcal::JointType::Prismatic, j.theta, j.d, j.a, j.alpha});
+        out.joints.push_back({j.type == rcal::JointType::Prismatic, j.theta, j.d, j.a, j.alpha, j.beta});
     }
     return out;
 }
@@ -185,7 +204,8 @@ inline Mat4 dh_fk(const DhRobot& r, const Eigen::VectorXd& q)
         const double theta = j.prismatic ? j.theta : j.theta + v;
         const double d = j.prismatic ? j.d + v : j.d;
         T = T * (r.modified ? ref_rot_x(j.alpha) * ref_trans(j.a, 0, 0) * ref_rot_z(theta) * ref_trans(0, 0, d)
-                            : ref_rot_z(theta) * ref_trans(0, 0, d) * ref_trans(j.a, 0, 0) * ref_rot_x(j.alpha));
+                            : ref_rot_z(theta) * ref_trans(0, 0, d) * ref_trans(j.a, 0, 0) * ref_rot_x(j.alpha) *
+                                  ref_rot_y(j.beta));
     }
     return T * r.tool;
 }

@@ -29,8 +29,8 @@ int run(const std::vector<std::string>& argv)
             "the URDF's forward kinematics equals the calibrated chain for the same joint readings\n"
             "(joint offsets folded in), everything else of the file kept. For a D&H description, a\n"
             "URDF generated from the calibrated chain (base_link, link1..n, flange, tool0).\n"
-            "--dh writes the calibrated chain as a standard D&H robot YAML instead, where no two\n"
-            "consecutive axes are parallel (those need Hayati's beta: exit 1, naming them).",
+            "--dh writes the calibrated chain as an rcal robot YAML in D&H instead, with Hayati's beta\n"
+            "on each link whose axes are parallel (the ED&H parameters); base and tool carry the rest.",
             specs);
         return 0;
     }

@@ -1,5 +1,6 @@
 #include "calibration/export.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <sstream>
@@ -283,12 +284,83 @@ double angle_about(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eig
     return std::atan2(a.cross(b).dot(n), a.dot(b));
 }
 
+// A frame of the D&H table in the robot frame: z on a joint axis, origin on its line.
+struct DhFrame {
+    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d o = Eigen::Vector3d::Zero();
+};
+
+// One row of the table: A = Rz(theta) Tz(d) Tx(a) Rx(alpha) [Ry(beta)] from one frame
+// to the next; hayati says the row carries beta (Eq. 16).
+struct DhRow {
+    double theta = 0.0, d = 0.0, a = 0.0, alpha = 0.0, beta = 0.0;
+    bool hayati = false;
+};
+
+DhFrame frame_of(const Eigen::Vector3d& x, const Eigen::Vector3d& z, const Eigen::Vector3d& o)
+{
+    DhFrame F;
+    F.R.col(0) = x;
+    F.R.col(1) = z.cross(x);
+    F.R.col(2) = z;
+    F.o = o;
+    return F;
+}
+
+// The link from frame F (z on axis i) to the axis line (p, z) of joint i+1 (Eq. 18):
+// D&H (Eq. 15) where the axes are not parallel, the next frame at the foot of their
+// common normal; Hayati (Eq. 16) where they are parallel within kParallelTolerance,
+// d = 0 and the next frame where axis i+1 crosses the plane through F's origin normal
+// to axis i, so that no parameter runs off as the axes come parallel. The next x
+// points the way of want_x (the nominal frame's), so the signs of a and alpha and the
+// theta read like the nominal table's. *next: the frame the row ends in.
+DhRow link_to(const DhFrame& F, const Eigen::Vector3d& p, const Eigen::Vector3d& z, const Eigen::Vector3d& want_x,
+              DhFrame* next)
+{
+    const Eigen::Vector3d zp = F.R.col(2);
+    const Eigen::Vector3d xp = F.R.col(0);
+    const Eigen::Vector3d c = zp.cross(z);
+    DhRow row;
+    if (c.norm() >= kParallelTolerance) {
+        const Eigen::Vector3d x = c.normalized() * (c.dot(want_x) < 0.0 ? -1.0 : 1.0);
+        // Closest points F.o + s zp and p + t z.
+        const Eigen::Vector3d w0 = F.o - p;
+        const double cz = zp.dot(z);
+        const double den = 1.0 - cz * cz;
+        const double s = (cz * z.dot(w0) - zp.dot(w0)) / den;
+        const double t = (z.dot(w0) - cz * zp.dot(w0)) / den;
+        const Eigen::Vector3d o = p + t * z;
+        row.theta = angle_about(xp, x, zp);
+        row.d = s;
+        row.a = (o - (F.o + s * zp)).dot(x);
+        row.alpha = angle_about(zp, z, x);
+        *next = frame_of(x, z, o);
+        return row;
+    }
+    row.hayati = true;
+    const Eigen::Vector3d o = p + ((F.o - p).dot(zp) / z.dot(zp)) * z;
+    const Eigen::Vector3d w = o - F.o;
+    Eigen::Vector3d x = w.norm() > 1e-12 ? Eigen::Vector3d(w.normalized()) : xp;  // coincident axes: a = 0
+    if (x.dot(want_x) < 0.0) {
+        x = -x;
+    }
+    row.a = w.dot(x);
+    row.theta = angle_about(xp, x, zp);
+    const Eigen::Matrix3d Rint = frame_of(x, zp, o).R;
+    const Eigen::Vector3d u = Rint.transpose() * z;  // R(x, alpha) R(y, beta) e_z = u
+    row.beta = std::asin(std::clamp(u.x(), -1.0, 1.0));
+    row.alpha = std::atan2(-u.y(), u.z());
+    next->R = Rint * rot(Axis::X, row.alpha) * rot(Axis::Y, row.beta);
+    next->o = o;
+    return row;
+}
+
 }  // namespace
 
 std::string export_dh(const Robot& robot, const Calibration& cal, const std::string& calibration_file)
 {
     const size_t n = static_cast<size_t>(robot.joint_count());
-    // Joint axes at q = 0 in the robot frame: C_i's origin and z.
+    // Joint axes at q = 0 in the robot frame: the calibrated joint frame C_i's origin and z.
     std::vector<Eigen::Vector3d> p, z;
     Eigen::Isometry3d C = Eigen::Isometry3d::Identity();
     for (size_t i = 0; i < n; ++i) {
@@ -297,70 +369,85 @@ std::string export_dh(const Robot& robot, const Calibration& cal, const std::str
         z.push_back(C.linear().col(2));
     }
     const Eigen::Isometry3d tool0 = C * from_firmware(cal.calibrated.link[n]);
-    // Frames F_0..F_n: F_{i-1} has z on joint i's axis; o, x their origins and x axes.
-    std::vector<Eigen::Vector3d> o(n + 1), x(n + 1);
-    for (size_t i = 0; i + 1 < n; ++i) {
-        const Eigen::Vector3d c = z[i].cross(z[i + 1]);
-        if (c.norm() < kParallelTolerance) {
-            throw ComputeError("export --dh: the calibrated axes of joints " + std::to_string(i + 1) + " and " +
-                               std::to_string(i + 2) + " are parallel (within " +
-                               std::to_string(std::asin(kParallelTolerance) * 180.0 / M_PI).substr(0, 3) +
-                               " deg): that link needs Hayati's beta, which a D&H table cannot hold; "
-                               "export --urdf can");
-        }
-        // The common normal: feet on axis i+1 (and i): p_i + s z_i and p_{i+1} + t z_{i+1}.
-        const Eigen::Vector3d xi = c.normalized();
-        const Eigen::Vector3d w = p[i + 1] - p[i];
-        const double t = -w.dot(z[i].cross(xi)) / z[i + 1].dot(z[i].cross(xi));  // (w + t z_{i+1}) in span(z_i, x)
-        o[i + 1] = p[i + 1] + t * z[i + 1];
-        x[i + 1] = xi;
-    }
-    // F_0 on axis 1 nearest the robot frame's origin, x as near the frame's x as there is.
-    o[0] = p[0] - p[0].dot(z[0]) * z[0];
-    x[0] = perpendicular(z[0], n > 1 ? x[1] : Eigen::Vector3d::UnitX());
-    // F_n on axis n nearest the tool point, x toward it.
-    const Eigen::Vector3d tp = tool0.translation();
-    o[n] = p[n - 1] + (tp - p[n - 1]).dot(z[n - 1]) * z[n - 1];
-    x[n] = perpendicular(z[n - 1], tool0.linear().col(0));
-    const auto axis_of = [&](size_t k) { return z[std::min(k, n - 1)]; };  // z of F_k
-    const auto frame = [&](size_t k) {
-        Eigen::Isometry3d F = Eigen::Isometry3d::Identity();
-        const Eigen::Vector3d zk = axis_of(k);
-        F.linear().col(0) = x[k];
-        F.linear().col(1) = zk.cross(x[k]);
-        F.linear().col(2) = zk;
-        F.translation() = o[k];
-        return F;
+    // The nominal robot's frames, that the table's stay near: each joint's frame right
+    // before its motion (for a dh robot its D&H frames; for mdh, frame i-1's x is frame
+    // i's), and the flange (the frame the tool is given in).
+    const Chain nominal = nominal_chain(robot);
+    const std::vector<Eigen::Isometry3d> nominal_frames = nominal.joint_frames_at_zero();
+    const auto want_x = [&](size_t i) {  // for F_i, i < n
+        const size_t k = robot.convention == Convention::MDH && i > 0 ? i - 1 : i;
+        return Eigen::Vector3d(nominal_frames[k].linear().col(0));
     };
+    const Eigen::Isometry3d flange =
+        nominal.fk(Eigen::VectorXd::Zero(robot.joint_count())) * robot.flange_T_tool.inverse();
+    // F_0 on axis 1 nearest the nominal frame's origin, x as near its x as there is.
+    const Eigen::Vector3d o0 = p[0] + (nominal_frames[0].translation() - p[0]).dot(z[0]) * z[0];
+    const DhFrame F0 = frame_of(perpendicular(z[0], want_x(0)), z[0], o0);
+    std::vector<DhRow> rows;
+    DhFrame F = F0;
+    for (size_t i = 0; i + 1 < n; ++i) {
+        DhFrame next;
+        rows.push_back(link_to(F, p[i + 1], z[i + 1], want_x(i + 1), &next));
+        F = next;
+    }
+    // The last row: F_n on axis n nearest the nominal flange, x as near its x.
+    {
+        const Eigen::Vector3d zp = F.R.col(2);
+        DhRow row;
+        row.d = (flange.translation() - F.o).dot(zp);
+        const Eigen::Vector3d x = perpendicular(zp, flange.linear().col(0));
+        row.theta = angle_about(F.R.col(0), x, zp);
+        rows.push_back(row);
+        F = frame_of(x, zp, F.o + row.d * zp);
+    }
+    Eigen::Isometry3d base = Eigen::Isometry3d::Identity();
+    base.linear() = F0.R;
+    base.translation() = F0.o;
+    Eigen::Isometry3d Fn = Eigen::Isometry3d::Identity();
+    Fn.linear() = F.R;
+    Fn.translation() = F.o;
+
     const Units& u = robot.units;
     std::ostringstream out;
     out << "# " << robot.name << " calibrated by rcal " RCAL_VERSION_STRING ": calibration " << calibration_file
         << " (" << cal.approach << ", " << cal.solver << ", " << cal.created << ")\n"
-        << "# as a standard D&H table (rcal export --dh): the calibrated kinematics in the robot's frame, joint\n"
-        << "# offsets in theta. A new description: its model hash is not the calibration's.\n"
+        << "# as a D&H table (rcal export --dh): the calibrated kinematics in the robot's frame, joint offsets\n"
+        << "# in theta; a row with beta is Hayati's (axes parallel to the next joint's). A new description:\n"
+        << "# its model hash is not the calibration's.\n"
         << "name: " << robot.name << "\nunits: {length: " << u.length << ", angle: " << u.angle
-        << "}\nconvention: dh\nbase: " << yaml_frame(frame(0), u) << "\njoints:\n";
-    for (size_t i = 1; i <= n; ++i) {
-        const JointDesc& j = robot.joints[i - 1];
-        const Eigen::Vector3d zp = axis_of(i - 1);
-        const Eigen::Vector3d zi = axis_of(i);
-        const Eigen::Vector3d xp = x[i - 1];
-        const Eigen::Vector3d xi = x[i];
-        const Eigen::Vector3d step = o[i] - o[i - 1];
+        << "}\nconvention: dh\nbase: " << yaml_frame(base, u) << "\njoints:\n";
+    for (size_t i = 0; i < n; ++i) {
+        const JointDesc& j = robot.joints[i];
+        const DhRow& r = rows[i];
         const double scale = j.type == JointType::Revolute ? u.angle_to_si : u.length_to_si;
         out << "  - {type: " << (j.type == JointType::Revolute ? "R" : "P")
-            << ", theta: " << yaml_number(angle_about(xp, xi, zp) / u.angle_to_si)
-            << ", d: " << yaml_number(step.dot(zp) / u.length_to_si)
-            << ", a: " << yaml_number(step.dot(xi) / u.length_to_si)
-            << ", alpha: " << yaml_number(angle_about(zp, zi, xi) / u.angle_to_si) << ", limits: ["
-            << yaml_number(j.lower / scale) << ", " << yaml_number(j.upper / scale) << "]}\n";
+            << ", theta: " << yaml_number(r.theta / u.angle_to_si) << ", d: " << yaml_number(r.d / u.length_to_si)
+            << ", a: " << yaml_number(r.a / u.length_to_si) << ", alpha: " << yaml_number(r.alpha / u.angle_to_si);
+        if (r.hayati) {
+            out << ", beta: " << yaml_number(r.beta / u.angle_to_si);
+        }
+        out << ", limits: [" << yaml_number(j.lower / scale) << ", " << yaml_number(j.upper / scale) << "]}\n";
     }
-    out << "tool: " << yaml_frame(frame(n).inverse() * tool0, u) << "\nmeasure: "
+    out << "tool: " << yaml_frame(Fn.inverse() * tool0, u) << "\nmeasure: "
         << (robot.measure == Measure::Position ? "position" : robot.measure == Measure::Axis ? "axis" : "pose")
         << "\n";
-    // The table must be the calibrated chain.
+    // The table must be the calibrated chain: each joint axis on the calibrated line,
+    // then the poses. A joint that is not names itself (exit 1, nothing written).
     const Robot table = parse_robot(out.str(), "export --dh");
     const Chain chain = nominal_chain(table);
+    const std::vector<Eigen::Isometry3d> axes = chain.joint_frames_at_zero();
+    for (size_t i = 0; i < n; ++i) {
+        const Eigen::Vector3d zt = axes[i].linear().col(2);
+        const Eigen::Vector3d off = axes[i].translation() - p[i];
+        const double tilt = zt.cross(z[i]).norm();
+        const double miss = (off - off.dot(z[i]) * z[i]).norm();
+        if (!(tilt <= 1e-9 && (miss <= 1e-9 || robot.joints[i].type == JointType::Prismatic))) {
+            throw ComputeError("export --dh: joint " + std::to_string(i + 1) + " of " + robot.name +
+                               " cannot be represented: its axis in the D&H table is " + std::to_string(miss) +
+                               " m and " + std::to_string(tilt) + " rad off the calibrated one (rounding in " +
+                               (i > 0 && rows[i - 1].hayati ? "Hayati's" : "D&H's") + " link to it)");
+        }
+    }
     for (int k = 0; k < 8; ++k) {
         Eigen::VectorXd q(robot.joint_count());
         for (Eigen::Index i = 0; i < q.size(); ++i) {
@@ -379,9 +466,11 @@ std::string export_dh(const Robot& robot, const Calibration& cal, const std::str
             }
             b = b * M * from_firmware(cal.calibrated.link[i + 1]);
         }
-        if ((a.translation() - b.translation()).norm() > 1e-9 || rotation_log(a.linear().transpose() * b.linear()).norm() > 1e-9) {
-            throw ComputeError("export --dh: internal: the D&H table of " + robot.name +
-                               " does not reproduce the calibrated chain");
+        if ((a.translation() - b.translation()).norm() > 1e-9 ||
+            rotation_log(a.linear().transpose() * b.linear()).norm() > 1e-9) {
+            throw ComputeError("export --dh: the tool of " + robot.name +
+                               " cannot be represented: the D&H table's pose differs from the calibrated chain's by " +
+                               std::to_string((a.translation() - b.translation()).norm()) + " m");
         }
     }
     return out.str();

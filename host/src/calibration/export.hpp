@@ -44,15 +44,17 @@ struct UrdfExport {
 UrdfExport export_urdf(const Robot& robot, const Calibration& cal, bool with_registration,
                        const std::string& calibration_file);
 
-/// The calibrated chain (record, robot frame) as an rcal robot YAML in standard D&H
-/// (convention dh, INTERFACE §1), in robot's units, with robot's name, measure and
-/// limits: frame i-1 on joint i's axis at q = 0, x_i along the common normal of axes
-/// i and i+1, theta_i the calibrated zero (offsets included); frame 0 on axis 1 nearest
-/// the robot frame's origin (base: its pose), frame n on axis n nearest the tool point
-/// (tool: the rest). Checked: the table's kinematics equal the calibrated chain to
-/// 1e-9 m / 1e-9 rad. Throws ComputeError naming the joints when two consecutive axes
-/// are parallel within kParallelTolerance: that link needs Hayati's beta, which the
-/// robot YAML cannot hold (the URDF export can).
+/// The calibrated chain (record, robot frame) as an rcal robot YAML in D&H with
+/// Hayati's beta (convention dh, INTERFACE §1: the ED&H link forms of Eq. 15-16), in
+/// robot's units, with robot's name, measure and limits. Frame 0 on axis 1 nearest the
+/// nominal frame 0 (base: its pose); link i a D&H row (frame i at the foot of the
+/// common normal of axes i and i+1) where those axes are not parallel within
+/// kParallelTolerance, else a Hayati row with beta (d = 0, frame i where axis i+1
+/// crosses the plane through frame i-1's origin normal to axis i), each x the way of
+/// the nominal frame's; frame n on axis n nearest the nominal flange (tool: the
+/// rest); theta_i holds the calibrated zero (offsets included). Every chain of 1-8 R/P joints has such a table. Checked: each
+/// axis of the table lies on the calibrated one and its poses equal the calibrated
+/// chain's to 1e-9 m / 1e-9 rad; where not (rounding), ComputeError naming the joint.
 std::string export_dh(const Robot& robot, const Calibration& cal, const std::string& calibration_file);
 
 }  // namespace rcal

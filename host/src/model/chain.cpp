@@ -148,6 +148,9 @@ Chain nominal_chain(const Robot& robot)
             c.factors.insert(c.factors.end(), z_part.begin(), z_part.end());
             c.factors.push_back(Factor::trans(Axis::X, j.a));
             c.factors.push_back(Factor::rot(Axis::X, j.alpha));
+            if (j.beta != 0.0) {  // Hayati (Eq. 16); absent, the chain is the plain D&H one
+                c.factors.push_back(Factor::rot(Axis::Y, j.beta));
+            }
         } else {
             c.factors.push_back(Factor::rot(Axis::X, j.alpha));
             c.factors.push_back(Factor::trans(Axis::X, j.a));

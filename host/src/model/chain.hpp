@@ -65,8 +65,8 @@ Eigen::Matrix3d axis_frame(const Eigen::Vector3d& axis);
 void axis_frame_angles(const Eigen::Vector3d& axis, double* phi, double* theta);
 
 /// The nominal chain of a robot description: base (xyz then rpy), each joint in its
-/// convention (dh: Rz(theta) Tz(d) Tx(a) Rx(alpha); mdh: Rx(alpha) Tx(a) Rz(theta)
-/// Tz(d)) with the joint motion on theta (R) or d (P), then the tool. A URDF chain:
+/// convention (dh: Rz(theta) Tz(d) Tx(a) Rx(alpha), then Ry(beta) where a row has
+/// Hayati's beta (Eq. 16); mdh: Rx(alpha) Tx(a) Rz(theta) Tz(d)) with the joint motion on theta (R) or d (P), then the tool. A URDF chain:
 /// each joint's origin (xyz, then rpy), then its motion about its axis as
 /// A Rz(q) A^T (prismatic: A Tz(q) A^T), A = Rz(phi) Ry(theta) turning z onto the axis,
 /// so the frame right before each motion has z on the joint axis; then the fixed

@@ -253,7 +253,7 @@ Robot parse_robot(const std::string& text, const std::string& file)
         for (size_t i = 0; i < joints.size(); ++i) {
             const YAML::Node row = joints[i];
             const std::string where = "joints[" + std::to_string(i) + "]";
-            rd.keys(row, where, {"type", "theta", "d", "a", "alpha"}, {"limits"});
+            rd.keys(row, where, {"type", "theta", "d", "a", "alpha"}, {"beta", "limits"});
             JointDesc j;
             j.line = row.Mark().line + 1;
             const std::string type = rd.text(row["type"], where + ".type");
@@ -268,6 +268,13 @@ Robot parse_robot(const std::string& text, const std::string& file)
             j.d = rd.number(row["d"], where + ".d") * robot.units.length_to_si;
             j.a = rd.number(row["a"], where + ".a") * robot.units.length_to_si;
             j.alpha = rd.number(row["alpha"], where + ".alpha") * robot.units.angle_to_si;
+            if (row["beta"]) {
+                if (robot.convention != Convention::DH) {
+                    rd.fail(row["beta"], where + ".beta: Hayati's beta is a parameter of convention dh (Eq. 16: "
+                                                 "Rz(theta) Tz(d) Tx(a) Rx(alpha) Ry(beta)), not of mdh");
+                }
+                j.beta = rd.number(row["beta"], where + ".beta") * robot.units.angle_to_si;
+            }
             const double scale = (j.type == JointType::Revolute) ? robot.units.angle_to_si : robot.units.length_to_si;
             if (row["limits"]) {
                 const YAML::Node lim = row["limits"];
@@ -373,6 +380,10 @@ std::uint64_t model_hash(const Robot& robot)
         put(out, j.d);
         put(out, j.a);
         put(out, j.alpha);
+        if (j.beta != 0.0) {  // a row without beta hashes as before beta existed
+            out << "beta=";
+            put(out, j.beta);
+        }
     }
     put_frame(out, robot.flange_T_tool);
     return fnv1a(out.str());

@@ -27,13 +27,17 @@ struct Units {
     double angle_to_si = kRadPerDeg;
 };
 
-/// One joint row. theta, alpha [rad]; d, a [m]; limits in joint units (rad or m).
+/// One joint row. theta, alpha, beta [rad]; d, a [m]; limits in joint units (rad or m).
+/// beta (convention dh only, optional, 0 when absent): Hayati's rotation about the
+/// link's y axis for a joint axis (nearly) parallel to the next one, Eq. 16:
+/// A_i = R(z, theta_i) T(z, d_i) T(x, a_i) R(x, alpha_i) R(y, beta_i).
 struct JointDesc {
     JointType type = JointType::Revolute;
     double theta = 0.0;
     double d = 0.0;
     double a = 0.0;
     double alpha = 0.0;
+    double beta = 0.0;
     double lower = 0.0;
     double upper = 0.0;
     int line = 0;  ///< line of this row in the source file (the URDF's for convention URDF)
@@ -91,6 +95,8 @@ Robot parse_robot(const std::string& text, const std::string& file);
 /// 64-bit FNV-1a hash of the description's canonical content (name, convention,
 /// joints, base, tool, measure, all numbers in SI at full precision). Identifies the
 /// robot a calibration was made for; the same description always gives the same hash.
+/// A row's beta counts where it is not 0 (a table without beta hashes as it always
+/// did; `beta: 0` is the same robot as no beta).
 /// For a URDF chain it covers the chain's geometry as read (each movable joint's type,
 /// folded origin and axis, the tip's fixed transform), not the file's name, its link
 /// names or anything else in it: editing a visual keeps the hash, moving a joint
