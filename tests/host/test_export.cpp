@@ -245,7 +245,8 @@ void check_dh_table(const rcal::Robot& robot, const rcal::Calibration& c, const 
     for (int k = 0; k < 20; ++k) {
         const Eigen::VectorXd q = random_q(robot, rng);
         const Eigen::Isometry3d want = rcal_test::chain_pose(c.calibrated, q);
-        expect_same_pose(rcal_test::isometry_of(rcal_test::dh_fk(numbers, q)), want, 1e-9, table_file + " (D&H product)");
+        expect_same_pose(rcal_test::isometry_of(rcal_test::dh_fk(numbers, q)), want, 1e-9,
+                         table_file + " (D&H product)");
         expect_same_pose(chain.fk(q), want, 1e-9, table_file + " read by rcal");
         moved = std::max(moved, (rcal::nominal_chain(robot).fk(q).translation() - want.translation()).norm());
     }
@@ -271,8 +272,18 @@ void test_export_dh_table_of_every_chain(void**)
         const std::string robot_file = kRobots + cs.robot + ".yaml";
         const std::string cal = truth_of(robot_file, std::string("dh-") + cs.robot);
         const std::string out = dir + "/" + cs.robot + "-dh.yaml";
-        run_ok("export " + robot_file + " " + cal + " --dh " + out);
+        const rcal_test::Run r = rcal_test::run_rcal("export " + robot_file + " " + cal + " --dh " + out);
+        assert_int_equal(r.status, 0);
         check_dh_table(rcal::load_robot(robot_file), rcal::load_calibration(cal), out, cs.hayati);
+        // The user is told which rows are Hayati's and how to fit the table again.
+        std::string rows;
+        for (const int row : cs.hayati) {
+            rows += (rows.empty() ? "" : ", ") + std::to_string(row + 1);
+        }
+        const std::string note = "Hayati rows (beta; an axis parallel to the next joint's): " + rows + "\n";
+        assert_true(cs.hayati.empty() ? r.out.find("Hayati") == std::string::npos
+                                      : r.out.find(note) != std::string::npos &&
+                                            r.out.find("--approach edh") != std::string::npos);
     }
 }
 

@@ -45,17 +45,12 @@ int run(const std::vector<std::string>& argv)
     const std::string& cal_file = args.positional()[1];
     const Calibration cal = load_calibration(cal_file);
     check_calibration_matches(cal, robot, cal_file);
-    if (dh_path) {
-        write_file_atomic(*dh_path, export_dh(robot, cal, cal_file));
-        std::cout << "wrote " << *dh_path << ": " << robot.name << " (" << robot.joint_string()
-                  << ") as a D&H table with calibration " << cal_file << "\n";
-        return 0;
-    }
-    const std::string* out_path = &*urdf_path;
-    const UrdfExport out = export_urdf(robot, cal, args.flag("with-registration"), cal_file);
-    write_file_atomic(*out_path, out.text);
-    std::cout << "wrote " << *out_path << ": " << robot.name << " (" << robot.joint_string() << ") with calibration "
-              << cal_file << "\n";
+    const std::string& out_path = dh_path ? *dh_path : *urdf_path;
+    const ExportedFile out = dh_path ? export_dh(robot, cal, cal_file)
+                                     : export_urdf(robot, cal, args.flag("with-registration"), cal_file);
+    write_file_atomic(out_path, out.text);
+    std::cout << "wrote " << out_path << ": " << robot.name << " (" << robot.joint_string() << ")"
+              << (dh_path ? " as a D&H table" : "") << " with calibration " << cal_file << "\n";
     for (const std::string& note : out.notes) {
         std::cout << "  " << note << "\n";
     }

@@ -113,11 +113,11 @@ std::string header(const Robot& robot, const Calibration& cal, const std::string
 Eigen::Isometry3d registration(const Calibration& cal) { return from_firmware(cal.registration); }
 
 // Rewrites the robot's own URDF.
-UrdfExport rewrite_urdf(const Robot& robot, const Calibration& cal, const CalibratedFrames& f,
+ExportedFile rewrite_urdf(const Robot& robot, const Calibration& cal, const CalibratedFrames& f,
                         const bool with_registration, const std::string& calibration_file)
 {
     UrdfDocument doc(robot.urdf.path);
-    UrdfExport out;
+    ExportedFile out;
     const std::vector<tinyxml2::XMLElement*> path = doc.path_joints(robot.urdf.base_link, robot.urdf.tip_link);
     Eigen::Isometry3d fixed = Eigen::Isometry3d::Identity();  // fixed joints since the last movable one
     std::vector<tinyxml2::XMLElement*> tail;                   // the fixed joints after the last movable one
@@ -186,7 +186,7 @@ UrdfExport rewrite_urdf(const Robot& robot, const Calibration& cal, const Calibr
 }
 
 // A URDF generated from a D&H robot's calibrated chain.
-UrdfExport generate_urdf(const Robot& robot, const Calibration& cal, const CalibratedFrames& f,
+ExportedFile generate_urdf(const Robot& robot, const Calibration& cal, const CalibratedFrames& f,
                          const bool with_registration, const std::string& calibration_file)
 {
     tinyxml2::XMLDocument doc;
@@ -221,7 +221,7 @@ UrdfExport generate_urdf(const Robot& robot, const Calibration& cal, const Calib
     r->InsertEndChild(new_link(doc, "flange"));
     r->InsertEndChild(new_joint(doc, "tool0_joint", "fixed", "flange", "tool0", robot.flange_T_tool));
     r->InsertEndChild(new_link(doc, "tool0"));
-    UrdfExport out;
+    ExportedFile out;
     if (with_registration) {
         r->InsertEndChild(new_link(doc, "world"));
         r->InsertEndChild(new_joint(doc, "world_to_base_link", "fixed", "world", "base_link",
@@ -236,7 +236,7 @@ UrdfExport generate_urdf(const Robot& robot, const Calibration& cal, const Calib
 
 }  // namespace
 
-UrdfExport export_urdf(const Robot& robot, const Calibration& cal, const bool with_registration,
+ExportedFile export_urdf(const Robot& robot, const Calibration& cal, const bool with_registration,
                        const std::string& calibration_file)
 {
     if (static_cast<int>(cal.calibrated.joint_count) != robot.joint_count()) {
@@ -357,7 +357,7 @@ DhRow link_to(const DhFrame& F, const Eigen::Vector3d& p, const Eigen::Vector3d&
 
 }  // namespace
 
-std::string export_dh(const Robot& robot, const Calibration& cal, const std::string& calibration_file)
+ExportedFile export_dh(const Robot& robot, const Calibration& cal, const std::string& calibration_file)
 {
     const size_t n = static_cast<size_t>(robot.joint_count());
     // Joint axes at q = 0 in the robot frame: the calibrated joint frame C_i's origin and z.
@@ -473,7 +473,18 @@ std::string export_dh(const Robot& robot, const Calibration& cal, const std::str
                                std::to_string((a.translation() - b.translation()).norm()) + " m");
         }
     }
-    return out.str();
+    ExportedFile file;
+    file.text = out.str();
+    std::string hayati;
+    for (size_t i = 0; i < n; ++i) {
+        hayati += rows[i].hayati ? (hayati.empty() ? "" : ", ") + std::to_string(i + 1) : "";
+    }
+    if (!hayati.empty()) {
+        file.notes.push_back("Hayati rows (beta; an axis parallel to the next joint's): " + hayati);
+        file.notes.push_back("to fit this table again use --approach edh (or inc): modinc keeps an ill-conditioned "
+                             "set where axes are nearly, not exactly, parallel");
+    }
+    return file;
 }
 
 }  // namespace rcal

@@ -26,8 +26,9 @@
 
 namespace rcal {
 
-struct UrdfExport {
-    std::string text;                ///< the URDF document
+/// What export_urdf and export_dh write.
+struct ExportedFile {
+    std::string text;                ///< the URDF document or the robot YAML
     std::vector<std::string> notes;  ///< what a user should know (added links, the tip)
 };
 
@@ -41,7 +42,7 @@ struct UrdfExport {
 /// tool). with_registration adds the measurement frame of the fit as a link "world" (or
 /// "tracker" when the file has a "world") with a fixed joint to the tree's root.
 /// calibration_file names the calibration in the header comment.
-UrdfExport export_urdf(const Robot& robot, const Calibration& cal, bool with_registration,
+ExportedFile export_urdf(const Robot& robot, const Calibration& cal, bool with_registration,
                        const std::string& calibration_file);
 
 /// The calibrated chain (record, robot frame) as an rcal robot YAML in D&H with
@@ -55,6 +56,7 @@ UrdfExport export_urdf(const Robot& robot, const Calibration& cal, bool with_reg
 /// rest); theta_i holds the calibrated zero (offsets included). Every chain of 1-8 R/P joints has such a table. Checked: each
 /// axis of the table lies on the calibrated one and its poses equal the calibrated
 /// chain's to 1e-9 m / 1e-9 rad; where not (rounding), ComputeError naming the joint.
-std::string export_dh(const Robot& robot, const Calibration& cal, const std::string& calibration_file);
+/// notes name the Hayati rows and say to fit the table again with ED&H.
+ExportedFile export_dh(const Robot& robot, const Calibration& cal, const std::string& calibration_file);
 
 }  // namespace rcal
