@@ -214,6 +214,15 @@ def page(rep, figures):
         f"<tr><td>{e(p['name'])}</td><td>{e(p['kind'])}</td><td>{p['value']:.6g}</td>"
         f"<td>{p['std']:.3g}</td><td>{e(p['unit'])}</td></tr>" for p in rep["parameters"])
     warnings = "".join(f"<li>{e(w)}</li>" for w in rep.get("warnings", []))
+    predicted = "".join(
+        f"<li>{e(run['solver'])}: {run['predicted']['position_mm']['mean']:.4f} mm mean (p95 "
+        f"{run['predicted']['position_mm']['p95']:.4f} mm; the parameters' uncertainty alone "
+        f"{run['predicted']['parameters_mm']['mean']:.4f} mm), measured "
+        f"{run['after']['control']['position_mm']['mean']:.4f} mm</li>"
+        for run in rep["runs"] if run.get("predicted") and run["after"].get("control"))
+    if predicted:
+        predicted = ("<p>Position error predicted at the control poses (the parameter covariance propagated, "
+                     "with the measurement's noise at the residuals' scale):</p><ul>" + predicted + "</ul>")
     outliers = outliers_section(rep.get("outlier_test"), rep.get("outliers", []))
     imgs = "".join(f'<h2>{e(title)}</h2><img src="{name}" alt="{e(title)}">' for name, title in figures)
     return f"""<!DOCTYPE html>
@@ -233,6 +242,7 @@ img {{ max-width: 100%; border: 1px solid #ddd; }} .warn {{ color: #a40; }}
 <th colspan=4>complete set</th></tr>
 <tr><th></th><th>model</th>{'<th>poses</th><th>average</th><th>s.dev.</th><th>max</th>' * 3}</tr>
 {''.join(rows)}</table>
+{predicted}
 {outliers}
 {imgs}
 <h2>Parameters</h2>

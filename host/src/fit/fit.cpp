@@ -442,6 +442,7 @@ Resolution analyze(const CalibrationProblem& p, const Eigen::VectorXd& x, const 
     res.chi2 = 2.0 * cost;
     res.chi2_reduced = res.dof > 0 ? res.chi2 / res.dof : kNaN;
     res.std = Eigen::VectorXd::Constant(m, kNaN);
+    res.covariance = Eigen::MatrixXd::Constant(m, m, kNaN);
     res.independence = Eigen::VectorXd::Zero(m);
 
     // Unit columns; a column without effect (all but zero) is unresolved outright.
@@ -489,6 +490,13 @@ Resolution analyze(const CalibrationProblem& p, const Eigen::VectorXd& x, const 
         }
         const Eigen::LLT<Eigen::MatrixXd> llt(Nk);
         const Eigen::MatrixXd C = llt.solve(Eigen::MatrixXd::Identity(nk, nk));
+        for (Eigen::Index a = 0; a < nk; ++a) {
+            const int ja = live[static_cast<size_t>(kept[static_cast<size_t>(a)])];
+            for (Eigen::Index b = 0; b < nk; ++b) {
+                const int jb = live[static_cast<size_t>(kept[static_cast<size_t>(b)])];
+                res.covariance(ja, jb) = res.chi2_reduced * C(a, b) / (D[ja] * D[jb]) * p.unit(ja) * p.unit(jb);
+            }
+        }
         for (Eigen::Index a = 0; a < nk; ++a) {
             const int j = live[static_cast<size_t>(kept[static_cast<size_t>(a)])];
             res.independence[j] = 1.0 / std::sqrt(C(a, a));

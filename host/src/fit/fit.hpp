@@ -86,6 +86,10 @@ struct Resolution {
     /// Per selected parameter [SI]: sqrt(chi2_reduced * diag of the covariance);
     /// NaN for unresolved ones or when dof <= 0.
     Eigen::VectorXd std;
+    /// The selected parameters' covariance [SI: m^2, rad^2, m rad], chi2_reduced (J^T J)^-1
+    /// of the resolved ones (parameters() square; NaN in the rows and columns of
+    /// unresolved ones, and everywhere when dof <= 0); std is the root of its diagonal.
+    Eigen::MatrixXd covariance;
     /// Per selected parameter: distance of its unit column from the span of all the
     /// other resolved ones (1 alone, 0 dependent; 0 for unresolved ones).
     Eigen::VectorXd independence;

@@ -143,6 +143,35 @@ Json outlier_test_json(const Identification& id)
             {"seconds", o.seconds}};
 }
 
+// "predicted": the control poses' predicted position error (IdentifyRun::predicted).
+Json predicted_json(const IdentifyRun& run)
+{
+    if (!run.predicted) {
+        return nullptr;
+    }
+    return {{"position_mm", {{"mean", run.total.mean * 1e3}, {"p95", run.total.p95 * 1e3}}},
+            {"parameters_mm", {{"mean", run.parameters.mean * 1e3}, {"p95", run.parameters.p95 * 1e3}}}};
+}
+
+// Per run, the predicted control error beside the measured one.
+std::string format_predicted(const Identification& id)
+{
+    std::string s;
+    for (const IdentifyRun& run : id.runs) {
+        if (!run.predicted) {
+            continue;
+        }
+        char buf[400];
+        std::snprintf(buf, sizeof(buf),
+                      "%s: predicted position error at the %zu control poses %.4f mm mean (p95 %.4f mm; the "
+                      "parameters' uncertainty alone %.4f mm), measured %.4f mm\n",
+                      solver_name(run.fit.solver), id.split.control.size(), run.total.mean * 1e3, run.total.p95 * 1e3,
+                      run.parameters.mean * 1e3, run.after.control.position_mm.mean);
+        s += buf;
+    }
+    return s;
+}
+
 std::string format_outliers(const Identification& id)
 {
     const OutlierReport& o = id.outliers;
@@ -287,6 +316,7 @@ std::string format_fit(const Identification& id, const Robot& robot, const Datas
             << fr.report.evaluations << " evaluations" << (id.runs[r].fits > 1 ? ", " + std::to_string(id.runs[r].fits) + " fits" : "")
             << "\n";
     }
+    out << format_predicted(id);
     out << format_outliers(id);
     const Resolution& res = f.resolution;
     out << "\nparameters (" << solver_name(f.solver) << "): std from the covariance at the solution, scaled by the "
@@ -360,7 +390,8 @@ Json report_json(const Identification& id, const Dataset& data, const Robot& rob
                         {"seconds", run.seconds},
                         {"iterations", run.fit.report.iterations},
                         {"before", sets_json(id.before, true)},
-                        {"after", sets_json(run.after, true)}});
+                        {"after", sets_json(run.after, true)},
+                        {"predicted", predicted_json(run)}});
     }
     std::vector<char> control(data.poses.size(), 0);
     for (const size_t k : id.split.control) {
@@ -408,6 +439,7 @@ Json fit_json(const Identification& id, const Robot& robot, const std::vector<st
                         {"meaningful", meaningless(id, r).empty()},
                         {"parameters", parameters_json(id, robot, r, truth)},
                         {"after", sets_json(run.after)},
+                        {"predicted", predicted_json(run)},
                         {"selected", names_of(id, run.added)}});
     }
     Json j = {
@@ -419,6 +451,7 @@ Json fit_json(const Identification& id, const Robot& robot, const std::vector<st
         {"parameters", parameters_json(id, robot, 0, truth)},
         {"before", sets_json(id.before)},
         {"after", sets_json(primary.after)},
+        {"predicted", predicted_json(primary)},
         {"selected", names_of(id, primary.added)},
         {"robot", robot.name},
         {"G", id.model.G},

@@ -222,6 +222,34 @@ void remove_from_calibration(Split& split, const std::vector<RemovedPose>& remov
     split.calibration = kept;
 }
 
+// run.parameters / run.total at the control poses (IdentifyRun::predicted).
+void predict_at_control(const Identification& id, const Dataset& data, IdentifyRun& run)
+{
+    const Resolution& res = run.fit.resolution;
+    if (id.split.control.empty() || !run.fit.meaningful() || !std::isfinite(res.chi2_reduced) ||
+        !res.covariance.allFinite()) {
+        return;
+    }
+    std::vector<Eigen::VectorXd> configs;
+    configs.reserve(id.split.control.size());
+    for (const size_t k : id.split.control) {
+        configs.emplace_back(data.poses[k].q);
+    }
+    run.parameters = predict_position_error(id.model, run.fit.delta, run.selected, res.covariance, configs);
+    const double s = std::sqrt(res.chi2_reduced);
+    PredictionNoise noise;
+    noise.position = s * id.problem.sigma.position;
+    if (id.eiv || id.mode == Mode::Matching) {
+        const int n = id.model.chain.joint_count();
+        noise.joints.resize(n);
+        for (int i = 0; i < n; ++i) {
+            noise.joints[i] = s * id.problem.joint_sigma(i);
+        }
+    }
+    run.total = predict_position_error(id.model, run.fit.delta, run.selected, res.covariance, configs, noise);
+    run.predicted = true;
+}
+
 }  // namespace
 
 OutlierPolicy parse_outlier_policy(const std::string& text)
@@ -393,6 +421,7 @@ Identification identify(const Robot& robot, const Dataset& data, const IdentifyO
         const Clock::time_point ts = Clock::now();
         run.after_errors = compute_pose_errors(id.model.chain.compile(run.fit.delta), data);
         run.after = set_statistics(run.after_errors, id.split);
+        predict_at_control(id, data, run);
         id.stages.statistics += since(ts);
         id.runs.push_back(std::move(run));
     }

@@ -18,6 +18,7 @@
 #include "fit/calibration_problem.hpp"
 #include "fit/fit.hpp"
 #include "fit/outliers.hpp"
+#include "fit/prediction.hpp"
 #include "fit/statistics.hpp"
 #include "model/error_model.hpp"
 #include "model/robot.hpp"
@@ -115,6 +116,15 @@ struct IdentifyRun {
     double seconds = 0.0;                ///< wall time of the run (selection included)
     PoseErrors after_errors;             ///< the calibrated chain on every pose
     SetStatistics after;
+    /// The position error the fit predicts at the control poses (prediction.hpp) from
+    /// its parameter covariance: `parameters` that alone, `total` with the noise of a
+    /// measurement added at the scale the residuals show (sigma_position, and with
+    /// errors in variables the encoders' sigmas, each times sqrt(chi2_reduced)), the
+    /// figure to set beside the measured after.control. Empty (predicted false)
+    /// without control poses or when the fit is not meaningful.
+    bool predicted = false;
+    PositionPrediction parameters;
+    PositionPrediction total;
 };
 
 /// Wall time per stage [s].
