@@ -522,7 +522,7 @@ bench: $(BENCH_host-double) $(BENCH_host-float) $(BENCH_host) $(BINS) $(M4_FLASH
 	  $(BENCH_host-float) $(BENCH_host)
 	@tests/integration/controller_bench.sh $(B)
 	@tools/m4-estimate bench $(M4_ELF) $(M4_VECTORS) --lib $(M4_LIB) --su $(B)/firmware/cortex-m4f/obj
-	@printf 'm4f correction path alone (%s: slot + rcal_correct_joints, --gc-sections, newlib libm): %s B flash (target 16 KiB = 16384 B)\n' \
+	@printf 'm4f correction path alone (%s: slot + rcal_correct_joints_tracking, --gc-sections, newlib libm): %s B flash (target 16 KiB = 16384 B)\n' \
 	  $(M4_FLASH_ELF) $$($(ARM_SIZE) $(M4_FLASH_ELF) | awk 'NR == 2 { print $$1 + $$2 }')
 
 # The main job on built-in examples (tools/demo): seed5's dime experiment, the four

@@ -19,6 +19,9 @@
 #define DEFAULT_MAX_STEP RCAL_REAL_C(0.05)
 #define DEFAULT_TASK_DAMPING_THRESHOLD RCAL_REAL_C(0.02)
 #define DEFAULT_TASK_MAX_DAMPING RCAL_REAL_C(0.03)
+/* Tracking mode: the rate limit [rad/s] and the loop period [s] (1 kHz). */
+#define DEFAULT_MAX_CORRECTION_RATE RCAL_REAL_C(0.5)
+#define DEFAULT_PERIOD RCAL_REAL_C(0.001)
 
 #if RCAL_SINGLE_PRECISION
 #define DEFAULT_TOLERANCE RCAL_REAL_C(5e-6)
@@ -50,6 +53,8 @@ void rcal_correction_config_init(rcal_correction_config_t* const config)
     config->max_step = DEFAULT_MAX_STEP;
     config->task_damping_threshold = DEFAULT_TASK_DAMPING_THRESHOLD;
     config->task_max_damping = DEFAULT_TASK_MAX_DAMPING;
+    config->max_correction_rate = DEFAULT_MAX_CORRECTION_RATE;
+    config->period = DEFAULT_PERIOD;
 }
 
 static int nonnegative_finite(const rcal_real_t x)
@@ -68,7 +73,10 @@ rcal_status_t rcal_correction_config_validate(const rcal_correction_config_t* co
         !nonnegative_finite(config->rotation_max_damping) || !nonnegative_finite(config->task_damping_threshold) ||
         !nonnegative_finite(config->task_max_damping) || !nonnegative_finite(config->saturation_margin) ||
         !(config->saturation_margin <= RCAL_REAL_C(0.5)) || !real_is_finite(config->max_step) ||
-        !(config->max_step > RCAL_REAL_C(0.0))) {
+        !(config->max_step > RCAL_REAL_C(0.0)) || !real_is_finite(config->max_correction_rate) ||
+        !(config->max_correction_rate > RCAL_REAL_C(0.0)) || !real_is_finite(config->period) ||
+        !(config->period > RCAL_REAL_C(0.0)) || !(config->max_correction_rate * config->period > RCAL_REAL_C(0.0)) ||
+        !real_is_finite(config->max_correction_rate * config->period)) {
         return RCAL_E_ARG;
     }
     return RCAL_OK;
@@ -808,4 +816,86 @@ rcal_status_t rcal_compute_corrected_fk(const rcal_calibration_t* const cal, rca
 {
     RCAL_ASSERT((cal != NULL) && (data != NULL) && (q != NULL));
     return rcal_compute_fk(&cal->calibrated, data, q);
+}
+
+rcal_status_t rcal_correct_joints_tracking(const rcal_calibration_t* const cal,
+                                           const rcal_correction_config_t* const config,
+                                           rcal_correction_data_t* const data, const rcal_real_t* const q_d,
+                                           rcal_real_t* const q_c)
+{
+    RCAL_ASSERT((cal != NULL) && (config != NULL) && (data != NULL) && (q_d != NULL) && (q_c != NULL));
+    rcal_real_t stateless[RCAL_MAX_JOINTS];
+    const rcal_status_t status = rcal_correct_joints(cal, config, data, q_d, stateless);
+    if ((status == RCAL_E_JOINT_LIMIT) || (status == RCAL_E_NONFINITE) || (status == RCAL_E_ARG)) {
+        return status; /* q_c and the tracking state untouched */
+    }
+    const uint32_t n = data->joint_count;
+    if (n > (uint32_t)RCAL_MAX_JOINTS) {
+        return RCAL_E_ARG; /* unreachable (rcal_correct_joints asserted it); tells the compiler the bound */
+    }
+    rcal_correction_tracking_t* const t = &data->tracking;
+    const uint64_t sequence = rcal_calibration_get_sequence(cal);
+    if (!t->active) {
+        for (uint32_t i = 0U; i < n; ++i) {
+            t->delta[i] = RCAL_REAL_C(0.0); /* blend in from the uncorrected command */
+        }
+        t->active = true;
+    } else if (sequence != t->sequence) {
+        t->calibration_changes++; /* a new calibration: blended in below, like any change */
+    }
+    t->sequence = sequence;
+    const rcal_real_t r = config->max_correction_rate * config->period;
+    rcal_real_t max_change = RCAL_REAL_C(0.0);
+    rcal_real_t lag = RCAL_REAL_C(0.0);
+    bool forced = false;
+    for (uint32_t i = 0U; i < n; ++i) {
+        const rcal_real_t qd = q_d[i]; /* before q_c[i], which may be q_d[i] */
+        const rcal_real_t want = stateless[i] - qd;
+        const rcal_real_t previous = t->delta[i];
+        const rcal_real_t change = want - previous;
+        rcal_real_t delta = want;
+        rcal_real_t v = stateless[i]; /* caught up: the stateless answer, exactly */
+        if ((change > r) || (change < -r)) {
+            delta = previous + ((change > r) ? r : -r);
+            v = qd + delta;
+            /* The bound and the limits hold whatever the rate says (the stateless answer
+             * and q_d are within them; only a lagging correction can leave them). */
+            const rcal_real_t bound = cal->max_correction[i];
+            rcal_real_t lo = qd - bound;
+            rcal_real_t hi = qd + bound;
+            lo = (lo > cal->joint_min[i]) ? lo : cal->joint_min[i];
+            hi = (hi < cal->joint_max[i]) ? hi : cal->joint_max[i];
+            if ((v < lo) || (v > hi)) {
+                v = (v < lo) ? lo : hi;
+                delta = v - qd;
+                forced = forced || (RCAL_FABS(delta - previous) > r);
+            }
+        }
+        const rcal_real_t moved = RCAL_FABS(delta - previous);
+        const rcal_real_t behind = RCAL_FABS(want - delta);
+        max_change = (moved > max_change) ? moved : max_change;
+        lag = (behind > lag) ? behind : lag;
+        t->delta[i] = delta;
+        q_c[i] = v;
+    }
+    t->max_change = max_change;
+    t->lag = lag;
+    t->forced = forced;
+    t->rate_limited += (lag > RCAL_REAL_C(0.0)) ? 1U : 0U;
+    t->forced_count += forced ? 1U : 0U;
+    return status;
+}
+
+void rcal_correction_tracking_reset(rcal_correction_data_t* const data)
+{
+    RCAL_ASSERT(data != NULL);
+    rcal_correction_tracking_t* const t = &data->tracking;
+    t->active = false;
+    t->sequence = 0U;
+    for (uint32_t i = 0U; i < (uint32_t)RCAL_MAX_JOINTS; ++i) {
+        t->delta[i] = RCAL_REAL_C(0.0);
+    }
+    t->max_change = RCAL_REAL_C(0.0);
+    t->lag = RCAL_REAL_C(0.0);
+    t->forced = false;
 }

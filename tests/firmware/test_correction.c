@@ -6,6 +6,7 @@
  * bound and the joint limits, G = 3's orientation, invalid input, counters and guard
  * words. */
 #include <math.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "rcal/rcal.h"
@@ -1324,6 +1325,374 @@ static void test_correct_rotation_error_is_an_angle(void** state)
     }
 }
 
+/* --- tracking mode (rcal_correct_joints_tracking) -------------------------------- */
+
+/* A q_d whose stateless correction converges (status RCAL_OK), drawn at random. */
+static void ordinary_q(uint64_t* rng, rcal_real_t* q_d)
+{
+    rcal_correction_data_t probe;
+    rcal_correction_data_init(&probe, &fixture.robot);
+    for (int attempt = 0; attempt < 100; ++attempt) {
+        random_q(rng, q_d);
+        rcal_real_t q_c[RCAL_MAX_JOINTS];
+        if (rcal_correct_joints(&fixture.cal, &fixture.config, &probe, q_d, q_c) == RCAL_OK) {
+            return;
+        }
+    }
+    fail_msg("no ordinary target in 100 draws");
+}
+
+/* load_arm (G = 6, errors `error` m and rad) with a rate limit [rad/s] at 1 kHz; r. */
+static double load_tracking(const arm_t* arm, const uint64_t seed, const double error, const double rate)
+{
+    load_arm(arm, 6U, seed, error, error);
+    fixture.config.max_correction_rate = (rcal_real_t)rate;
+    fixture.config.period = RCAL_REAL_C(0.001);
+    assert_int_equal(rcal_correction_config_validate(&fixture.config), RCAL_OK);
+    return rate * 0.001;
+}
+
+/* The per-tick change of the correction, measured from the commands: max_i
+ * |(q_c - q_d)[i] - (prev_c - prev_d)[i]| in double. */
+static double tick_change(const rcal_real_t* q_d, const rcal_real_t* q_c, const double* previous, double* delta)
+{
+    double worst = 0.0;
+    for (uint32_t i = 0; i < fixture.robot.joint_count; ++i) {
+        delta[i] = (double)q_c[i] - (double)q_d[i];
+        worst = fmax(worst, fabs(delta[i] - previous[i]));
+    }
+    return worst;
+}
+
+/* Rounding of q_d + delta in the command (a few ulps of a joint value near pi). */
+#define TICK_SLACK RCAL_TOL(1e-14, 1e-6)
+
+/* Through the PUMA 560 and UR5 wrist singularities at 0.002 rad per tick (a fast move:
+ * the stateless correction changes faster than the limit allows), rate limit 0.2 rad/s
+ * at 1 kHz: no tick changes the correction by more than 2e-4 rad, the stateless answer
+ * would have; once the target stops the output catches up with the stateless answer
+ * exactly and puts the true robot on target. */
+static void test_tracking_rate_limit_holds_every_tick(void** state)
+{
+    (void)state;
+    const arm_t* arms[2] = {&puma6, &ur5};
+    for (int a = 0; a < 2; ++a) {
+        const double r = load_tracking(arms[a], 180 + (uint64_t)a, 2e-3, 0.2);
+        const uint32_t n = fixture.robot.joint_count;
+        uint64_t rng = 190 + (uint64_t)a;
+        rcal_real_t start[RCAL_MAX_JOINTS];
+        ordinary_q(&rng, start);
+        start[4] = RCAL_REAL_C(-0.3); /* q5 from -0.3 to +0.3 rad through the wrist singularity */
+        rcal_correction_data_t stateless_data;
+        rcal_correction_data_init(&stateless_data, &fixture.robot);
+        double previous[RCAL_MAX_JOINTS] = {0};
+        double previous_free[RCAL_MAX_JOINTS] = {0};
+        double worst = 0.0;
+        double worst_free = 0.0;
+        double worst_reported = 0.0;
+        rcal_real_t q_d[RCAL_MAX_JOINTS];
+        rcal_real_t q_c[RCAL_MAX_JOINTS];
+        rcal_real_t q_free[RCAL_MAX_JOINTS];
+        const int moving = 300;
+        int k = 0;
+        for (; k < moving + 2000; ++k) {
+            memcpy(q_d, start, sizeof(q_d));
+            const int t = (k < moving) ? k : moving;
+            q_d[4] = (rcal_real_t)(-0.3 + 0.002 * t);
+            q_d[3] = (rcal_real_t)((double)start[3] + 0.001 * t);
+            const rcal_status_t s = rcal_correct_joints_tracking(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c);
+            assert_true((s == RCAL_OK) || (s == RCAL_E_ORIENTATION_LIMITED) || (s == RCAL_E_SINGULAR) ||
+                        (s == RCAL_E_CLAMPED) || (s == RCAL_E_NOT_CONVERGED));
+            (void)rcal_correct_joints(&fixture.cal, &fixture.config, &stateless_data, q_d, q_free);
+            double delta[RCAL_MAX_JOINTS];
+            double delta_free[RCAL_MAX_JOINTS];
+            worst = fmax(worst, tick_change(q_d, q_c, previous, delta));
+            if (k > 0) {
+                worst_free = fmax(worst_free, tick_change(q_d, q_free, previous_free, delta_free));
+            } else {
+                (void)tick_change(q_d, q_free, previous_free, delta_free);
+            }
+            memcpy(previous, delta, sizeof(previous));
+            memcpy(previous_free, delta_free, sizeof(previous_free));
+            worst_reported = fmax(worst_reported, (double)fixture.data.tracking.max_change);
+            assert_false(fixture.data.tracking.forced);
+            for (uint32_t i = 0; i < n; ++i) {
+                assert_true(fabs((double)q_c[i] - (double)q_d[i]) <= (double)fixture.cal.max_correction[i]);
+            }
+            if ((k >= moving) && (fixture.data.tracking.lag == RCAL_REAL_C(0.0))) {
+                break;
+            }
+        }
+        print_message("    %s: largest per-tick change of the correction %.3g rad tracking (limit %.3g), %.3g "
+                      "stateless; caught up %d ticks after the target stopped\n",
+                      a ? "UR5" : "PUMA 560", worst, r, worst_free, k - moving);
+        assert_true(worst <= r + TICK_SLACK);
+        assert_true(worst_reported <= r * (1.0 + 1e-6) + RCAL_TOL(1e-16, 1e-9));
+        assert_true(worst_reported >= r * 0.999); /* it did limit */
+        assert_true(worst_free > 3.0 * r);        /* the stateless answer would have stepped */
+        assert_true(fixture.data.tracking.rate_limited > 10U);
+        assert_true(k < moving + 2000);
+        /* caught up: the stateless answer exactly, the true robot where it would be */
+        assert_memory_equal(q_c, q_free, n * sizeof(rcal_real_t));
+        double p = 0.0;
+        double rot = 0.0;
+        double p0 = 0.0;
+        truth_error(q_d, q_c, 6U, &p, &rot);
+        truth_error(q_d, q_d, 6U, &p0, &rot);
+        assert_true(p < 0.05 * p0);
+    }
+}
+
+/* A calibration swap in the slot, at rest and mid-trajectory: the identity record
+ * (sequence 0) gives no correction; installing the calibration of the true robot
+ * blends its correction in at the rate limit, each tick <= r, in ceil(max|dq*| / r)
+ * ticks, after which the command is the stateless one exactly and the true robot is on
+ * target; a second calibration (a different true robot, sequence 2) installed while the
+ * target moves blends in the same way. */
+static void test_tracking_blends_in_a_new_calibration(void** state)
+{
+    (void)state;
+    const double r = load_tracking(&puma6, 200, 2e-3, 0.5);
+    const uint32_t n = fixture.robot.joint_count;
+    static rcal_slot_t slot;
+    assert_int_equal(rcal_slot_init(&slot, &fixture.robot, hash, NULL), RCAL_OK);
+    uint64_t rng = 201;
+    rcal_real_t q_d[RCAL_MAX_JOINTS];
+    ordinary_q(&rng, q_d);
+    rcal_real_t q_c[RCAL_MAX_JOINTS];
+    double previous[RCAL_MAX_JOINTS] = {0};
+    double delta[RCAL_MAX_JOINTS];
+    for (int k = 0; k < 5; ++k) {
+        const rcal_calibration_t* cal = rcal_slot_acquire(&slot);
+        assert_int_equal(rcal_correct_joints_tracking(cal, &fixture.config, &fixture.data, q_d, q_c), RCAL_OK);
+        rcal_slot_release(&slot, cal);
+        assert_memory_equal(q_c, q_d, n * sizeof(rcal_real_t)); /* identity: no correction */
+    }
+    assert_int_equal(fixture.data.tracking.calibration_changes, 0U);
+    rcal_calibration_set_sequence(&fixture.cal, 1U);
+    assert_int_equal(rcal_slot_install(&slot, &fixture.cal), RCAL_OK);
+    rcal_real_t q_free[RCAL_MAX_JOINTS];
+    rcal_correction_data_t stateless_data;
+    rcal_correction_data_init(&stateless_data, &fixture.robot);
+    assert_int_equal(rcal_correct_joints(&fixture.cal, &fixture.config, &stateless_data, q_d, q_free), RCAL_OK);
+    double wanted = 0.0;
+    for (uint32_t i = 0; i < n; ++i) {
+        wanted = fmax(wanted, fabs((double)q_free[i] - (double)q_d[i]));
+    }
+    const int expected = (int)ceil(wanted / r);
+    int ticks = 0;
+    double worst = 0.0;
+    while (ticks < 100000) {
+        const rcal_calibration_t* cal = rcal_slot_acquire(&slot);
+        (void)rcal_correct_joints_tracking(cal, &fixture.config, &fixture.data, q_d, q_c);
+        rcal_slot_release(&slot, cal);
+        ticks++;
+        worst = fmax(worst, tick_change(q_d, q_c, previous, delta));
+        memcpy(previous, delta, sizeof(previous));
+        if (fixture.data.tracking.lag == RCAL_REAL_C(0.0)) {
+            break;
+        }
+    }
+    print_message("    swap at rest: largest correction %.4f deg blended in over %d ticks (expected %d), largest "
+                  "per-tick change %.3g rad (limit %.3g)\n",
+                  wanted * 180.0 / PI, ticks, expected, worst, r);
+    assert_int_equal(fixture.data.tracking.calibration_changes, 1U);
+    assert_true(expected > 5);
+    assert_true(abs(ticks - expected) <= 1);
+    assert_true(worst <= r + TICK_SLACK);
+    assert_memory_equal(q_c, q_free, n * sizeof(rcal_real_t));
+    double p = 0.0;
+    double rot = 0.0;
+    truth_error(q_d, q_c, 6U, &p, &rot);
+    assert_true(p < RCAL_TOL(1e-9, 2e-5));
+    assert_true(rot < RCAL_TOL(1e-9, 2e-5));
+
+    /* Mid-trajectory: another true robot, installed while q_d moves 1e-4 rad per tick. */
+    rcal_test_chain_t truth2;
+    uint64_t prng = 202;
+    rcal_test_chain_perturb(&fixture.nominal, &prng, 3e-3, 3e-3, &truth2);
+    static rcal_calibration_t cal2;
+    rcal_model_t robot2;
+    rcal_test_calibration(&cal2, &robot2, &fixture.nominal, &truth2, 6U, hash);
+    rcal_calibration_set_sequence(&cal2, 2U);
+    double moved_wanted = 0.0;
+    worst = 0.0;
+    int swap_tick = 50;
+    int caught = -1;
+    rcal_real_t start[RCAL_MAX_JOINTS];
+    memcpy(start, q_d, sizeof(start));
+    for (int k = 0; k < 20000; ++k) {
+        for (uint32_t i = 0; i < n; ++i) {
+            q_d[i] = (rcal_real_t)((double)start[i] + 1e-4 * (double)((k < 1000) ? k : 1000) * ((i % 2) ? 1.0 : -1.0));
+        }
+        if (k == swap_tick) {
+            assert_int_equal(rcal_slot_install(&slot, &cal2), RCAL_OK);
+        }
+        const rcal_calibration_t* cal = rcal_slot_acquire(&slot);
+        (void)rcal_correct_joints_tracking(cal, &fixture.config, &fixture.data, q_d, q_c);
+        (void)rcal_correct_joints(cal, &fixture.config, &stateless_data, q_d, q_free);
+        rcal_slot_release(&slot, cal);
+        worst = fmax(worst, tick_change(q_d, q_c, previous, delta));
+        memcpy(previous, delta, sizeof(previous));
+        if (k == swap_tick) {
+            for (uint32_t i = 0; i < n; ++i) {
+                moved_wanted = fmax(moved_wanted, fabs(delta[i] - ((double)q_free[i] - (double)q_d[i])));
+            }
+            moved_wanted = fmax(moved_wanted, (double)fixture.data.tracking.lag);
+            assert_true(fixture.data.tracking.lag > RCAL_REAL_C(0.0)); /* it did not step */
+        }
+        if ((k > swap_tick) && (caught < 0) && (fixture.data.tracking.lag == RCAL_REAL_C(0.0))) {
+            caught = k;
+        }
+        if (caught >= 0) {
+            assert_memory_equal(q_c, q_free, n * sizeof(rcal_real_t));
+            if (k > caught + 10) {
+                break;
+            }
+        }
+    }
+    print_message("    swap mid-trajectory: %.4f deg apart at the swap, caught up after %d ticks, largest per-tick "
+                  "change %.3g rad (limit %.3g)\n",
+                  moved_wanted * 180.0 / PI, caught - swap_tick, worst, r);
+    assert_int_equal(fixture.data.tracking.calibration_changes, 2U);
+    assert_true(caught > swap_tick + 5);
+    assert_true(worst <= r + TICK_SLACK);
+    /* the true robot of the second calibration lands on target */
+    fixture.truth = truth2;
+    truth_error(q_d, q_c, 6U, &p, &rot);
+    assert_true(p < RCAL_TOL(1e-9, 2e-5));
+}
+
+/* The first call after init, and after a reset, starts from a zero correction; refused
+ * targets leave q_c and the tracking state untouched; bad rates and periods are
+ * refused by validation. */
+static void test_tracking_reset_and_refusals(void** state)
+{
+    (void)state;
+    load_arm(&ur5, 6U, 210, 3e-3, 3e-3);
+    const uint32_t n = fixture.robot.joint_count;
+    const double r = (double)fixture.config.max_correction_rate * (double)fixture.config.period;
+    assert_true(fabs(r - 5e-4) < 1e-9); /* defaults 0.5 rad/s, 1 ms */
+    uint64_t rng = 211;
+    rcal_real_t q_d[RCAL_MAX_JOINTS];
+    ordinary_q(&rng, q_d);
+    rcal_real_t q_c[RCAL_MAX_JOINTS];
+    const double zero[RCAL_MAX_JOINTS] = {0};
+    double delta[RCAL_MAX_JOINTS];
+    assert_false(fixture.data.tracking.active);
+    (void)rcal_correct_joints_tracking(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c);
+    assert_true(fixture.data.tracking.active);
+    assert_true(tick_change(q_d, q_c, zero, delta) <= r + TICK_SLACK);
+    assert_true(fixture.data.tracking.lag > RCAL_REAL_C(0.0));
+    for (int k = 0; k < 2000 && fixture.data.tracking.lag > RCAL_REAL_C(0.0); ++k) {
+        (void)rcal_correct_joints_tracking(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c);
+    }
+    assert_true(fixture.data.tracking.lag == RCAL_REAL_C(0.0));
+    assert_true(tick_change(q_d, q_c, zero, delta) > 3.0 * r);
+    /* refusals: q_c and the state untouched */
+    const rcal_correction_tracking_t before = fixture.data.tracking;
+    out_t out;
+    guard_out(&out, 0);
+    rcal_real_t beyond[RCAL_MAX_JOINTS];
+    memcpy(beyond, q_d, sizeof(beyond));
+    fixture.cal.joint_max[2] = q_d[2];
+    beyond[2] = (rcal_real_t)((double)q_d[2] + 1e-3);
+    assert_int_equal(rcal_correct_joints_tracking(&fixture.cal, &fixture.config, &fixture.data, beyond, out.q),
+                     RCAL_E_JOINT_LIMIT);
+    beyond[2] = q_d[2];
+    beyond[1] = (rcal_real_t)NAN;
+    assert_int_equal(rcal_correct_joints_tracking(&fixture.cal, &fixture.config, &fixture.data, beyond, out.q),
+                     RCAL_E_NONFINITE);
+    check_out_guards(&out, 0);
+    assert_memory_equal(&before, &fixture.data.tracking, sizeof(before));
+    fixture.cal.joint_max[2] = RCAL_JOINT_LIMIT_NONE;
+    /* reset: from zero again, counters kept */
+    const uint32_t limited = fixture.data.tracking.rate_limited;
+    rcal_correction_tracking_reset(&fixture.data);
+    assert_false(fixture.data.tracking.active);
+    assert_int_equal(fixture.data.tracking.rate_limited, limited);
+    (void)rcal_correct_joints_tracking(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c);
+    assert_true(tick_change(q_d, q_c, zero, delta) <= r + TICK_SLACK);
+    assert_true(tick_change(q_d, q_c, zero, delta) >= 0.999 * r);
+    assert_int_equal(fixture.data.tracking.calibration_changes, 0U);
+    /* in place */
+    rcal_real_t in_place[RCAL_MAX_JOINTS];
+    memcpy(in_place, q_d, sizeof(in_place));
+    rcal_correction_data_t copy = fixture.data;
+    (void)rcal_correct_joints_tracking(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c);
+    (void)rcal_correct_joints_tracking(&fixture.cal, &fixture.config, &copy, in_place, in_place);
+    assert_memory_equal(q_c, in_place, n * sizeof(rcal_real_t));
+    /* validation */
+    rcal_correction_config_t bad = fixture.config;
+    bad.max_correction_rate = RCAL_REAL_C(0.0);
+    assert_int_equal(rcal_correction_config_validate(&bad), RCAL_E_ARG);
+    bad.max_correction_rate = (rcal_real_t)INFINITY;
+    assert_int_equal(rcal_correction_config_validate(&bad), RCAL_E_ARG);
+    bad = fixture.config;
+    bad.period = RCAL_REAL_C(-0.001);
+    assert_int_equal(rcal_correction_config_validate(&bad), RCAL_E_ARG);
+    bad.period = (rcal_real_t)NAN;
+    assert_int_equal(rcal_correction_config_validate(&bad), RCAL_E_ARG);
+}
+
+/* A target driven towards a joint limit faster than its correction, which points past
+ * the limit, may shrink: q_c stays within the limit (held on it), `forced` says so, and
+ * the change per tick is within r plus the target's own motion. */
+static void test_tracking_keeps_joint_limits(void** state)
+{
+    (void)state;
+    const double r = load_tracking(&puma6, 220, 3e-3, 0.01);
+    const uint32_t n = fixture.robot.joint_count;
+    uint64_t rng = 221;
+    rcal_real_t q_d[RCAL_MAX_JOINTS];
+    ordinary_q(&rng, q_d);
+    rcal_real_t q_c[RCAL_MAX_JOINTS];
+    for (int k = 0; k < 100000 && !(fixture.data.tracking.active && fixture.data.tracking.lag == RCAL_REAL_C(0.0));
+         ++k) {
+        (void)rcal_correct_joints_tracking(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c);
+    }
+    /* the joint with the largest correction, and a limit 0.05 rad beyond q_d in its direction */
+    uint32_t j = 0;
+    for (uint32_t i = 1; i < n; ++i) {
+        j = (fabs((double)fixture.data.tracking.delta[i]) > fabs((double)fixture.data.tracking.delta[j])) ? i : j;
+    }
+    const double dj = (double)fixture.data.tracking.delta[j];
+    assert_true(fabs(dj) > 1e-3);
+    const double sign = (dj > 0.0) ? 1.0 : -1.0;
+    if (sign > 0.0) {
+        fixture.cal.joint_max[j] = (rcal_real_t)((double)q_d[j] + 0.05);
+    } else {
+        fixture.cal.joint_min[j] = (rcal_real_t)((double)q_d[j] - 0.05);
+    }
+    const double step = 0.002;
+    double previous[RCAL_MAX_JOINTS];
+    double delta[RCAL_MAX_JOINTS];
+    for (uint32_t i = 0; i < n; ++i) {
+        previous[i] = (double)fixture.data.tracking.delta[i];
+    }
+    const double start = (double)q_d[j];
+    double worst = 0.0;
+    for (int k = 1; k <= 25; ++k) { /* q_d[j] onto the limit itself */
+        q_d[j] = (rcal_real_t)(start + sign * step * k);
+        if (k == 25) {
+            q_d[j] = (sign > 0.0) ? fixture.cal.joint_max[j] : fixture.cal.joint_min[j];
+        }
+        const rcal_status_t s = rcal_correct_joints_tracking(&fixture.cal, &fixture.config, &fixture.data, q_d, q_c);
+        assert_int_not_equal(s, RCAL_E_JOINT_LIMIT);
+        for (uint32_t i = 0; i < n; ++i) {
+            assert_true(q_c[i] >= fixture.cal.joint_min[i]);
+            assert_true(q_c[i] <= fixture.cal.joint_max[i]);
+        }
+        worst = fmax(worst, tick_change(q_d, q_c, previous, delta));
+        memcpy(previous, delta, sizeof(previous));
+    }
+    print_message("    target driven onto a joint limit: %u forced ticks, largest per-tick change %.3g rad "
+                  "(r %.3g + target step %.3g)\n",
+                  (unsigned)fixture.data.tracking.forced_count, worst, r, step);
+    assert_true(fixture.data.tracking.forced_count > 0U);
+    assert_true(worst <= r + step + TICK_SLACK);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -1352,6 +1721,10 @@ int main(void)
         cmocka_unit_test(test_correct_position_data_keeps_nominal_tool_orientation),
         cmocka_unit_test(test_correct_never_leaves_joint_limits),
         cmocka_unit_test(test_correct_rotation_error_is_an_angle),
+        cmocka_unit_test(test_tracking_rate_limit_holds_every_tick),
+        cmocka_unit_test(test_tracking_blends_in_a_new_calibration),
+        cmocka_unit_test(test_tracking_reset_and_refusals),
+        cmocka_unit_test(test_tracking_keeps_joint_limits),
     };
     return cmocka_run_group_tests_name("correction", tests, NULL, NULL);
 }

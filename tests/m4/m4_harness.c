@@ -167,6 +167,57 @@ int32_t harness_correct_paths(const rcal_model_t* const a, const rcal_model_t* c
     return (int32_t)RCAL_OK;
 }
 
+/* Tracking mode (rcal_correct_joints_tracking), a calibration swap mid-trajectory:
+ * in = q_d (6), the ticks K (in[6], 2..40), the target's motion per tick (in[7..13)),
+ * max_correction_rate (in[13], period 1 ms). The first tick runs with the identity
+ * calibration of a (sequence 0), the other K - 1 with the calibrated chain b (sequence
+ * 1) while q_d moves; out = q_c of the last tick, then tracking max_change, lag,
+ * calibration_changes and rate_limited. */
+int32_t harness_correct_track(const rcal_model_t* const a, const rcal_model_t* const b,
+                                 const rcal_real_t* const in, rcal_real_t* const out)
+{
+    static rcal_calibration_t identity;
+    static rcal_calibration_t cal;
+    static rcal_correction_data_t work;
+    const uint32_t hash[2] = {0U, 0U};
+    rcal_calibration_init(&identity, a, hash);
+    rcal_calibration_init(&cal, a, hash);
+    cal.calibrated = *b;
+    cal.task_dim = 6U;
+    rcal_calibration_set_sequence(&cal, 1U);
+    rcal_correction_config_t config;
+    rcal_correction_config_init(&config);
+    config.max_correction_rate = in[13];
+    if (rcal_correction_config_validate(&config) != RCAL_OK) {
+        return (int32_t)RCAL_E_ARG;
+    }
+    rcal_correction_data_init(&work, a);
+    const uint32_t n = a->joint_count;
+    const uint32_t ticks = (uint32_t)in[6];
+    if ((n > 6U) || (ticks < 2U) || (ticks > 40U)) {
+        return (int32_t)RCAL_E_ARG;
+    }
+    rcal_real_t q_d[6];
+    rcal_real_t q_c[6];
+    for (uint32_t k = 0U; k < ticks; ++k) {
+        for (uint32_t i = 0U; i < n; ++i) {
+            q_d[i] = in[i] + (rcal_real_t)k * in[7U + i];
+        }
+        const rcal_status_t s = rcal_correct_joints_tracking((k == 0U) ? &identity : &cal, &config, &work, q_d, q_c);
+        if ((s == RCAL_E_NONFINITE) || (s == RCAL_E_ARG) || (s == RCAL_E_JOINT_LIMIT)) {
+            return (int32_t)s;
+        }
+    }
+    for (uint32_t i = 0U; i < n; ++i) {
+        out[i] = q_c[i];
+    }
+    out[n] = work.tracking.max_change;
+    out[n + 1U] = work.tracking.lag;
+    out[n + 2U] = (rcal_real_t)work.tracking.calibration_changes;
+    out[n + 3U] = (rcal_real_t)work.tracking.rate_limited;
+    return (int32_t)RCAL_OK;
+}
+
 const m4_harness_entry_t m4_harness_entries[] = {
     {"fk", harness_fk, 12U, 12U},
     {"jacobian", harness_jacobian, 12U, 18U},
@@ -174,5 +225,6 @@ const m4_harness_entry_t m4_harness_entries[] = {
     {"correction", harness_correction, 0U, 1U},
     {"axis_diff", harness_axis_diff, 6U, 0U},
     {"correct_paths", harness_correct_paths, 4U, 1U},
+    {"correct_track", harness_correct_track, 4U, 1U},
     {NULL, NULL, 0U, 0U},
 };

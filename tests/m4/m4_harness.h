@@ -46,6 +46,12 @@ int32_t harness_correction(const rcal_model_t* a, const rcal_model_t* b, const r
 int32_t harness_correct_paths(const rcal_model_t* a, const rcal_model_t* b, const rcal_real_t* in,
                                  rcal_real_t* out);
 
+/* rcal_correct_joints_tracking through a calibration swap mid-trajectory (see
+ * m4_harness.c): nominal = a, calibrated = b, in = q_d, ticks, motion, rate; out = q_c,
+ * then the tracking state's max_change, lag, calibration_changes, rate_limited. */
+int32_t harness_correct_track(const rcal_model_t* a, const rcal_model_t* b, const rcal_real_t* in,
+                                 rcal_real_t* out);
+
 /* The entries by name, for the host generator; terminated by a NULL name. */
 typedef struct {
     const char* name;        /* the entry is harness_<name> */

@@ -275,6 +275,32 @@ static void add_correction_path_cases(uint64_t* const rng)
     }
 }
 
+/* Tracking mode (harness_correct_track): the PUMA 560 blending its calibrated twin
+ * in while the target moves, through the wrist singularity at every third case, with
+ * rate limits that hold it back (0.05 rad/s) or hardly (5 rad/s). */
+static void add_correction_tracking_cases(uint64_t* const rng)
+{
+    if (find_entry("correct_track") == NULL) {
+        return;
+    }
+    const int32_t nominal = model_index("puma560");
+    for (int k = 0; k < 12; ++k) {
+        case_t* const c = add_case("correct_track", nominal, 0U);
+        c->b = model_index("puma560_cal");
+        c->n_in = 14U;
+        random_q(&models[nominal].model, rng, PI, c->in);
+        c->in[6] = (rcal_real_t)(8 + 2 * k);
+        for (int i = 0; i < 6; ++i) {
+            c->in[7 + i] = (rcal_real_t)(0.001 * (double)((i + k) % 3 - 1));
+        }
+        if (k % 3 == 0) {
+            c->in[4] = (rcal_real_t)(-0.004 * (double)(4 + k)); /* q5 crosses 0 half way */
+            c->in[11] = RCAL_REAL_C(0.008);
+        }
+        c->in[13] = (k % 2) ? RCAL_REAL_C(5.0) : RCAL_REAL_C(0.05);
+    }
+}
+
 static void put_u32(FILE* const f, const uint32_t v)
 {
     const unsigned char b[4] = {(unsigned char)v, (unsigned char)(v >> 8), (unsigned char)(v >> 16),
@@ -344,6 +370,7 @@ int main(int argc, char** argv)
     add_diff_cases(&rng);
     add_correction_cases(&rng);
     add_correction_path_cases(&rng);
+    add_correction_tracking_cases(&rng);
     FILE* const f = fopen(argv[1], "wb");
     if (f == NULL) {
         perror(argv[1]);

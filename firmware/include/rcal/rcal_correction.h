@@ -104,6 +104,15 @@ typedef struct {
     /// as dx / sqrt(1 + |dx|^2 / theta^2): unchanged to second order when short, never
     /// longer than theta, where the linearisation of a long step says little.
     rcal_real_t max_step;
+    /// Tracking mode (rcal_correct_joints_tracking) only: the fastest any joint's
+    /// correction q_c[i] - q_d[i] may change [rad/s revolute, m/s prismatic], finite and
+    /// > 0 (default 0.5 rad/s: 0.029 deg per tick at 1 kHz, a 1 deg swap blended in
+    /// within 35 ms) ...
+    rcal_real_t max_correction_rate;
+    /// ... and the loop period [s], finite and > 0 (default 0.001: 1 kHz). Between two
+    /// tracking calls no joint's correction changes by more than
+    /// max_correction_rate * period.
+    rcal_real_t period;
 } rcal_correction_config_t;
 
 /// Outcomes of rcal_correct_joints, counted. The library only increments them
@@ -118,6 +127,35 @@ typedef struct {
     uint32_t joint_limit;          ///< returned RCAL_E_JOINT_LIMIT
     uint32_t invalid;              ///< returned RCAL_E_NONFINITE or RCAL_E_ARG
 } rcal_correction_counters_t;
+
+/// Tracking state (rcal_correct_joints_tracking): the correction of the previous tick,
+/// so that the next one moves from it at a bounded rate. Part of rcal_correction_data_t.
+typedef struct {
+    /// False after rcal_correction_data_init / rcal_correction_tracking_reset: the next
+    /// tracking call starts from a zero correction (the command was q_d itself).
+    bool active;
+    /// rcal_calibration_get_sequence of the calibration the last call ran with.
+    uint64_t sequence;
+    /// The correction q_c - q_d the last call returned, per joint [rad or m].
+    rcal_real_t delta[RCAL_MAX_JOINTS];
+    /// max_i |delta[i] - its previous value| of the last call: the per-tick change of the
+    /// correction [rad or m]; <= max_correction_rate * period unless forced.
+    rcal_real_t max_change;
+    /// max_i |stateless correction - delta[i]| after the last call: how far the output
+    /// still lags behind rcal_correct_joints' answer [rad or m]; 0 once caught up.
+    rcal_real_t lag;
+    /// The last call had to move a joint's correction by more than the rate allows to
+    /// keep q_c within the joint limits and the bound (q_d moving towards a limit while
+    /// its correction points beyond it): q_c sits on that limit or bound.
+    bool forced;
+    /// Calibration changes (a new sequence in the slot) seen while active: each is
+    /// blended in under the rate limit, not stepped to.
+    uint32_t calibration_changes;
+    /// Calls whose output was held back by the rate limit (lag > 0 afterwards).
+    uint32_t rate_limited;
+    /// Calls that were forced (see forced).
+    uint32_t forced_count;
+} rcal_correction_tracking_t;
 
 /// Workspace of the correction: scratch, the diagnostics of the last call, counters.
 typedef struct {
@@ -156,6 +194,9 @@ typedef struct {
     /// max_i |q_c[i] - q_d[i]| of the last call [rad or m, mixed for mixed chains].
     rcal_real_t max_correction;
     rcal_correction_counters_t counters;
+    /// Tracking mode's state (rcal_correct_joints_tracking); unused by
+    /// rcal_correct_joints.
+    rcal_correction_tracking_t tracking;
 } rcal_correction_data_t;
 
 /// Sets config to the defaults documented on each field. Cannot fail by contract.
@@ -163,7 +204,8 @@ void rcal_correction_config_init(rcal_correction_config_t* config);
 
 /// Checks config: max_iterations in 1..RCAL_CORRECTION_MAX_ITERATIONS, tolerances
 /// finite and >= 0, rotation_weight finite and > 0, the damping thresholds and maxima
-/// finite and >= 0, saturation_margin in [0, 0.5], max_step finite and > 0. Returns RCAL_OK or RCAL_E_ARG;
+/// finite and >= 0, saturation_margin in [0, 0.5], max_step, max_correction_rate and
+/// period finite and > 0, and their product > 0. Returns RCAL_OK or RCAL_E_ARG;
 /// changes nothing. Reentrant.
 rcal_status_t rcal_correction_config_validate(const rcal_correction_config_t* config);
 
@@ -242,6 +284,35 @@ void rcal_correction_data_init(rcal_correction_data_t* data, const rcal_model_t*
 /// distinct data.
 rcal_status_t rcal_correct_joints(const rcal_calibration_t* cal, const rcal_correction_config_t* config,
                                   rcal_correction_data_t* data, const rcal_real_t* q_d, rcal_real_t* q_c);
+
+/// Tracking mode, for a servo loop that calls it once per period with the current
+/// target: rcal_correct_joints' correction, rate limited. With D*[i] the stateless
+/// correction of this call (what rcal_correct_joints returns, minus q_d) and D[i] the
+/// previous call's (data->tracking.delta; 0 after init or reset), the output is
+///   q_c[i] = q_d[i] + D[i] + clamp(D*[i] - D[i], -r, r),  r = max_correction_rate * period,
+/// then kept within the bound max_correction[i] of q_d[i] and the joint limits (the
+/// one case where the change may exceed r: data->tracking.forced). Where
+/// |D*[i] - D[i]| <= r, q_c[i] is the stateless answer exactly. So the correction
+/// changes by at most r per call, and a new calibration taking over in the slot
+/// (detected by its sequence, rcal_calibration_get_sequence, counted in
+/// tracking.calibration_changes) blends in from the old correction at that rate
+/// instead of stepping; the first call after init or reset blends in from zero. The
+/// status and diagnostics (position_error, ...) are those of the stateless answer the
+/// output converges to, not of the rate-limited q_c (which, while it lags, does not
+/// carry the never-worse guarantee); tracking.lag says how far behind it is.
+/// On RCAL_E_JOINT_LIMIT, RCAL_E_NONFINITE and RCAL_E_ARG, q_c and the tracking state
+/// are untouched (the loop decides what to command; the next call continues from the
+/// last correction). q_c may be q_d. Requirements and cost as rcal_correct_joints,
+/// plus O(joint_count). No allocation; reentrant for distinct data.
+rcal_status_t rcal_correct_joints_tracking(const rcal_calibration_t* cal, const rcal_correction_config_t* config,
+                                           rcal_correction_data_t* data, const rcal_real_t* q_d,
+                                           rcal_real_t* q_c);
+
+/// Forgets the tracking state's last correction: the next rcal_correct_joints_tracking
+/// call blends in from a zero correction. Call it when the loop (re)starts after the
+/// robot was commanded without correction. Keeps the tracking counters
+/// (calibration_changes, rate_limited, forced_count). Cannot fail by contract.
+void rcal_correction_tracking_reset(rcal_correction_data_t* data);
 
 /// Corrected forward kinematics for measuring arms: the tool pose of the calibrated
 /// chain for measured joint readings q (joint_count entries [rad, m]), i.e.
