@@ -14,7 +14,7 @@ static void test_lcm_fingerprints_are_pinned(void** state)
 {
     (void)state;
     assert_true((uint64_t)__rcalmsg_calibration_t_get_hash() == UINT64_C(0xd6057012c01f5154));
-    assert_true((uint64_t)__rcalmsg_controller_status_t_get_hash() == UINT64_C(0xa33d728713f90d1a));
+    assert_true((uint64_t)__rcalmsg_controller_status_t_get_hash() == UINT64_C(0xf950145a08c27027));
     assert_true((uint64_t)__rcalmsg_joint_command_t_get_hash() == UINT64_C(0x4cc8291b9433a8fa));
     assert_true((uint64_t)__rcalmsg_joint_target_t_get_hash() == UINT64_C(0xb6e89ea3ac9a76ea));
 }
@@ -29,7 +29,7 @@ static void test_lcm_encoded_sizes_are_fixed(void** state)
     static rcalmsg_joint_command_t command;
     static rcalmsg_joint_target_t target;
     assert_int_equal(rcalmsg_calibration_t_encoded_size(&cal), 2014);
-    assert_int_equal(rcalmsg_controller_status_t_encoded_size(&status), 192);
+    assert_int_equal(rcalmsg_controller_status_t_encoded_size(&status), 208);
     assert_int_equal(rcalmsg_joint_command_t_encoded_size(&command), 161);
     assert_int_equal(rcalmsg_joint_target_t_encoded_size(&target), 85);
 }

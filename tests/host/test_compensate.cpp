@@ -459,6 +459,93 @@ void test_compensate_program_errors_name_file_and_write_nothing(void**)
     assert_int_equal(std::system(("rm -rf " + dir).c_str()), 0);
 }
 
+// --trajectory --rate: rows are ticks of the controller's loop (5 kHz: at most 0.0057
+// deg per row). A path that moves the target 0.2 deg per row and then holds: the
+// correction, read from the output itself, starts from zero, changes by at most
+// 0.5 rad/s / rate per row, and once it has caught up it is the stateless answer (the library's compensate, the one
+// `rcal compensate` without --trajectory gives) exactly. --rate without --trajectory,
+// and a rate that is not positive, exit 2.
+void test_compensate_program_trajectory_is_rate_limited(void**)
+{
+    const Setup s = make_setup();
+    char tmpl[] = "/tmp/rcal-compensate-XXXXXX";
+    const std::string dir = mkdtemp(tmpl);
+    rcal::write_file_atomic(dir + "/seed5.yaml", seed5_text());
+    rcal::save_calibration(dir + "/cal.yaml", s.cal);
+    const Eigen::VectorXd start = targets(s.robot, 1)[0];
+    const int moving = 10;
+    const int rows = moving + 200;
+    std::vector<Eigen::VectorXd> qs;
+    std::ostringstream csv;
+    csv << "q1,q2,q3,q4,q5\n";
+    for (int k = 0; k < rows; ++k) {
+        Eigen::VectorXd q = start;
+        q[3] += 0.2 * std::min(k, moving);  // deg
+        qs.push_back(q);
+        char row[256];
+        std::snprintf(row, sizeof(row), "%.17g,%.17g,%.17g,%.17g,%.17g\n", q[0], q[1], q[2], q[3], q[4]);
+        csv << row;
+    }
+    rcal::write_file_atomic(dir + "/path.csv", csv.str());
+    const double rate = 5000.0;
+    const double limit_deg = 0.5 / rate / s.robot.units.angle_to_si;  // the firmware's default rate limit
+    const std::string base = dir + "/seed5.yaml " + dir + "/cal.yaml " + dir + "/path.csv -o " + dir + "/out.csv";
+    const Run r = run_rcal(dir, base + " --trajectory --rate 5000");
+    assert_int_equal(r.status, 0);
+    std::printf("    %s", r.err.c_str());
+    assert_true(r.err.find("tracking at 5000 Hz") != std::string::npos);
+    const rcal::CsvTable out = rcal::CsvTable::load(dir + "/out.csv");
+    assert_int_equal(out.rows(), static_cast<size_t>(rows));
+    const rcal_calibration_t record = rcal::calibration_record(s.cal, s.robot, "c.yaml");
+    static rcal_correction_data_t data;
+    rcal_correction_data_init(&data, &record.nominal);
+    Eigen::VectorXd previous = Eigen::VectorXd::Zero(5);
+    double worst = 0.0;
+    double stateless_worst = 0.0;
+    Eigen::VectorXd stateless_previous;
+    int caught_up = -1;
+    for (int k = 0; k < rows; ++k) {
+        const Eigen::VectorXd& q_d = qs[static_cast<size_t>(k)];
+        Eigen::VectorXd delta(5);
+        for (int i = 0; i < 5; ++i) {
+            delta[i] = out.number(static_cast<size_t>(k), out.require("q" + std::to_string(i + 1))) - q_d[i];
+        }
+        worst = std::max(worst, (delta - previous).cwiseAbs().maxCoeff());
+        previous = delta;
+        const rcal::Compensated c = rcal::compensate(record, s.robot, q_d, data);
+        const Eigen::VectorXd stateless = c.q - q_d;
+        if (stateless_previous.size() == 5) {
+            stateless_worst = std::max(stateless_worst, (stateless - stateless_previous).cwiseAbs().maxCoeff());
+        }
+        stateless_previous = stateless;
+        bool same = true;
+        for (int i = 0; i < 5; ++i) {
+            same = same && out.number(static_cast<size_t>(k), out.require("q" + std::to_string(i + 1))) == c.q[i];
+        }
+        if (same && caught_up < 0 && k >= moving) {
+            caught_up = k;
+        }
+        if (caught_up >= 0) {
+            assert_true(same);
+        }
+    }
+    print_message("    largest per-row change of the correction %.4g deg (limit %.4g deg at 5 kHz; the target "
+                  "moves 0.2 deg per row, the stateless correction %.4g deg per row), the stateless answer from row "
+                  "%d on\n",
+                  worst, limit_deg, stateless_worst, caught_up);
+    assert_true(worst <= limit_deg * (1.0 + 1e-9));
+    assert_true(worst > 0.99 * limit_deg);  // it did hold the correction back
+    assert_true(caught_up > moving);
+    // usage errors
+    Run bad = run_rcal(dir, base + " --rate 250");
+    assert_int_equal(bad.status, 2);
+    assert_true(bad.err.find("--rate needs --trajectory") != std::string::npos);
+    bad = run_rcal(dir, base + " --trajectory --rate 0");
+    assert_int_equal(bad.status, 2);
+    assert_true(bad.err.find("--rate must be") != std::string::npos);
+    assert_int_equal(std::system(("rm -rf " + dir).c_str()), 0);
+}
+
 }  // namespace
 
 int main()
@@ -468,6 +555,7 @@ int main()
         cmocka_unit_test(test_compensate_record_is_what_the_controller_accepts),
         cmocka_unit_test(test_compensate_registered_fit_works_in_the_robot_frame),
         cmocka_unit_test(test_compensate_program_matches_library_bit_for_bit),
+        cmocka_unit_test(test_compensate_program_trajectory_is_rate_limited),
         cmocka_unit_test(test_compensate_program_errors_name_file_and_write_nothing),
     };
     return cmocka_run_group_tests_name("compensate", tests, nullptr, nullptr);

@@ -81,7 +81,7 @@ void test_controller_takes_a_calibration_and_the_true_robot_lands(void**)
 {
     const rcal::Robot& robot = puma();
     const rcal::Calibration truth = rcal_test::simulated_truth(robot, 3, 5e-4, 1e-3);
-    rcal::Controller ctrl(robot, kKey, default_limits(), false);
+    rcal::Controller ctrl(robot, kKey, default_limits(), false, rcal::kDefaultLoopRateHz);
     rcal::ToolError error(ctrl.nominal(), truth.calibrated);
     assert_true(ctrl.model_hash() == rcal::model_hash(robot));
     assert_int_equal(ctrl.joint_count(), 6);
@@ -105,16 +105,42 @@ void test_controller_takes_a_calibration_and_the_true_robot_lands(void**)
     assert_true(c.receive_cpu_mean_us > 0.0 && c.receive_cpu_mean_us <= c.receive_mean_us + 5.0);
     double worst = 0.0;
     int converged = 0;
+    // Tracking mode: the new correction blends in at 0.5 rad/s (5e-4 rad per 1 ms tick),
+    // measured here from the commands themselves, then the true robot lands.
+    const double limit = ctrl.correction_change_limit();
+    assert_true(std::fabs(limit - 0.5e-3) < 1e-12);
+    std::array<double, 8> previous{};  // the nominal chain's correction: none
+    double largest_change = 0.0;
+    int blending = 0;
+    double first_error = -1.0;
     for (int k = 0; k < 20000; k += 2) {  // 20 s of the trajectory
         ctrl.step(k * 1e-3, &r);
         assert_true(r.sequence == static_cast<uint64_t>(seq));
+        double change = 0.0;
+        for (size_t i = 0; i < 6; ++i) {
+            const double d = r.q_corrected[i] - r.q_target[i];
+            change = std::max(change, std::fabs(d - previous[i]));
+            previous[i] = d;
+        }
+        largest_change = std::max(largest_change, change);
+        RCAL_ASSERT_NEAR(r.correction_change, change, 1e-12, 0.0);
+        assert_false(r.forced);
+        first_error = first_error < 0.0 ? error.of(r) : first_error;
+        if (r.rate_limited) {
+            ++blending;
+            continue;
+        }
         worst = std::max(worst, error.of(r));
         converged += r.status == RCAL_OK ? 1 : 0;
     }
-    print_message("    true robot: %.3f mm off without, %.2e mm with its calibration (%d of 10000 converged)\n",
-                  before, worst, converged);
+    print_message("    true robot: %.3f mm off without, %.3f mm at the first tick with its calibration (blending in "
+                  "over %d ticks, at most %.3g rad per tick, limit %.3g), %.2e mm after (%d of %d converged)\n",
+                  before, first_error, blending, largest_change, limit, worst, converged, 10000 - blending);
+    assert_true(blending >= 1 && blending < 20);
+    assert_true(first_error > 0.1 * before);  // it did not step
+    assert_true(largest_change <= limit + 1e-15);
     assert_true(worst < 1e-6);
-    assert_int_equal(converged, 10000);
+    assert_int_equal(converged, 10000 - blending);
     assert_true(r.correction_ns > 0);
 
     // every bad class counted under its reason, the active calibration kept
@@ -150,7 +176,7 @@ void test_controller_takes_a_calibration_and_the_true_robot_lands(void**)
 void test_controller_follows_targets_and_refuses_bad_ones(void**)
 {
     const rcal::Robot& robot = puma();
-    rcal::Controller ctrl(robot, kKey, default_limits(), true);
+    rcal::Controller ctrl(robot, kKey, default_limits(), true, rcal::kDefaultLoopRateHz);
     rcal::TickRecord r;
     ctrl.step(0.0, &r);  // no target yet: the home position
     const rcal::Trajectory traj(robot);
@@ -183,7 +209,7 @@ void test_controller_follows_targets_and_refuses_bad_ones(void**)
 
 void test_status_reporter_intervals_and_totals(void**)
 {
-    rcal::StatusReporter rep(UINT64_C(0xABCDEF0123456789));
+    rcal::StatusReporter rep(UINT64_C(0xABCDEF0123456789), 5e-4);
     rcal::LinkCounters link;
     link.accepted = 2;
     link.rejected[2] = 5;
@@ -198,6 +224,8 @@ void test_status_reporter_intervals_and_totals(void**)
         r.correction_ns = 2000;
         r.sequence = k < 50 ? 0 : 7;
         r.status = k == 10 ? RCAL_E_SINGULAR : RCAL_OK;
+        r.correction_change = k == 60 ? 4e-4 : 1e-6 * k;
+        r.rate_limited = k >= 50 && k < 53;
         rep.add(r, k < 50 ? 2.0 : 0.001 * k);
     }
     rcal::ControllerStatus s = rep.report(2000000, link);
@@ -212,6 +240,8 @@ void test_status_reporter_intervals_and_totals(void**)
     RCAL_ASSERT_NEAR(s.jitter_p99_us, 99.25, 1e-9, 0.0);
     RCAL_ASSERT_NEAR(s.jitter_max_us, 100.0, 0.0, 0.0);
     RCAL_ASSERT_NEAR(s.correction_mean_us, 2.0, 1e-12, 0.0);
+    RCAL_ASSERT_NEAR(s.correction_change_max, 4e-4, 0.0, 0.0);
+    RCAL_ASSERT_NEAR(s.correction_change_limit, 5e-4, 0.0, 0.0);
     RCAL_ASSERT_NEAR(s.tool_error_max_mm, 2.0, 0.0, 0.0);
     RCAL_ASSERT_NEAR(s.tool_error_mean_mm, (50 * 2.0 + 0.001 * (50 + 99) * 50 / 2) / 100, 1e-12, 0.0);
     // the next interval starts afresh; totals go on
@@ -229,11 +259,14 @@ void test_status_reporter_intervals_and_totals(void**)
     RCAL_ASSERT_NEAR(s.jitter_p99_us, 5.0, 1e-9, 0.0);
     RCAL_ASSERT_NEAR(s.jitter_max_us, 100.0, 0.0, 0.0);  // since start
     RCAL_ASSERT_NEAR(s.tool_error_mean_mm, -1.0, 0.0, 0.0);   // no truth samples this interval
+    RCAL_ASSERT_NEAR(s.correction_change_max, 0.0, 0.0, 0.0);  // this interval's own
     assert_int_equal(s.active_since_utime, 1000000 + 1000 * 50);
     const rcal::ControllerTotals& t = rep.totals();
     assert_int_equal(t.ticks, 101);
     assert_int_equal(t.singular, 1);
     assert_int_equal(t.converged, 100);
+    RCAL_ASSERT_NEAR(t.correction_change_max, 4e-4, 0.0, 0.0);  // since start
+    assert_int_equal(t.rate_limited, 3);
     // the summary says it all on one screen
     rcal::SummaryInfo info;
     info.robot = "puma560";
@@ -243,11 +276,13 @@ void test_status_reporter_intervals_and_totals(void**)
     info.command_channel = "RCAL_COMMAND";
     info.commands = 101;
     info.truth = true;
+    info.change_limit = 5e-4;
     const std::string text = rcal::format_summary(info, t, link);
     print_message("%s", text.c_str());
     for (const char* want : {"ticks             101, missed deadlines 1", "p99", "accepted 2, rejected 5",
                              "auth 5", "active sequence   7", "tool error", "101 published on RCAL_COMMAND",
-                             "0xabcdef0123456789"}) {
+                             "0xabcdef0123456789", "correction change largest 0.4 mrad per tick (rate limit 0.5 mrad per tick), "
+                             "3 ticks rate limited"}) {
         if (std::strstr(text.c_str(), want) == nullptr) {
             fail_msg("summary lacks '%s'", want);
         }
@@ -260,7 +295,7 @@ void test_runtime_over_memq(void**)
 {
     const rcal::Robot& robot = puma();
     const rcal::Calibration truth = rcal_test::simulated_truth(robot, 5, 5e-4, 1e-3);
-    rcal::Controller ctrl(robot, kKey, default_limits(), false);
+    rcal::Controller ctrl(robot, kKey, default_limits(), false, rcal::kDefaultLoopRateHz);
     rcal::LcmBus bus("memq://");
     std::mutex m;
     std::vector<rcal::ControllerStatus> statuses;
@@ -316,6 +351,11 @@ void test_runtime_over_memq(void**)
     assert_true(last.active_since_utime >= last.active_sequence);
     assert_true(last.active_since_utime - last.active_sequence < 100000);  // within 100 ms of the publish
     assert_true(last.tool_error_max_mm < 1e-6);
+    assert_int_equal(last.version, 2);
+    for (const rcal::ControllerStatus& s : statuses) {
+        assert_true(s.correction_change_max <= s.correction_change_limit + 1e-15);
+        assert_true(std::fabs(s.correction_change_limit - 5e-4) < 1e-12);
+    }
     assert_true(commands.size() > 600);
     assert_int_equal(commands.front().joint_count, 6);
     assert_int_equal(commands.back().active_sequence, last.active_sequence);

@@ -62,7 +62,7 @@ void test_lcm_fingerprints_are_pinned(void**)
 {
     const rcal::LcmFingerprints f = rcal::lcm_fingerprints();
     assert_true(f.calibration == UINT64_C(0xd6057012c01f5154));
-    assert_true(f.controller_status == UINT64_C(0xa33d728713f90d1a));
+    assert_true(f.controller_status == UINT64_C(0xf950145a08c27027));
     assert_true(f.joint_command == UINT64_C(0x4cc8291b9433a8fa));
     assert_true(f.joint_target == UINT64_C(0xb6e89ea3ac9a76ea));
     assert_true(f.calibration == RCAL_PARAMS_FINGERPRINT);
@@ -160,12 +160,15 @@ void test_lcm_controller_messages_round_trip(void**)
     s.active_since_utime = 1797152400002000;
     s.tool_error_mean_mm = 0.125;
     s.tool_error_max_mm = 0.5;
+    s.correction_change_max = 3.25e-4;
+    s.correction_change_limit = 5e-4;
     uint8_t buf[256];
     const size_t size = rcal::encode_status(s, buf, sizeof(buf));
     assert_int_equal(size, rcal::kControllerStatusSize);
     rcalmsg::controller_status_t c;
     assert_int_equal(c.decode(buf, 0, static_cast<int>(size)), static_cast<int>(size));
-    assert_int_equal(c.version, 1);
+    assert_int_equal(c.version, 2);
+    assert_true(c.correction_change_max == 3.25e-4 && c.correction_change_limit == 5e-4);
     assert_true(c.active_sequence == s.active_sequence);
     assert_true(static_cast<uint64_t>(c.model_hash) == s.model_hash);
     assert_int_equal(c.rejected[7], 71);
@@ -177,6 +180,7 @@ void test_lcm_controller_messages_round_trip(void**)
     assert_memory_equal(&back.rejected, &s.rejected, sizeof(s.rejected));
     assert_true(back.utime == s.utime && back.ticks == s.ticks && back.missed_deadlines == 2);
     assert_true(back.tool_error_mean_mm == 0.125 && back.jitter_p99_us == 12.5);
+    assert_true(back.correction_change_max == 3.25e-4 && back.correction_change_limit == 5e-4);
     assert_false(rcal::decode_status(buf, size - 1, &back));
     assert_false(rcal::decode_status(nullptr, 0, &back));
     buf[3] ^= 1U;  // the fingerprint

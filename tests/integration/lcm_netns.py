@@ -75,6 +75,10 @@ def test(p, url, w, procs):
     latency_ms = (active["active_since_utime"] - seq) / 1000.0
     check(0 <= latency_ms <= 100.0, f"the calibration is active {latency_ms:.1f} ms after the publish (<= 100)")
     check(active["accepted"] == 1 and active["last_error"] == 0, "accepted once, nothing rejected")
+    limit = active["correction_change_limit"]
+    check(abs(limit - 0.5 / RATE) < 1e-12 and 0.5 * limit < active["correction_change_max"] <= limit * (1 + 1e-9),
+          f"the new correction blends in at the rate limit: largest per-tick change "
+          f"{active['correction_change_max'] * 1e3:.3f} mrad (limit {limit * 1e3:.3f} mrad)")
     after = mon.wait_for(lambda s: s["utime"] > active["active_since_utime"] + 200000, 3.0, "a later status")
     err_after = after["tool_error_mm"]["max"]
     check(err_after < 1e-3 * err_before,
@@ -152,6 +156,10 @@ def test(p, url, w, procs):
     ticks = re.search(r"ticks +(\d+), missed deadlines (\d+)", summary)
     check(ticks is not None and int(ticks.group(1)) >= end["ticks"], "the summary counts the ticks")
     check(not re.search(r"error", log), "no error on the controller's stderr")
+    worst = max(s["correction_change_max"] for s in mon.statuses)
+    check(worst <= limit * (1 + 1e-9), f"no status reports a per-tick change above the limit (largest "
+                                       f"{worst * 1e3:.3f} mrad)")
+    check("correction change largest" in summary, "the summary reports the largest per-tick change")
 
     # missed deadlines: none, or each one a stall of the CPU the probe saw as well. That
     # needs a real-time loop: without SCHED_FIFO (an ordinary user without an RLIMIT_RTPRIO,

@@ -142,7 +142,7 @@ int run(const std::vector<std::string>& argv)
         std::cerr << "rcal-controller: warning: key file " << key_file << " is readable by others (chmod 600 it)\n";
     }
     RuntimeOptions options;
-    options.rate_hz = positive(args, "rate", 1000.0);
+    options.rate_hz = positive(args, "rate", kDefaultLoopRateHz);
     options.status_hz = positive(args, "status-rate", 10.0);
     options.calibration_channel = channel_option(args, "channel", kCalibrationChannel);
     options.status_channel = channel_option(args, "status-channel", kStatusChannel);
@@ -161,7 +161,7 @@ int run(const std::vector<std::string>& argv)
     }
     const rcal_calibration_limits_t limits = limits_option(args, robot);
 
-    Controller controller(robot, key, limits, !options.target_channel.empty());
+    Controller controller(robot, key, limits, !options.target_channel.empty(), options.rate_hz);
     std::unique_ptr<ToolError> truth;
     if (const auto truth_file = args.value("truth")) {
         const Calibration cal = load_calibration(*truth_file);
@@ -223,6 +223,7 @@ int run(const std::vector<std::string>& argv)
     info.robot = robot.name;
     info.model_hash = controller.model_hash();
     info.rate_hz = options.rate_hz;
+    info.change_limit = controller.correction_change_limit();
     info.realtime = rt.describe();
     info.command_channel = options.command_channel;
     info.commands = runtime.commands_published();

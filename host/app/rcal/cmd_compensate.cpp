@@ -1,5 +1,6 @@
 // rcal compensate: corrected joint commands for a table of nominal joint targets,
 // computed by the firmware library a controller runs (INTERFACE §3).
+#include <cmath>
 #include <cstdio>
 #include <iostream>
 #include <sstream>
@@ -16,7 +17,7 @@
 namespace rcal {
 namespace {
 
-const char* const kUsage = "rcal compensate ROBOT.yaml CALIB.yaml TARGETS.csv -o CORRECTED.csv";
+const char* const kUsage = "rcal compensate ROBOT.yaml CALIB.yaml TARGETS.csv -o CORRECTED.csv [--trajectory [--rate HZ]]";
 
 std::string num17(const double v)
 {
@@ -27,7 +28,11 @@ std::string num17(const double v)
 
 int run(const std::vector<std::string>& argv)
 {
-    const std::vector<OptionSpec> specs = {{"o", true, "output CSV of corrected joint commands (required)"}};
+    const std::vector<OptionSpec> specs = {
+        {"o", true, "output CSV of corrected joint commands (required)"},
+        {"trajectory", false, "rows are consecutive ticks of the controller's loop: tracking mode, rate limited"},
+        {"rate", true, "with --trajectory: the loop rate [Hz] (default 1000)"},
+    };
     const Args args("compensate", specs, argv);
     if (args.help()) {
         std::cout << format_help(
@@ -38,7 +43,10 @@ int run(const std::vector<std::string>& argv)
             "task coordinates G. The correction is the firmware's rcal_correct_joints with its\n"
             "defaults, bit for bit what a controller computes, after the controller's own check\n"
             "of the calibration. CORRECTED.csv: id (if given), q1..qn, status (converged,\n"
-            "orientation_limited, clamped, singular, not_converged); a summary goes to stderr.",
+            "orientation_limited, clamped, singular, not_converged); a summary goes to stderr.\n"
+            "With --trajectory the rows are consecutive ticks at --rate Hz, corrected as the\n"
+            "controller's loop does (rcal_correct_joints_tracking): the correction changes by at\n"
+            "most 0.5 rad/s x the period per row and starts from zero at the first row.",
             specs);
         return 0;
     }
@@ -47,6 +55,15 @@ int run(const std::vector<std::string>& argv)
     if (!out_path || out_path->empty()) {
         throw UsageError("rcal compensate needs -o CORRECTED.csv; usage: " + std::string(kUsage));
     }
+    const bool trajectory = args.flag("trajectory");
+    if (args.value("rate") && !trajectory) {
+        throw UsageError("--rate needs --trajectory; usage: " + std::string(kUsage));
+    }
+    const double rate_hz = args.number("rate").value_or(kDefaultLoopRateHz);
+    if (!(rate_hz > 0.0) || !std::isfinite(rate_hz)) {
+        throw UsageError("--rate must be a positive number of Hz");
+    }
+    const rcal_correction_config_t config = correction_config(rate_hz);
     const std::string& robot_file = args.positional()[0];
     const std::string& cal_file = args.positional()[1];
     const std::string& targets_file = args.positional()[2];
@@ -66,13 +83,20 @@ int run(const std::vector<std::string>& argv)
     std::ostringstream out;
     out << "# rcal compensate: corrected joint commands for " << robot.name << " (" << robot.joint_string()
         << "), calibration " << cal_file << ", G = " << cal.task_dim << "; units " << robot.units.length << ", "
-        << robot.units.angle << "\n";
+        << robot.units.angle;
+    if (trajectory) {
+        out << "; a trajectory of ticks at " << rate_hz << " Hz, rate-limited tracking mode";
+    }
+    out << "\n";
     out << (id_col ? "id," : "");
     for (int i = 0; i < n; ++i) {
         out << "q" << (i + 1) << ",";
     }
     out << "status\n";
     CompensationSummary summary;
+    if (trajectory) {
+        summary.previous = Eigen::VectorXd::Zero(n);  // the loop starts from no correction
+    }
     for (size_t row = 0; row < targets.rows(); ++row) {
         Eigen::VectorXd q_d(n);
         for (int i = 0; i < n; ++i) {
@@ -80,7 +104,7 @@ int run(const std::vector<std::string>& argv)
         }
         Compensated c;
         try {
-            c = compensate(record, robot, q_d, data);
+            c = compensate(record, robot, q_d, config, trajectory, data);
         } catch (const ComputeError& e) {
             throw InputError(targets.file(), targets.line(row), e.what());
         }
@@ -102,6 +126,20 @@ int run(const std::vector<std::string>& argv)
                   summary.not_converged,
                   summary.max_revolute, robot.units.angle.c_str(), summary.max_prismatic, robot.units.length.c_str());
     std::cerr << line;
+    std::snprintf(line, sizeof(line), "rcal compensate: largest change of q_c - q_d from one row to the next %.6g %s "
+                                      "(revolute), %.6g %s (prismatic)",
+                  summary.max_step_revolute, robot.units.angle.c_str(), summary.max_step_prismatic,
+                  robot.units.length.c_str());
+    std::cerr << line;
+    if (trajectory) {
+        const double limit = static_cast<double>(config.max_correction_rate) * static_cast<double>(config.period);
+        std::snprintf(line, sizeof(line), "; tracking at %g Hz: limit %.6g %s per row, %zu rows rate limited, %zu "
+                                          "held by a joint limit",
+                      rate_hz, limit / robot.units.angle_to_si, robot.units.angle.c_str(), summary.rate_limited,
+                      summary.forced);
+        std::cerr << line;
+    }
+    std::cerr << "\n";
     return 0;
 }
 

@@ -37,11 +37,20 @@ rcal_calibration_t calibration_record(const Calibration& cal, const Robot& robot
     return record;
 }
 
-Compensated compensate(const rcal_calibration_t& record, const Robot& robot, const Eigen::VectorXd& q_d,
-                       rcal_correction_data_t& data)
+rcal_correction_config_t correction_config(const double rate_hz)
 {
     rcal_correction_config_t config;
     rcal_correction_config_init(&config);
+    config.period = static_cast<rcal_real_t>(1.0 / rate_hz);
+    if (rcal_correction_config_validate(&config) != RCAL_OK) {
+        throw ComputeError("the loop rate must be positive and finite");
+    }
+    return config;
+}
+
+Compensated compensate(const rcal_calibration_t& record, const Robot& robot, const Eigen::VectorXd& q_d,
+                       const rcal_correction_config_t& config, const bool tracking, rcal_correction_data_t& data)
+{
     const Eigen::VectorXd q_si = joints_to_si(robot, q_d);
     const size_t n = static_cast<size_t>(q_si.size());
     rcal_real_t in[RCAL_MAX_JOINTS];
@@ -50,7 +59,10 @@ Compensated compensate(const rcal_calibration_t& record, const Robot& robot, con
         in[i] = static_cast<rcal_real_t>(q_si[static_cast<Eigen::Index>(i)]);
     }
     Compensated c;
-    c.status = rcal_correct_joints(&record, &config, &data, in, out);
+    c.status = tracking ? rcal_correct_joints_tracking(&record, &config, &data, in, out)
+                        : rcal_correct_joints(&record, &config, &data, in, out);
+    c.rate_limited = tracking && data.tracking.lag > 0;
+    c.forced = tracking && data.tracking.forced;
     if (c.status == RCAL_E_JOINT_LIMIT) {
         throw ComputeError("the joint target is beyond the robot's joint limits (rcal_correct_joints: " +
                            std::string(rcal_status_str(c.status)) + ")");
@@ -66,9 +78,18 @@ Compensated compensate(const rcal_calibration_t& record, const Robot& robot, con
     return c;
 }
 
+Compensated compensate(const rcal_calibration_t& record, const Robot& robot, const Eigen::VectorXd& q_d,
+                       rcal_correction_data_t& data)
+{
+    return compensate(record, robot, q_d, correction_config(kDefaultLoopRateHz), false, data);
+}
+
 void tally(CompensationSummary& summary, const Robot& robot, const Eigen::VectorXd& q_d, const Compensated& c)
 {
     ++summary.rows;
+    summary.rate_limited += c.rate_limited ? 1U : 0U;
+    summary.forced += c.forced ? 1U : 0U;
+    const Eigen::VectorXd delta = c.q - q_d;
     summary.converged += (c.status == RCAL_OK) ? 1U : 0U;
     summary.orientation_limited += (c.status == RCAL_E_ORIENTATION_LIMITED) ? 1U : 0U;
     summary.clamped += (c.status == RCAL_E_CLAMPED) ? 1U : 0U;
@@ -79,7 +100,13 @@ void tally(CompensationSummary& summary, const Robot& robot, const Eigen::Vector
         double& worst = (robot.joints[static_cast<size_t>(i)].type == JointType::Revolute) ? summary.max_revolute
                                                                                             : summary.max_prismatic;
         worst = std::max(worst, d);
+        if (summary.previous.size() == delta.size()) {
+            double& step = (robot.joints[static_cast<size_t>(i)].type == JointType::Revolute) ? summary.max_step_revolute
+                                                                                               : summary.max_step_prismatic;
+            step = std::max(step, std::fabs(delta[i] - summary.previous[i]));
+        }
     }
+    summary.previous = delta;
 }
 
 std::string status_word(const rcal_status_t status)

@@ -24,14 +24,26 @@ namespace rcal {
 /// chain compiled from robot and the default limits.
 rcal_calibration_t calibration_record(const Calibration& cal, const Robot& robot, const std::string& cal_file);
 
+/// The control loop's rate when none is given [Hz]: rcal-controller's --rate and
+/// `rcal compensate --trajectory --rate`.
+inline constexpr double kDefaultLoopRateHz = 1000.0;
+
+/// The firmware's default correction settings, with the loop period 1 / rate_hz for
+/// tracking mode (rate_hz > 0, finite).
+rcal_correction_config_t correction_config(double rate_hz);
+
 /// One corrected target.
 struct Compensated {
     Eigen::VectorXd q;                ///< corrected joint command, robot file units
     rcal_status_t status = RCAL_E_ARG;  ///< rcal_correct_joints' status
+    bool rate_limited = false;  ///< tracking: q_c lags behind the stateless answer
+    bool forced = false;        ///< tracking: a joint limit forced a change beyond the rate
 };
 
 struct CompensationSummary {
     size_t rows = 0;
+    size_t rate_limited = 0;  ///< rows whose output lagged behind the stateless answer (tracking)
+    size_t forced = 0;        ///< rows where a joint limit forced a change beyond the rate (tracking)
     size_t converged = 0;
     size_t orientation_limited = 0;
     size_t clamped = 0;
@@ -39,12 +51,23 @@ struct CompensationSummary {
     size_t not_converged = 0;
     double max_revolute = 0.0;   ///< max |q_c - q_d| over revolute joints, robot angle unit
     double max_prismatic = 0.0;  ///< over prismatic joints, robot length unit
+    /// Largest change of q_c - q_d from one row to the next: revolute joints (robot
+    /// angle unit), prismatic joints (robot length unit).
+    double max_step_revolute = 0.0;
+    double max_step_prismatic = 0.0;
+    Eigen::VectorXd previous;  ///< q_c - q_d of the last row tallied
 };
 
-/// Corrects one nominal target q_d (robot file units) with the firmware's default
-/// correction settings. Throws ComputeError for a status that leaves q_c unwritten
-/// (RCAL_E_NONFINITE from an overflow, RCAL_E_ARG, RCAL_E_JOINT_LIMIT: a target beyond
-/// the calibration's joint limits).
+/// Corrects one nominal target q_d (robot file units) with config: each on its own
+/// (rcal_correct_joints), or, tracking, as the next tick of a loop
+/// (rcal_correct_joints_tracking: the correction moves from data's previous one by at
+/// most config.max_correction_rate x config.period). Throws ComputeError for a status
+/// that leaves q_c unwritten (RCAL_E_NONFINITE from an overflow, RCAL_E_ARG,
+/// RCAL_E_JOINT_LIMIT: a target beyond the calibration's joint limits).
+Compensated compensate(const rcal_calibration_t& record, const Robot& robot, const Eigen::VectorXd& q_d,
+                       const rcal_correction_config_t& config, bool tracking, rcal_correction_data_t& data);
+
+/// The same with the defaults, each target on its own (rcal_correct_joints).
 Compensated compensate(const rcal_calibration_t& record, const Robot& robot, const Eigen::VectorXd& q_d,
                        rcal_correction_data_t& data);
 

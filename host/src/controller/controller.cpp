@@ -163,7 +163,7 @@ void wait_50us(void*)
 }  // namespace
 
 Controller::Controller(const Robot& robot, const std::vector<std::uint8_t>& key,
-                       const rcal_calibration_limits_t& limits, const bool external_targets)
+                       const rcal_calibration_limits_t& limits, const bool external_targets, const double rate_hz)
     : robot_(nominal_chain(robot).compile()),
       model_hash_(rcal::model_hash(robot)),
       external_targets_(external_targets),
@@ -180,7 +180,12 @@ Controller::Controller(const Robot& robot, const std::vector<std::uint8_t>& key,
     }
     rcal_hmac_key_init(&s.key, key.data(), key.size());
     rcal_link_init(&s.link, &s.slot, &s.key, wait_50us, nullptr);
-    rcal_correction_config_init(&s.config);
+    try {
+        s.config = correction_config(rate_hz);
+    } catch (const ComputeError&) {
+        throw InputError("cannot run a controller at " + std::to_string(rate_hz) + " Hz");
+    }
+    change_limit_ = static_cast<double>(s.config.max_correction_rate) * static_cast<double>(s.config.period);
     rcal_correction_data_init(&s.work, &robot_);
     const std::vector<double>& home = trajectory_.home();
     std::copy(home.begin(), home.end(), s.current_target.begin());
@@ -271,12 +276,15 @@ void Controller::step(const double t_s, TickRecord* const record)
     }
     const std::int64_t start = monotonic_ns();
     const rcal_calibration_t* const cal = rcal_slot_acquire(&s.slot);
-    const rcal_status_t st = rcal_correct_joints(cal, &s.config, &s.work, in, out);
+    const rcal_status_t st = rcal_correct_joints_tracking(cal, &s.config, &s.work, in, out);
     const std::uint64_t sequence = rcal_calibration_get_sequence(cal);
     rcal_slot_release(&s.slot, cal);
     record->correction_ns = monotonic_ns() - start;
-    if (st == RCAL_E_NONFINITE || st == RCAL_E_ARG) {
+    if (st == RCAL_E_NONFINITE || st == RCAL_E_ARG || st == RCAL_E_JOINT_LIMIT) {
         // q_c untouched: keep the previous command (the home position at first).
+        record->correction_change = 0.0;
+        record->rate_limited = false;
+        record->forced = false;
         if (!s.commanded) {
             std::copy(trajectory_.home().begin(), trajectory_.home().end(), s.last_command.begin());
         }
@@ -285,6 +293,9 @@ void Controller::step(const double t_s, TickRecord* const record)
             s.last_command[i] = static_cast<double>(out[i]);
         }
         s.commanded = true;
+        record->correction_change = static_cast<double>(s.work.tracking.max_change);
+        record->rate_limited = s.work.tracking.lag > 0;
+        record->forced = s.work.tracking.forced;
     }
     record->q_target = q_d;
     record->q_corrected = s.last_command;
@@ -321,7 +332,10 @@ double ToolError::of(const TickRecord& r)
 
 // --- StatusReporter --------------------------------------------------------------------
 
-StatusReporter::StatusReporter(const std::uint64_t model_hash) : model_hash_(model_hash) {}
+StatusReporter::StatusReporter(const std::uint64_t model_hash, const double change_limit)
+    : model_hash_(model_hash), change_limit_(change_limit)
+{
+}
 
 void StatusReporter::add(const TickRecord& r, const double tool_error_mm)
 {
@@ -363,6 +377,10 @@ void StatusReporter::add(const TickRecord& r, const double tool_error_mm)
         t.first_utime = r.utime;
     }
     t.last_utime = r.utime;
+    t.correction_change_max = std::max(t.correction_change_max, r.correction_change);
+    t.rate_limited += r.rate_limited ? 1U : 0U;
+    t.forced += r.forced ? 1U : 0U;
+    interval_change_max_ = std::max(interval_change_max_, r.correction_change);
     interval_jitter_.add(r.late_ns);
     interval_correction_sum_ns_ += static_cast<double>(r.correction_ns);
     ++interval_ticks_;
@@ -394,6 +412,8 @@ ControllerStatus StatusReporter::report(const std::int64_t utime, const LinkCoun
         interval_ticks_ == 0 ? 0.0 : interval_correction_sum_ns_ * 1e-3 / static_cast<double>(interval_ticks_);
     s.correction_max_us = totals_.correction.max_us();
     s.active_since_utime = totals_.active_since_utime;
+    s.correction_change_max = interval_change_max_;
+    s.correction_change_limit = change_limit_;
     if (interval_errors_ > 0) {
         s.tool_error_mean_mm = interval_error_sum_ / static_cast<double>(interval_errors_);
         s.tool_error_max_mm = interval_error_max_;
@@ -401,6 +421,7 @@ ControllerStatus StatusReporter::report(const std::int64_t utime, const LinkCoun
         totals_.tool_error_max_mm = s.tool_error_max_mm;
     }
     interval_jitter_.clear();
+    interval_change_max_ = 0.0;
     interval_period_sum_ns_ = 0.0;
     interval_periods_ = 0;
     interval_correction_sum_ns_ = 0.0;
@@ -447,6 +468,12 @@ std::string format_summary(const SummaryInfo& info, const ControllerTotals& t, c
                   static_cast<unsigned long long>(t.clamped),
                   static_cast<unsigned long long>(t.singular), static_cast<unsigned long long>(t.not_converged),
                   static_cast<unsigned long long>(t.invalid));
+    o << line;
+    std::snprintf(line, sizeof(line),
+                  "  correction change largest %.3g mrad per tick (rate limit %.3g mrad per tick), %llu ticks rate "
+                  "limited, %llu held by a joint limit\n",
+                  1e3 * t.correction_change_max, 1e3 * info.change_limit, static_cast<unsigned long long>(t.rate_limited),
+                  static_cast<unsigned long long>(t.forced));
     o << line;
     std::uint64_t rejected = 0;
     std::string reasons;

@@ -23,6 +23,7 @@
 #include <string>
 #include <vector>
 
+#include "calibration/compensation.hpp"
 #include "controller/lock_free.hpp"
 #include "controller/timing_stats.hpp"
 #include "link/lcm_io.hpp"
@@ -61,7 +62,10 @@ struct TickRecord {
     std::int64_t correction_ns = 0;  ///< acquire + correction + release
     std::uint64_t missed = 0;        ///< deadlines missed since start
     std::uint64_t sequence = 0;      ///< sequence of the calibration used (0: nominal)
-    std::int32_t status = 0;         ///< rcal_correct_joints' status
+    std::int32_t status = 0;         ///< rcal_correct_joints_tracking's status
+    double correction_change = 0.0;  ///< max_i |change of (q_c - q_d)[i] since the last tick| [rad, m]
+    bool rate_limited = false;       ///< q_c still lags behind the stateless correction
+    bool forced = false;             ///< a joint limit forced a change beyond the rate limit
     std::uint32_t joint_count = 0;
     std::array<double, 8> q_target{};     ///< q_d [rad, m]
     std::array<double, 8> q_corrected{};  ///< q_c [rad, m]
@@ -91,11 +95,13 @@ class Controller {
 public:
     /// The controller of robot (its nominal chain and model hash identify it), taking
     /// calibrations authenticated with key and within limits (rcal_slot_init), with
-    /// the firmware's default correction settings. external_targets: the loop follows
-    /// the latest receive_target (the home position until the first) instead of the
-    /// built-in trajectory. Throws InputError for an invalid robot or limits.
+    /// the firmware's default correction settings in tracking mode at rate_hz (the
+    /// correction changes by at most max_correction_rate / rate_hz per tick; a new
+    /// calibration blends in). external_targets: the loop follows the latest
+    /// receive_target (the home position until the first) instead of the built-in
+    /// trajectory. Throws InputError for an invalid robot or limits.
     Controller(const Robot& robot, const std::vector<std::uint8_t>& key, const rcal_calibration_limits_t& limits,
-               bool external_targets);
+               bool external_targets, double rate_hz);
     Controller(const Controller&) = delete;
     Controller& operator=(const Controller&) = delete;
     ~Controller();
@@ -103,6 +109,8 @@ public:
     std::uint64_t model_hash() const { return model_hash_; }
     int joint_count() const { return static_cast<int>(robot_.joint_count); }
     const rcal_model_t& nominal() const { return robot_; }
+    /// The rate limit per tick, max_correction_rate x period [rad revolute, m prismatic].
+    double correction_change_limit() const { return change_limit_; }
 
     // --- the link's thread ---
     /// One received calibration_t payload through rcal_link_receive; its status.
@@ -116,8 +124,10 @@ public:
 
     // --- the loop's thread ---
     /// The work of one tick at t_s seconds since start: the target q_d, acquire,
-    /// rcal_correct_joints, release. Writes q_target, q_corrected, status, sequence,
-    /// correction_ns and joint_count of *record; nothing else. Wait-free; no allocation.
+    /// rcal_correct_joints_tracking, release. Writes q_target, q_corrected, status,
+    /// sequence, correction_change, rate_limited, forced, correction_ns and joint_count
+    /// of *record; nothing else. A target the correction refuses (beyond the joint
+    /// limits, not finite) keeps the previous command. Wait-free; no allocation.
     void step(double t_s, TickRecord* record);
 
 private:
@@ -125,6 +135,7 @@ private:
     rcal_model_t robot_{};
     std::uint64_t model_hash_ = 0;
     bool external_targets_ = false;
+    double change_limit_ = 0.0;
     Trajectory trajectory_;
     std::unique_ptr<State> state_;
 };
@@ -156,13 +167,17 @@ struct ControllerTotals {
     std::int64_t active_since_utime = 0;
     std::int64_t first_utime = 0;
     std::int64_t last_utime = 0;
+    double correction_change_max = 0.0;  ///< largest per-tick change of q_c - q_d [rad, m]
+    std::uint64_t rate_limited = 0;      ///< ticks whose command lagged behind the stateless correction
+    std::uint64_t forced = 0;            ///< ticks where a joint limit forced a larger change
     double tool_error_mean_mm = -1.0;  ///< over the last report interval that had one
     double tool_error_max_mm = -1.0;
 };
 
 class StatusReporter {
 public:
-    explicit StatusReporter(std::uint64_t model_hash);
+    /// change_limit: the controller's correction_change_limit(), reported with each status.
+    StatusReporter(std::uint64_t model_hash, double change_limit);
     /// Takes one tick's record and its simulated tool error (< 0: none).
     void add(const TickRecord& r, double tool_error_mm);
     /// The status for the interval since the previous report, then a new interval
@@ -172,7 +187,9 @@ public:
 
 private:
     std::uint64_t model_hash_;
+    double change_limit_;
     ControllerTotals totals_;
+    double interval_change_max_ = 0.0;
     TimingStats interval_jitter_;
     double interval_period_sum_ns_ = 0.0;
     std::uint64_t interval_periods_ = 0;
@@ -197,6 +214,7 @@ struct SummaryInfo {
     std::uint64_t commands = 0;
     std::uint64_t dropped = 0;  ///< tick records the publisher could not take in time
     bool truth = false;
+    double change_limit = 0.0;  ///< the controller's correction_change_limit() [rad, m]
 };
 std::string format_summary(const SummaryInfo& info, const ControllerTotals& totals, const LinkCounters& link);
 

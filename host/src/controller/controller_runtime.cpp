@@ -17,7 +17,7 @@ ControllerRuntime::ControllerRuntime(Controller& controller, LcmBus& bus, const 
       truth_(std::move(truth)),
       log_(log),
       ring_(std::make_unique<SpscRing<TickRecord, 4096>>()),
-      reporter_(std::make_unique<StatusReporter>(controller.model_hash()))
+      reporter_(std::make_unique<StatusReporter>(controller.model_hash(), controller.correction_change_limit()))
 {
     if (!(options_.rate_hz >= 1.0 && options_.rate_hz <= 100000.0)) {
         throw UsageError("--rate must be 1 to 100000 Hz");

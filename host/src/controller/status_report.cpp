@@ -47,6 +47,8 @@ std::string status_json(const ControllerStatus& s, const std::string& channel)
         {"missed_deadlines", s.missed_deadlines},
         {"correction_mean_us", s.correction_mean_us},
         {"correction_max_us", s.correction_max_us},
+        {"correction_change_max", s.correction_change_max},
+        {"correction_change_limit", s.correction_change_limit},
     };
     if (s.tool_error_mean_mm >= 0.0) {
         j["tool_error_mm"] = {{"mean", s.tool_error_mean_mm}, {"max", s.tool_error_max_mm}};
@@ -77,6 +79,9 @@ std::string status_line(const ControllerStatus& s)
                   static_cast<long long>(s.ticks), static_cast<long long>(s.missed_deadlines), s.period_mean_us,
                   s.jitter_p99_us, s.jitter_max_us, s.correction_mean_us, s.correction_max_us);
     std::string line = buf;
+    std::snprintf(buf, sizeof(buf), " change %.3g mrad/tick (limit %.3g)", 1e3 * s.correction_change_max,
+                  1e3 * s.correction_change_limit);
+    line += buf;
     if (s.active_sequence != 0 && s.active_since_utime != 0) {
         line += " active since " + utc_text(s.active_since_utime);
         // rcal publish's default sequence is its time of sending [us]: then the

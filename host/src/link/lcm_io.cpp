@@ -177,6 +177,8 @@ void copy_status(To& t, const From& f)
     put(t.active_since_utime, f.active_since_utime);
     put(t.tool_error_mean_mm, f.tool_error_mean_mm);
     put(t.tool_error_max_mm, f.tool_error_max_mm);
+    put(t.correction_change_max, f.correction_change_max);
+    put(t.correction_change_limit, f.correction_change_limit);
 }
 
 template <class To, class From>

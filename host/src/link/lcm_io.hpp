@@ -53,7 +53,7 @@ CalibrationMessage decode_calibration(const std::vector<std::uint8_t>& bytes);
 /// The fields of rcalmsg::controller_status_t (shared/lcm/rcalmsg/controller_status_t.lcm
 /// documents each), in host types.
 struct ControllerStatus {
-    std::int32_t version = 1;
+    std::int32_t version = 2;
     std::int64_t utime = 0;             ///< time of the report [us since the Unix epoch]
     std::int64_t active_sequence = 0;   ///< 0: the nominal chain (no calibration)
     std::uint64_t model_hash = 0;       ///< the controller's robot (carried as int64 bits)
@@ -70,6 +70,8 @@ struct ControllerStatus {
     std::int64_t active_since_utime = 0;  ///< when the active calibration took over, 0: none
     double tool_error_mean_mm = -1.0;     ///< simulated truth only; -1 without one
     double tool_error_max_mm = -1.0;
+    double correction_change_max = 0.0;    ///< largest per-tick change of q_c - q_d [rad, m], interval
+    double correction_change_limit = 0.0;  ///< max_correction_rate x period [rad, m]
 };
 
 /// The fields of rcalmsg::joint_command_t, in host types.
@@ -95,7 +97,7 @@ struct JointTarget {
 /// a caller's buffer of at least the type's size, so a fast publisher allocates nothing,
 /// and return the bytes written. Throw ComputeError when out is too small or a count
 /// does not fit its int8 field.
-inline constexpr std::size_t kControllerStatusSize = 192;
+inline constexpr std::size_t kControllerStatusSize = 208;
 inline constexpr std::size_t kJointCommandSize = 161;
 inline constexpr std::size_t kJointTargetSize = 85;
 std::size_t encode_status(const ControllerStatus& msg, std::uint8_t* out, std::size_t capacity);
