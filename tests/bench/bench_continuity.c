@@ -10,6 +10,7 @@
 #include <string.h>
 
 #include "rcal/rcal_correction.h"
+#include "rcal_test_error.h"
 #include "rcal_test_models.h"
 
 #define PI 3.14159265358979323846
@@ -61,28 +62,11 @@ static void load(const arm_t* arm, const uint64_t seed)
     rcal_correction_data_init(&data, &robot);
 }
 
-/* The true robot's error at q_c against the nominal promise at q_d [m, rad]. */
+/* The true robot's error at q_c against the nominal promise at q_d [m, rad] (G = 6;
+ * tests/support). */
 static void truth_error(const rcal_real_t* q_d, const rcal_real_t* q_c, double* position, double* rotation)
 {
-    double qd[6];
-    double qc[6];
-    for (int i = 0; i < 6; ++i) {
-        qd[i] = (double)q_d[i];
-        qc[i] = (double)q_c[i];
-    }
-    rcal_test_mat4_t a;
-    rcal_test_mat4_t b;
-    rcal_test_chain_fk(&nominal, qd, &a);
-    rcal_test_chain_fk(&truth, qc, &b);
-    const double d[3] = {a.m[3] - b.m[3], a.m[7] - b.m[7], a.m[11] - b.m[11]};
-    *position = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    double tr = 0.0;
-    for (int r = 0; r < 3; ++r) {
-        for (int c = 0; c < 3; ++c) {
-            tr += a.m[4 * r + c] * b.m[4 * r + c];
-        }
-    }
-    *rotation = acos(fmax(-1.0, fmin(1.0, 0.5 * (tr - 1.0))));
+    rcal_test_truth_error(&nominal, &truth, q_d, q_c, 6U, position, rotation);
 }
 
 typedef struct {
