@@ -824,7 +824,10 @@ rcal_status_t rcal_correct_joints_tracking(const rcal_calibration_t* const cal,
                                            rcal_real_t* const q_c)
 {
     RCAL_ASSERT((cal != NULL) && (config != NULL) && (data != NULL) && (q_d != NULL) && (q_c != NULL));
-    rcal_real_t stateless[RCAL_MAX_JOINTS];
+    /* The stateless answer goes to the solver's scratch, free once rcal_correct_joints
+     * has written its output (it writes q_c last, after its last use of the scratch):
+     * a local array here would put the Cortex-M7 double build over 2 KiB of stack. */
+    rcal_real_t* const stateless = data->scratch_rows[0];
     const rcal_status_t status = rcal_correct_joints(cal, config, data, q_d, stateless);
     if ((status == RCAL_E_JOINT_LIMIT) || (status == RCAL_E_NONFINITE) || (status == RCAL_E_ARG)) {
         return status; /* q_c and the tracking state untouched */
