@@ -1,6 +1,9 @@
 #!/usr/bin/python3
 """Render an rcal calibration report: DIR/report.json (written by `rcal fit --report DIR`)
 becomes DIR/index.html plus PNG figures, viewable offline (no external resources).
+A plan (`rcal plan --report DIR`, "kind": "plan") gets its own page: plan_workspace.png
+(the planned tool points over the working volume, three projections) and
+plan_curve.png (the predicted position error against the pose count).
 
 Figures:
   errors_per_pose.png   position error of every pose before and after, by set
@@ -26,6 +29,13 @@ import numpy as np  # noqa: E402
 SET_COLOURS = {"cal": "#1f77b4", "ctl": "#ff7f0e", "out": "#d62728"}
 SET_NAMES = {"cal": "calibration", "ctl": "control", "out": "removed outliers"}
 DPI = 110
+STYLE = """<style>
+body { font-family: sans-serif; margin: 2em; max-width: 1300px; color: #222; }
+table { border-collapse: collapse; margin: 1em 0; }
+th, td { border: 1px solid #bbb; padding: 3px 8px; text-align: right; }
+th { background: #eee; } td:first-child, th:first-child { text-align: left; }
+img { max-width: 100%; border: 1px solid #ddd; } .warn { color: #a40; }
+</style>"""
 
 
 def load(directory):
@@ -218,13 +228,7 @@ def page(rep, figures):
     imgs = "".join(f'<h2>{e(title)}</h2><img src="{name}" alt="{e(title)}">' for name, title in figures)
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>rcal report: {e(rep['robot'])}</title>
-<style>
-body {{ font-family: sans-serif; margin: 2em; max-width: 1300px; color: #222; }}
-table {{ border-collapse: collapse; margin: 1em 0; }}
-th, td {{ border: 1px solid #bbb; padding: 3px 8px; text-align: right; }}
-th {{ background: #eee; }} td:first-child, th:first-child {{ text-align: left; }}
-img {{ max-width: 100%; border: 1px solid #ddd; }} .warn {{ color: #a40; }}
-</style></head><body>
+{STYLE}</head><body>
 <h1>Calibration report: {e(rep['robot'])}</h1>
 <p>approach <b>{e(rep['approach'])}</b>, mode <b>{e(rep['mode'])}</b>, G = {rep['G']},
 {len(rep['parameters'])} parameters, {len(rep['poses'])} poses. Positions in mm.</p>
@@ -242,6 +246,76 @@ img {{ max-width: 100%; border: 1px solid #ddd; }} .warn {{ color: #a40; }}
 """
 
 
+def fig_plan_workspace(rep, directory):
+    planned = np.array([p["xyz_mm"] for p in rep["poses"]])
+    working = np.array(rep.get("working_xyz_mm", []) or np.zeros((0, 3)))
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.4), layout="constrained")
+    for ax, (i, j, name) in zip(axes, ((0, 1, "x-y"), (0, 2, "x-z"), (1, 2, "y-z"))):
+        if len(working):
+            ax.scatter(working[:, i], working[:, j], c="#bbbbbb", s=6, edgecolors="none", label="working volume")
+        ax.plot(planned[:, i], planned[:, j], "-", color="#1f77b4", alpha=0.35, lw=0.8)
+        ax.scatter(planned[:, i], planned[:, j], c="#d62728", s=26, edgecolors="none", label="planned poses")
+        ax.set_xlabel("xyz"[i] + " [mm]")
+        ax.set_ylabel("xyz"[j] + " [mm]")
+        ax.set_title(f"{name} projection")
+        ax.set_aspect("equal", adjustable="datalim")
+        ax.grid(alpha=0.3)
+    axes[0].legend(loc="best", fontsize=8)
+    fig.savefig(os.path.join(directory, "plan_workspace.png"), dpi=DPI, bbox_inches="tight")
+    plt.close(fig)
+
+
+def fig_plan_curve(rep, directory):
+    curve = rep["plan"].get("curve", [])
+    if not curve:
+        return False
+    k = [c["poses"] for c in curve]
+    fig, ax = plt.subplots(figsize=(7, 4.2), layout="constrained")
+    ax.plot(k, [c["position_mm"]["mean"] for c in curve], "o-", label="mean")
+    ax.plot(k, [c["position_mm"]["p95"] for c in curve], "s--", label="95th percentile")
+    ax.axvline(rep["plan"]["poses"], color="#888", lw=0.8)
+    ax.set_xlabel("planned poses")
+    ax.set_ylabel("predicted position error after calibration [mm]")
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.savefig(os.path.join(directory, "plan_curve.png"), dpi=DPI, bbox_inches="tight")
+    plt.close(fig)
+    return True
+
+
+def plan_page(rep, figures):
+    e = html.escape
+    plan = rep["plan"]
+    params = "".join(f"<tr><td>{e(p['name'])}</td><td>{p['std']:.3g}</td><td>{e(p['unit'])}</td></tr>"
+                     for p in plan["parameters"])
+    pred = plan.get("predicted")
+    pred_text = (f"predicted position error after calibration over the working volume: mean "
+                 f"{pred['position_mm']['mean']:.4f} mm, 95th percentile {pred['position_mm']['p95']:.4f} mm"
+                 if pred else "")
+    imgs = "".join(f'<h2>{e(title)}</h2><img src="{name}" alt="{e(title)}">' for name, title in figures)
+    return f"""<!DOCTYPE html>
+<html lang="en"><head><meta charset="utf-8"><title>rcal plan: {e(rep['robot'])}</title>
+{STYLE}</head><body>
+<h1>Measurement plan: {e(rep['robot'])}</h1>
+<p>{plan['poses']} poses, {e(plan['criterion'])}-optimal, from {plan['candidates']} candidates;
+log det {plan['log_det']:.6g}, condition number {plan['condition']:.4g}, O1 {plan['o1']:.4g}.
+{e(pred_text)}</p>
+{imgs}
+<h2>Predicted parameter std</h2>
+<table><tr><th>name</th><th>std</th><th>unit</th></tr>{params}</table>
+<p>Written by rcal. Figures: matplotlib {matplotlib.__version__}.</p>
+</body></html>
+"""
+
+
+def write_page(directory, text):
+    tmp = os.path.join(directory, "index.html.tmp")
+    with open(tmp, "w", encoding="utf-8") as f:
+        f.write(text)
+    os.replace(tmp, os.path.join(directory, "index.html"))
+
+
 def main():
     if len(sys.argv) != 2:
         print(__doc__, file=sys.stderr)
@@ -249,6 +323,13 @@ def main():
     directory = sys.argv[1]
     rep = load(directory)
     figures = []
+    if rep.get("kind") == "plan":
+        fig_plan_workspace(rep, directory)
+        figures.append(("plan_workspace.png", "Planned poses in the workspace"))
+        if fig_plan_curve(rep, directory):
+            figures.append(("plan_curve.png", "Predicted error against the pose count"))
+        write_page(directory, plan_page(rep, figures))
+        return 0
     fig_errors_per_pose(rep, directory)
     figures.append(("errors_per_pose.png", "Position error per pose"))
     fig_histograms(rep, directory)
@@ -259,10 +340,7 @@ def main():
     figures.append(("workspace.png", "Residual over the workspace"))
     if fig_solvers(rep, directory):
         figures.append(("solvers.png", "Solver comparison"))
-    tmp = os.path.join(directory, "index.html.tmp")
-    with open(tmp, "w", encoding="utf-8") as f:
-        f.write(page(rep, figures))
-    os.replace(tmp, os.path.join(directory, "index.html"))
+    write_page(directory, page(rep, figures))
     return 0
 
 

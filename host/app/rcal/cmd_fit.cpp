@@ -13,6 +13,7 @@
 #include "calibration/calibration_file.hpp"
 #include "calibration/calibration_of.hpp"
 #include "command.hpp"
+#include "model_options.hpp"
 #include "data/dataset.hpp"
 #include "fit/fit_report.hpp"
 #include "fit/identify.hpp"
@@ -35,49 +36,19 @@ const char* const kUsage =
     "         [--outliers auto|off|LIST] [--control N|FRACTION] [--seed S] [-o CALIB.yaml] [--report DIR]\n"
     "         [--json] [--verbose] [...]";
 
-// "(default 0.05)": a default of IdentifyOptions in the option's unit (value / to_si).
-std::string by_default(const double si, const double to_si)
-{
-    char buf[48];
-    std::snprintf(buf, sizeof(buf), "(default %.6g)", si / to_si);
-    return buf;
-}
-
-// --name's value in its unit, > 0, in SI; the default when not given.
-double positive(const Args& args, const std::string& name, const double default_si, const double to_si)
-{
-    const auto v = args.number(name);
-    if (!v) {
-        return default_si;
-    }
-    if (!(*v > 0.0)) {
-        throw UsageError("--" + name + " must be > 0, not " + args.value_or(name, ""));
-    }
-    return *v * to_si;
-}
-
 std::vector<OptionSpec> option_specs()
 {
     const IdentifyOptions d;
-    return {
-        {"approach", true, "edh | inc | modinc (default modinc)"},
+    std::vector<OptionSpec> specs = model_option_specs();
+    const std::vector<OptionSpec> own = {
         {"solver", true, "ipopt (default) | linear | amoeba | kalman, a comma list, or all"},
-        {"mode", true, "measuring (default) | matching"},
-        {"eiv", false, "errors in variables: also estimate each pose's joint corrections"},
-        {"no-eiv", false, "no errors in variables (the default in measuring mode)"},
         {"eiv-form", true, "auto (default: full up to 250 poses, reduced above) | full | reduced"},
-        {"params", true, "all (default) | a comma list of parameter names of the approach"},
         {"select", false, "forward selection from --params (Sec. 11.3)"},
         {"outliers", true, "auto (default): find gross errors and fit without them | off | a comma list of pose ids"},
         {"outlier-share", true, "the largest share of calibration poses --outliers auto removes " +
                                     by_default(d.outliers.max_share, 1.0) + "; more: exit 1"},
         {"control", true, "N | FRACTION of the poses for control (default 0; not with a set column)"},
         {"seed", true, "seed of the --control split (default 1)"},
-        {"sigma-position", true, "noise of a measured coordinate, mm " + by_default(d.sigma.position, 1e-3)},
-        {"sigma-angle", true, "noise of a measured axis / orientation component, deg " +
-                                  by_default(d.sigma.angle, kRadPerDeg)},
-        {"sigma-joint", true, "noise of a revolute joint reading, deg " + by_default(d.sigma.joint, kRadPerDeg)},
-        {"sigma-joint-length", true, "noise of a prismatic joint reading, mm " + by_default(d.sigma.joint_length, 1e-3)},
         {"bound-length", true, "bound on every translation error, mm " + by_default(d.bound_length, 1e-3)},
         {"bound-angle", true, "bound on every rotation error, deg " + by_default(d.bound_angle, kRadPerDeg)},
         {"kalman-passes", true, "passes of the Kalman filter over the poses " + by_default(d.fit.kalman_passes, 1.0)},
@@ -90,30 +61,19 @@ std::vector<OptionSpec> option_specs()
         {"json", false, "print one JSON object (INTERFACE §4) instead of the tables"},
         {"verbose", false, "Ipopt's log and the time per stage on stderr"},
     };
+    specs.insert(specs.end(), own.begin(), own.end());
+    return specs;
 }
 
 IdentifyOptions identify_options(const Args& args)
 {
     IdentifyOptions o;
-    o.approach = parse_approach(args.value_or("approach", approach_name(o.approach)));
+    parse_model_options(args, o);
     if (const auto s = args.value("solver")) {
         o.solvers = parse_solver_list(*s);
     }
-    if (const auto m = args.value("mode")) {
-        o.mode = parse_mode(*m);
-    }
-    if (args.flag("eiv") && args.flag("no-eiv")) {
-        throw UsageError("--eiv and --no-eiv contradict each other");
-    }
-    if (args.flag("eiv") || args.flag("no-eiv")) {
-        o.eiv = args.flag("eiv");
-    }
     if (const auto f = args.value("eiv-form")) {
         o.fit.eiv_form = parse_eiv_form(*f);
-    }
-    const std::string params = args.value_or("params", "all");
-    if (params != "all") {
-        o.params = split_comma_list(params, "--params");
     }
     o.select = args.flag("select");
     if (const auto text = args.value("outliers")) {
@@ -133,10 +93,6 @@ IdentifyOptions identify_options(const Args& args)
         throw UsageError("--seed must be >= 0");
     }
     o.seed = static_cast<std::uint64_t>(seed);
-    o.sigma.position = positive(args, "sigma-position", o.sigma.position, 1e-3);
-    o.sigma.angle = positive(args, "sigma-angle", o.sigma.angle, kRadPerDeg);
-    o.sigma.joint = positive(args, "sigma-joint", o.sigma.joint, kRadPerDeg);
-    o.sigma.joint_length = positive(args, "sigma-joint-length", o.sigma.joint_length, 1e-3);
     o.bound_length = positive(args, "bound-length", o.bound_length, 1e-3);
     o.bound_angle = positive(args, "bound-angle", o.bound_angle, kRadPerDeg);
     const long passes = args.integer("kalman-passes").value_or(o.fit.kalman_passes);

@@ -260,7 +260,7 @@ Identification identify(const Robot& robot, const Dataset& data, const IdentifyO
     }
     Identification id;
     id.mode = options.mode;
-    id.eiv = options.eiv.value_or(options.mode == Mode::Matching);
+    id.eiv = options.errors_in_variables();
     id.split = make_split(data, options.control, options.seed);
     const OutlierPolicy& policy = options.outliers;
     id.outliers.mode = policy.mode;

@@ -95,6 +95,9 @@ struct IdentifyOptions {
     double register_threshold = kRegisterAboveMeanError;
     FitOptions fit;                                  ///< solver is set per run
     OutlierPolicy outliers;
+
+    /// Whether the joint corrections are estimated: eiv, else on with Mode::Matching.
+    bool errors_in_variables() const { return eiv.value_or(mode == Mode::Matching); }
 };
 
 /// The statistics of one chain on the three sets.
