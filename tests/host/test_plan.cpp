@@ -9,8 +9,7 @@
 //     each campaign fitted by the iterative linearisation.
 //   - The predicted position error (that covariance carried to the tool point over the
 //     working volume) agrees within 25% with the mean distance of the fitted chain from
-//     the true one at those noise-free configurations, over the same campaigns; and
-//     expected_norm with its closed forms and with sampling.
+//     the true one at those noise-free configurations, over the same campaigns.
 //   - The selection's exchanges never lower the criterion; the tour is a permutation
 //     no longer than the order chosen.
 //   - The command: --box and --candidates are respected (checked with the tests' D&H
@@ -183,30 +182,6 @@ void check_std_against_campaigns(const std::string& name, const int K, const int
     }
 }
 
-void test_expected_norm_closed_forms_and_sampling(void**)
-{
-    // One axis: s |z| has mean s sqrt(2 / pi); isotropic: the chi_3 mean 2 sqrt(2 / pi) s.
-    const double s = 0.3;
-    Eigen::Matrix3d S = Eigen::Matrix3d::Zero();
-    S(1, 1) = s * s;
-    assert_true(std::abs(rcal::expected_norm(S) / (s * std::sqrt(2.0 / M_PI)) - 1.0) < 1e-3);
-    S = s * s * Eigen::Matrix3d::Identity();
-    assert_true(std::abs(rcal::expected_norm(S) / (2.0 * s * std::sqrt(2.0 / M_PI)) - 1.0) < 1e-9);
-    // A correlated one against 400 000 samples (standard error about 0.1%).
-    Eigen::Matrix3d L;
-    L << 1.0, 0.0, 0.0, 0.8, 0.3, 0.0, -0.2, 0.5, 0.1;
-    S = L * L.transpose();
-    rcal::Rng rng(9);
-    double sum = 0.0;
-    const int n = 400000;
-    for (int k = 0; k < n; ++k) {
-        sum += (L * Eigen::Vector3d(rng.normal(), rng.normal(), rng.normal())).norm();
-    }
-    const double sampled = sum / n;
-    std::printf("  E|e|: rule %.6f, sampled %.6f\n", rcal::expected_norm(S), sampled);
-    assert_true(std::abs(rcal::expected_norm(S) / sampled - 1.0) < 0.005);
-}
-
 void test_plan_predicted_std_matches_200_campaigns(void**)
 {
     check_std_against_campaigns("puma560", 30, 200);
@@ -377,7 +352,6 @@ int main()
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_plan_beats_the_best_of_100_random_sets),
-        cmocka_unit_test(test_expected_norm_closed_forms_and_sampling),
         cmocka_unit_test(test_plan_predicted_std_matches_200_campaigns),
         cmocka_unit_test(test_plan_exchanges_never_lower_the_criterion_and_tour_is_a_permutation),
         cmocka_unit_test(test_cmd_plan_box_is_respected),

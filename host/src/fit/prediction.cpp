@@ -2,80 +2,35 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <string>
 
 #include <Eigen/Eigenvalues>
 
-#include "model/identifiability.hpp"
-#include "rcal/rcal_kinematics.h"
 #include "util/errors.hpp"
 
 namespace rcal {
 
-namespace {
-
-constexpr int kNodes = 32;  ///< Gauss-Legendre nodes in cos(theta) and in phi
-
-// Gauss-Legendre nodes and weights on [-1, 1] (Newton on P_n from the Chebyshev guess).
-void gauss_legendre(const int n, std::vector<double>& x, std::vector<double>& w)
+double expected_norm(const Eigen::Vector3d& eigenvalues)
 {
-    x.assign(static_cast<size_t>(n), 0.0);
-    w.assign(static_cast<size_t>(n), 0.0);
-    for (int i = 0; i < n; ++i) {
-        double t = std::cos(M_PI * (i + 0.75) / (n + 0.5));
-        double dp = 1.0;
-        for (int it = 0; it < 100; ++it) {
-            double p0 = 1.0;
-            double p1 = t;
-            for (int k = 2; k <= n; ++k) {
-                const double p2 = ((2.0 * k - 1.0) * t * p1 - (k - 1.0) * p0) / k;
-                p0 = p1;
-                p1 = p2;
-            }
-            dp = n * (t * p1 - p0) / (t * t - 1.0);
-            const double step = p1 / dp;
-            t -= step;
-            if (std::abs(step) < 1e-15) {
-                break;
-            }
-        }
-        x[static_cast<size_t>(i)] = t;
-        w[static_cast<size_t>(i)] = 2.0 / ((1.0 - t * t) * dp * dp);
+    const Eigen::Vector3d l = eigenvalues.cwiseMax(0.0);
+    const double trace = l.sum();
+    if (!(trace > 0.0)) {
+        return 0.0;
     }
-}
-
-}  // namespace
-
-double expected_norm(const Eigen::Matrix3d& S)
-{
-    // The sphere mean of sqrt(u^T S u) in S's eigenbasis is 8 times the octant's, where
-    // f = sqrt(l0 (1 - t^2) cos^2 phi + l1 (1 - t^2) sin^2 phi + l2 t^2) (t = cos theta
-    // in [0, 1], phi in [0, pi / 2], area element dt dphi) is smooth: Gauss-Legendre in
-    // both, the largest eigenvalue l2 on the pole (exact for rank one).
-    static const auto rule = [] {
-        std::vector<double> x;
-        std::vector<double> w;
-        gauss_legendre(kNodes, x, w);
-        return std::make_pair(x, w);
-    }();
-    const std::vector<double>& x = rule.first;
-    const std::vector<double>& w = rule.second;
-    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> eig(0.5 * (S + S.transpose()), Eigen::EigenvaluesOnly);
-    const Eigen::Vector3d l = eig.eigenvalues().cwiseMax(0.0);
+    // t = exp(u) / trace, t^(-3/2) dt = t^(-1/2) du; the integrand decays as exp(-|u|/2)
+    // both ways and is analytic in a strip of half-width pi, so the trapezoid rule with
+    // step 0.5 over |u| <= 60 is exact to rounding (truncation ~ 4 exp(-30)).
+    constexpr double kStep = 0.5;
+    constexpr int kHalf = 120;
     double sum = 0.0;
-    for (size_t i = 0; i < x.size(); ++i) {
-        const double t = 0.5 * (x[i] + 1.0);  // [0, 1]
-        const double s2 = 1.0 - t * t;
-        for (size_t j = 0; j < x.size(); ++j) {
-            const double phi = 0.25 * M_PI * (x[j] + 1.0);  // [0, pi / 2]
-            const double c = std::cos(phi);
-            const double s = std::sin(phi);
-            sum += w[i] * w[j] * std::sqrt(l[0] * s2 * c * c + l[1] * s2 * s * s + l[2] * t * t);
-        }
+    for (int i = -kHalf; i <= kHalf; ++i) {
+        const double t = std::exp(kStep * i) / trace;
+        const double log_prod = std::log1p(2.0 * l[0] * t) + std::log1p(2.0 * l[1] * t) + std::log1p(2.0 * l[2] * t);
+        sum += -std::expm1(-0.5 * log_prod) / std::sqrt(t);
     }
-    // dt dphi = (1/2)(pi/4) dx dy; the octant's area is pi / 2.
-    const double mean = sum * 0.5 * 0.25 * M_PI / (0.5 * M_PI);
-    return 2.0 * std::sqrt(2.0 / M_PI) * mean;
+    constexpr double kPi = 3.14159265358979323846;
+    return kStep * sum / (2.0 * std::sqrt(kPi));
 }
 
 PositionPrediction predict_position_error(const ErrorModel& model, const Eigen::VectorXd& delta,
@@ -83,62 +38,88 @@ PositionPrediction predict_position_error(const ErrorModel& model, const Eigen::
                                           const std::vector<Eigen::VectorXd>& configurations,
                                           const PredictionNoise& noise)
 {
-    const int N = static_cast<int>(model.params.size());
-    const auto p = static_cast<Eigen::Index>(selected.size());
-    if (covariance.rows() != p || covariance.cols() != p || !covariance.allFinite()) {
-        throw UsageError("prediction: the covariance must be finite and " + std::to_string(p) + " x " +
-                         std::to_string(p));
-    }
+    const auto N = static_cast<Eigen::Index>(model.params.size());
+    const auto m = static_cast<Eigen::Index>(selected.size());
+    const int n = model.chain.joint_count();
     if (delta.size() != 0 && delta.size() != N) {
-        throw UsageError("prediction: delta must have " + std::to_string(N) + " entries");
+        throw UsageError("predict_position_error: delta has " + std::to_string(delta.size()) + " entries, the model " +
+                         std::to_string(N) + " parameters");
     }
-    for (const int k : selected) {
-        if (k < 0 || k >= N) {
-            throw UsageError("prediction: parameter index " + std::to_string(k) + " out of range");
+    if (covariance.rows() != m || covariance.cols() != m) {
+        throw UsageError("predict_position_error: the covariance is " + std::to_string(covariance.rows()) + " x " +
+                         std::to_string(covariance.cols()) + ", " + std::to_string(m) + " parameters are selected");
+    }
+    if (!covariance.allFinite()) {
+        throw UsageError("predict_position_error: the covariance is not finite");
+    }
+    for (const int j : selected) {
+        if (j < 0 || j >= N) {
+            throw UsageError("predict_position_error: selected parameter " + std::to_string(j) + " is not in the model");
         }
     }
-    const ParamFrames frames = param_frames(model.chain, N, 3, delta);
+    if (noise.joints.size() != 0 && noise.joints.size() != n) {
+        throw UsageError("predict_position_error: joint noise for " + std::to_string(noise.joints.size()) +
+                         " joints, the chain has " + std::to_string(n));
+    }
+    const ParamFrames frames = model_frames(model, delta);
     rcal_data_t data;
     rcal_data_init(&data, &frames.model);
-    const int n = model.chain.joint_count();
+    const int G = model.G;
+    std::vector<double> rows(static_cast<size_t>(G * N));
+    Eigen::Matrix<double, 3, Eigen::Dynamic> J(3, m);
     PositionPrediction out;
-    const auto count = static_cast<Eigen::Index>(configurations.size());
-    out.rms.resize(count);
-    out.expected.resize(count);
-    std::vector<double> rows(static_cast<size_t>(3 * N));
-    Eigen::MatrixXd P(3, p);
-    for (Eigen::Index c = 0; c < count; ++c) {
-        const Eigen::VectorXd& q = configurations[static_cast<size_t>(c)];
+    const auto K = static_cast<Eigen::Index>(configurations.size());
+    out.rms.resize(K);
+    out.expected.resize(K);
+    for (Eigen::Index k = 0; k < K; ++k) {
+        const Eigen::VectorXd& q = configurations[static_cast<size_t>(k)];
         if (q.size() != n || !q.allFinite()) {
-            throw UsageError("prediction: configuration " + std::to_string(c + 1) + " must have " +
-                             std::to_string(n) + " finite joint values");
+            throw UsageError("predict_position_error: configuration " + std::to_string(k + 1) +
+                             " is not " + std::to_string(n) + " finite joint values");
         }
-        rcal_real_t qa[RCAL_MAX_JOINTS] = {};
+        rcal_real_t qr[RCAL_MAX_JOINTS];
         for (int i = 0; i < n; ++i) {
-            qa[i] = q[i];
+            qr[i] = static_cast<rcal_real_t>(q[i]);
         }
-        if (rcal_compute_fk(&frames.model, &data, qa) != RCAL_OK) {
-            throw ComputeError("prediction: the forward kinematics fails at configuration " + std::to_string(c + 1));
+        const bool joints = noise.joints.size() != 0;
+        const rcal_status_t st =
+            joints ? rcal_compute_jacobian(&frames.model, &data, qr) : rcal_compute_fk(&frames.model, &data, qr);
+        if (st != RCAL_OK) {
+            throw ComputeError("predict_position_error: the chain cannot be evaluated at configuration " +
+                               std::to_string(k + 1));
         }
-        identification_rows(frames, data, rows.data());
-        for (int r = 0; r < 3; ++r) {
-            for (Eigen::Index j = 0; j < p; ++j) {
-                P(r, j) = rows[static_cast<size_t>(r * N + selected[static_cast<size_t>(j)])];
+        identification_rows(model, frames, data, rows.data());
+        for (Eigen::Index a = 0; a < m; ++a) {
+            const auto c = static_cast<size_t>(selected[static_cast<size_t>(a)]);
+            for (int r = 0; r < 3; ++r) {
+                J(r, a) = rows[static_cast<size_t>(r) * static_cast<size_t>(N) + c];
             }
         }
-        Eigen::Matrix3d S = P * covariance * P.transpose();
-        S = 0.5 * (S + S.transpose());
+        Eigen::Matrix3d S = J * covariance * J.transpose();
         S.diagonal().array() += noise.position * noise.position;
-        out.rms[c] = std::sqrt(std::max(0.0, S.trace()));
-        out.expected[c] = expected_norm(S);
+        if (joints) {
+            for (int i = 0; i < n; ++i) {
+                Eigen::Vector3d v;
+                for (int r = 0; r < 3; ++r) {
+                    v[r] = static_cast<double>(data.world_J_tool[r * RCAL_JACOBIAN_STRIDE + i]);
+                }
+                S += noise.joints[i] * noise.joints[i] * v * v.transpose();
+            }
+        }
+        const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(0.5 * (S + S.transpose()), Eigen::EigenvaluesOnly);
+        out.rms[k] = std::sqrt(std::max(0.0, S.trace()));
+        out.expected[k] = expected_norm(es.eigenvalues());
     }
-    if (count > 0) {
-        out.mean = out.expected.mean();
-        std::vector<double> sorted(out.expected.data(), out.expected.data() + count);
-        std::sort(sorted.begin(), sorted.end());
-        const auto rank = static_cast<size_t>(std::ceil(0.95 * static_cast<double>(count)));
-        out.p95 = sorted[std::max<size_t>(rank, 1) - 1];
+    if (K == 0) {
+        out.mean = out.p95 = std::numeric_limits<double>::quiet_NaN();
+        return out;
     }
+    out.mean = out.expected.mean();
+    std::vector<double> sorted(out.expected.data(), out.expected.data() + K);
+    std::sort(sorted.begin(), sorted.end());
+    // Nearest rank: the smallest value with at least 95% of them at or below it.
+    const auto rank = static_cast<size_t>(std::ceil(0.95 * static_cast<double>(K)));
+    out.p95 = sorted[std::max<size_t>(rank, 1) - 1];
     return out;
 }
 
