@@ -63,8 +63,9 @@ std::vector<OptionSpec> option_specs()
         {"approach", true, "edh | inc | modinc (default modinc)"},
         {"solver", true, "ipopt (default) | linear | amoeba | kalman, a comma list, or all"},
         {"mode", true, "measuring (default) | matching"},
-        {"eiv", false, "errors in variables: also estimate each pose's joint corrections"},
-        {"no-eiv", false, "no errors in variables (the default in measuring mode)"},
+        {"eiv", false, "errors in variables: also estimate each pose's joint corrections (default with --mode "
+                        "matching, or --sigma-joint / --sigma-joint-length given)"},
+        {"no-eiv", false, "no errors in variables (the default in measuring mode without a stated encoder noise)"},
         {"eiv-form", true, "auto (default: full up to 250 poses, reduced above) | full | reduced"},
         {"params", true, "all (default) | a comma list of parameter names of the approach"},
         {"select", false, "forward selection from --params (Sec. 11.3)"},
@@ -74,6 +75,10 @@ std::vector<OptionSpec> option_specs()
         {"control", true, "N | FRACTION of the poses for control (default 0; not with a set column)"},
         {"seed", true, "seed of the --control split (default 1)"},
         {"sigma-position", true, "noise of a measured coordinate, mm " + by_default(d.sigma.position, 1e-3)},
+        {"instrument", true, "isotropic (default: --sigma-position for every point) | laser-tracker"},
+        {"tracker-at", true, "X,Y,Z: the laser tracker in the data's frame, mm (default 0,0,0: the data are its own)"},
+        {"sigma-radial", true, "A,B: the tracker's noise along the beam, A mm + B mm per m (default 0.01,0.001)"},
+        {"sigma-angular", true, "A,B: its noise across the beam, A mm + B mm per m (default 0.015,0.006)"},
         {"sigma-angle", true, "noise of a measured axis / orientation component, deg " +
                                   by_default(d.sigma.angle, kRadPerDeg)},
         {"sigma-joint", true, "noise of a revolute joint reading, deg " + by_default(d.sigma.joint, kRadPerDeg)},
@@ -137,6 +142,12 @@ IdentifyOptions identify_options(const Args& args)
     o.sigma.angle = positive(args, "sigma-angle", o.sigma.angle, kRadPerDeg);
     o.sigma.joint = positive(args, "sigma-joint", o.sigma.joint, kRadPerDeg);
     o.sigma.joint_length = positive(args, "sigma-joint-length", o.sigma.joint_length, 1e-3);
+    o.joint_noise_known = args.value("sigma-joint") || args.value("sigma-joint-length");
+    if (const auto i = args.value("instrument")) {
+        o.instrument = parse_instrument(*i);
+    }
+    parse_tracker_options(o.instrument, o.tracker, args.value("tracker-at"), args.value("sigma-radial"),
+                          args.value("sigma-angular"));
     o.bound_length = positive(args, "bound-length", o.bound_length, 1e-3);
     o.bound_angle = positive(args, "bound-angle", o.bound_angle, kRadPerDeg);
     const long passes = args.integer("kalman-passes").value_or(o.fit.kalman_passes);
@@ -189,7 +200,8 @@ int run(const std::vector<std::string>& argv)
             "(Eq. 26-31). Every parameter is bounded (--bound-length, --bound-angle).\n"
             "\n"
             "Modes (Sec. 3): measuring = joints exact, poses measured with noise; matching =\n"
-            "known poses (a dime), joints read with noise. Matching turns on errors in\n"
+            "known poses (a dime), joints read with noise. Matching, or a stated encoder noise\n"
+            "(--sigma-joint, --sigma-joint-length) in either mode, turns on errors in\n"
             "variables (EIV, --no-eiv turns it off; --eiv turns it on when measuring): each\n"
             "pose also gets joint corrections dq with the prior N(0, sigma-joint), and the\n"
             "poses are weighted by the tight pose sigmas. With EIV Ipopt solves the full space\n"

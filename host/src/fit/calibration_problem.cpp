@@ -188,6 +188,16 @@ std::vector<PoseMeasurement> pose_measurements(const Dataset& data, const std::v
     return out;
 }
 
+void set_position_whitening(PoseMeasurement& pm, const Eigen::Matrix3d& W)
+{
+    for (int i = 0; i < 3; ++i) {
+        for (int j = 0; j < 3; ++j) {
+            pm.W[3 * i + j] = W(i, j);
+        }
+    }
+    pm.whitened = true;
+}
+
 PoseResiduals::PoseResiduals(const CalibrationProblem& problem) : problem_(problem)
 {
     std::string why;
@@ -259,10 +269,13 @@ bool PoseResiduals::evaluate(const size_t k, const double* z, double* r, double*
     } else {
         rcal_axis_diff(&pm.measured, &T, e);
     }
-    const double wp = 1.0 / p.sigma.position;
+    // Position rows: / sigma_position, or the pose's own whitening W applied to them
+    // (to r here, to the Jacobians' first 3 rows below).
+    const double wp = pm.whitened ? 1.0 : 1.0 / p.sigma.position;
     const double wa = 1.0 / p.sigma.angle;
+    const Eigen::Map<const Eigen::Matrix<double, 3, 3, Eigen::RowMajor>> Wp(pm.W);
     for (int i = 0; i < 3; ++i) {
-        r[i] = e[i] * wp;
+        r[i] = pm.whitened ? Wp(i, 0) * e[0] + Wp(i, 1) * e[1] + Wp(i, 2) * e[2] : e[i] * wp;
     }
     double D[9] = {};
     if (G == 5) {
@@ -307,6 +320,10 @@ bool PoseResiduals::evaluate(const size_t k, const double* z, double* r, double*
                 }
             }
         }
+        if (pm.whitened) {
+            const Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor, 3, kMaxParams> top = Jx.topRows(3);
+            Jx.topRows(3) = Wp.lazyProduct(top);
+        }
     }
     if (J_z != nullptr) {
         const rcal_real_t* J = data.world_J_tool;
@@ -320,6 +337,11 @@ bool PoseResiduals::evaluate(const size_t k, const double* z, double* r, double*
             for (int row = 0; row < G - 3; ++row) {
                 J_z[(3 + row) * n + i] = (D[3 * row] * w[0] + D[3 * row + 1] * w[1] + D[3 * row + 2] * w[2]) * wa * sq;
             }
+        }
+        if (pm.whitened) {
+            Eigen::Map<Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor, 3, RCAL_MAX_JOINTS>> Jz(J_z, 3, n);
+            const Eigen::Matrix<double, 3, Eigen::Dynamic, Eigen::RowMajor, 3, RCAL_MAX_JOINTS> top = Jz;
+            Jz = Wp.lazyProduct(top);
         }
     }
     return true;

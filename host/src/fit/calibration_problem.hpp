@@ -10,7 +10,9 @@
 //
 // Residuals of pose k, G rows (task rows as in identifiability.hpp), each divided by
 // its noise sigma:
-//   rows 0-2  (p_measured - p_predicted) / sigma_position;
+//   rows 0-2  (p_measured - p_predicted) / sigma_position, or W_k (p_measured -
+//             p_predicted) where the pose carries its own whitening W_k = S_k^(-1/2) of
+//             its point's 3x3 covariance S_k (a laser tracker, instrument.hpp);
 //   G = 5     the rotation vector e taking the predicted tool z axis onto the measured
 //             one (rcal_axis_diff), its components along the predicted tool x and y
 //             axes, / sigma_angle;
@@ -74,7 +76,15 @@ struct Sigmas {
 struct PoseMeasurement {
     double q[RCAL_MAX_JOINTS] = {};     ///< recorded joint values [rad | m]
     rcal_transform_t measured{};        ///< measured tool pose in G (the rotation's x, y columns unused for G = 5)
+    /// The position rows' whitening W (row-major, 1/m), replacing 1 / sigma_position
+    /// when whitened: residual W (p_measured - p_predicted), Jacobian rows W times.
+    bool whitened = false;
+    double W[9] = {};
 };
+
+/// Gives pm the position whitening W (3x3, symmetric or not; W^T W = the inverse of its
+/// point's covariance).
+void set_position_whitening(PoseMeasurement& pm, const Eigen::Matrix3d& W);
 
 /// What to identify from which poses: plain data, separate from any solver.
 struct CalibrationProblem {

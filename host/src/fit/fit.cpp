@@ -482,6 +482,10 @@ Resolution analyze(const CalibrationProblem& p, const Eigen::VectorXd& x, const 
             dead[static_cast<size_t>(live[static_cast<size_t>(a)])] = rr.dead[static_cast<size_t>(a)];
         }
         const auto nk = static_cast<Eigen::Index>(kept.size());
+        // Degrees of freedom of the resolved parameters only: an unresolved column lies
+        // in the span of the kept ones and fits nothing of its own.
+        res.dof = res.rows - static_cast<int>(nk);
+        res.chi2_reduced = res.dof > 0 ? res.chi2 / res.dof : kNaN;
         Eigen::MatrixXd Nk(nk, nk);
         for (Eigen::Index a = 0; a < nk; ++a) {
             for (Eigen::Index b = 0; b < nk; ++b) {
@@ -600,8 +604,26 @@ FitResult fit(const CalibrationProblem& problem, const FitOptions& options)
     if (out.resolution.dof == 0) {
         out.warnings.push_back("as many residual rows as parameters: no redundancy, the std are unknown");
     }
+    for (int j = 0; j < m; ++j) {
+        const bool angle =
+            problem.model->params[static_cast<size_t>(problem.selected[static_cast<size_t>(j)])].kind ==
+            ParamKind::Rotation;
+        const double bound = angle ? problem.bound_angle : problem.bound_length;  // SI
+        if (std::abs(out.x[j]) * problem.unit(j) >= kNearBound * bound) {
+            out.at_bound.push_back(j);
+            out.warnings.push_back(param_name(problem, j) + " ends at its bound (" +
+                                   fmt("%.4g", bound / (angle ? kRadPerDeg : 1e-3)) + (angle ? " deg" : " mm") +
+                                   "): the bound holds it, so its std is unreliable; widen --bound-length / "
+                                   "--bound-angle, or check the model and the data");
+        }
+    }
     out.seconds = since(t0);
     return out;
+}
+
+bool FitResult::at_its_bound(const int j) const
+{
+    return std::find(at_bound.begin(), at_bound.end(), j) != at_bound.end();
 }
 
 SelectionResult forward_select(const CalibrationProblem& problem, const std::vector<int>& candidates,

@@ -77,7 +77,7 @@ struct FitOptions {
 /// What the data can resolve at a solution.
 struct Resolution {
     int rows = 0;                 ///< residual rows (G per pose)
-    int dof = 0;                  ///< rows - parameters
+    int dof = 0;                  ///< rows - resolved parameters (an unresolved one fits nothing)
     double chi2 = 0.0;            ///< 2 x cost at the solution (with the joint corrections' priors)
     double chi2_reduced = 0.0;    ///< chi2 / dof (NaN when dof <= 0)
     /// Condition number of the weighted Jacobian (with EIV: its Schur complement) with
@@ -114,9 +114,19 @@ struct FitResult {
     /// sqrt(chi2 / rows): the weighted rms residual, in sigmas; the selection criterion.
     double residual = 0.0;
     std::vector<std::string> warnings;
+    /// Positions (into selected) of the parameters that end within kNearBound of their
+    /// bound: the bound holds them, so their std (of the unconstrained linearisation)
+    /// is unreliable; fit() warns naming each.
+    std::vector<int> at_bound;
     double seconds = 0.0;             ///< the whole run, analysis included
     double evaluation_seconds = 0.0;  ///< of which residuals, Jacobians, J^T J (the assembly)
     double analysis_seconds = 0.0;    ///< of which the analysis
+
+    /// The std are those of a least-squares solution (ipopt, linear). amoeba and kalman
+    /// minimise something else: theirs come from the Gauss-Newton linearisation of the
+    /// weighted residuals at their answer and are indicative only.
+    bool least_squares() const { return solver == Solver::Ipopt || solver == Solver::Linear; }
+    bool at_its_bound(int j) const;  ///< j (a position into selected) is in at_bound
 
     /// The estimator ended well and every selected parameter is resolved.
     bool meaningful() const { return report.success() && resolution.unresolved.empty(); }
@@ -159,6 +169,9 @@ struct SelectionResult {
 /// ComputeError if the starting set's fit is not meaningful (naming the reason).
 SelectionResult forward_select(const CalibrationProblem& problem, const std::vector<int>& candidates,
                                const FitOptions& options, double min_gain = 0.05);
+
+/// A parameter whose |value| is at or beyond this share of its bound is at its bound.
+constexpr double kNearBound = 0.98;
 
 /// amoeba's default evaluation cap for m parameters: 2000 m^2, at least 200 000 (and at
 /// most 10^8): 1.25 million for 25.

@@ -54,7 +54,8 @@ Json parameters_json(const Identification& id, const Robot& robot, const size_t 
                   {"kind", kind_name(p.kind)},
                   {"value", run.fit.delta[run.selected[j]] * f},
                   {"std", number(run.fit.resolution.std[static_cast<Eigen::Index>(j)] * f)},
-                  {"unit", unit_of(robot, p.kind)}};
+                  {"unit", unit_of(robot, p.kind)},
+                  {"at_bound", run.fit.at_its_bound(static_cast<int>(j))}};
         if (truth != nullptr) {
             const double* t = truth->find(p.name);
             e["truth"] = t != nullptr ? Json(*t) : Json(0.0);
@@ -141,6 +142,37 @@ Json outlier_test_json(const Identification& id)
             {"rounds", o.detection.rounds},
             {"max_share", automatic ? Json(o.max_share) : Json(nullptr)},
             {"seconds", o.seconds}};
+}
+
+// How a run's std were found (FitResult::least_squares).
+const char* std_from(const FitResult& f) { return f.least_squares() ? "least-squares" : "linearisation"; }
+
+// The laser tracker's noise model, one line ("" for the isotropic default).
+std::string format_instrument(const Identification& id)
+{
+    if (id.instrument != Instrument::LaserTracker) {
+        return "";
+    }
+    const TrackerNoise& t = id.tracker;
+    char buf[320];
+    std::snprintf(buf, sizeof(buf),
+                  "instrument: laser tracker at [%.1f, %.1f, %.1f] mm, each point weighted by its own covariance: "
+                  "%.4g mm + %.4g mm/m along the beam, %.4g mm + %.4g mm/m across it\n",
+                  t.at.x() * 1e3, t.at.y() * 1e3, t.at.z() * 1e3, t.radial_a * 1e3, t.radial_b * 1e3,
+                  t.angular_a * 1e3, t.angular_b * 1e3);
+    return buf;
+}
+
+Json instrument_json(const Identification& id)
+{
+    if (id.instrument != Instrument::LaserTracker) {
+        return {{"name", instrument_name(id.instrument)}, {"sigma_position_mm", id.problem.sigma.position * 1e3}};
+    }
+    const TrackerNoise& t = id.tracker;
+    return {{"name", instrument_name(id.instrument)},
+            {"at_mm", {t.at.x() * 1e3, t.at.y() * 1e3, t.at.z() * 1e3}},
+            {"sigma_radial", {t.radial_a * 1e3, t.radial_b * 1e3}},
+            {"sigma_angular", {t.angular_a * 1e3, t.angular_b * 1e3}}};
 }
 
 // "predicted": the control poses' predicted position error (IdentifyRun::predicted).
@@ -276,7 +308,7 @@ std::string format_fit(const Identification& id, const Robot& robot, const Datas
         << approach_name(id.model.approach) << " model: " << id.initial.size() << " of " << id.model.params.size()
         << " parameters" << (select ? " + forward selection" : "") << "; mode " << mode_name(id.mode)
         << (id.eiv ? std::string(", errors in variables (") + (f.reduced ? "reduced" : "full space") + ")" : "")
-        << "\n";
+        << "\n" << format_instrument(id);
     out << "poses: " << id.split.calibration.size() << " calibration"
         << (id.outliers.removed.empty() ? ""
                                         : " (" + std::to_string(id.outliers.removed.size()) + " more removed as outliers)")
@@ -319,8 +351,11 @@ std::string format_fit(const Identification& id, const Robot& robot, const Datas
     out << format_predicted(id);
     out << format_outliers(id);
     const Resolution& res = f.resolution;
-    out << "\nparameters (" << solver_name(f.solver) << "): std from the covariance at the solution, scaled by the "
-        << "reduced chi-square " << fmt("%.3g", res.chi2_reduced) << " (chi2 " << fmt("%.4g", res.chi2) << " / "
+    out << "\nparameters (" << solver_name(f.solver) << "): std from "
+        << (f.least_squares() ? std::string("the covariance at the least-squares solution")
+                              : "a Gauss-Newton linearisation at " + std::string(solver_name(f.solver)) +
+                                    "'s answer (not a least-squares solution: indicative only)")
+        << ", scaled by the reduced chi-square " << fmt("%.3g", res.chi2_reduced) << " (chi2 " << fmt("%.4g", res.chi2) << " / "
         << res.dof << " dof); condition number " << fmt("%.3g", res.condition) << "\n";
     char head[160];
     std::snprintf(head, sizeof(head), "  %3s  %-10s %-12s %14s %12s  %-4s%s\n", "#", "parameter", "kind", "value", "std",
@@ -342,7 +377,8 @@ std::string format_fit(const Identification& id, const Robot& robot, const Datas
             std::snprintf(line, sizeof(line), " %12.6f %10.2f", tv, (v - tv) / sd);
             out << line;
         }
-        out << (added ? "  (added)" : "") << "\n";
+        out << (added ? "  (added)" : "") << (f.at_its_bound(static_cast<int>(j)) ? "  (at its bound: std unreliable)" : "")
+            << "\n";
     }
     if (res.chi2_reduced > 4.0) {
         out << "the residuals are " << fmt("%.3g", std::sqrt(res.chi2_reduced))
@@ -440,6 +476,8 @@ Json fit_json(const Identification& id, const Robot& robot, const std::vector<st
                         {"parameters", parameters_json(id, robot, r, truth)},
                         {"after", sets_json(run.after)},
                         {"predicted", predicted_json(run)},
+                        {"std_from", std_from(run.fit)},
+                        {"at_bound", selected_names(id, r, run.fit.at_bound)},
                         {"selected", names_of(id, run.added)}});
     }
     Json j = {
@@ -457,6 +495,7 @@ Json fit_json(const Identification& id, const Robot& robot, const std::vector<st
         {"G", id.model.G},
         {"eiv", id.eiv},
         {"eiv_form", id.eiv ? (f.reduced ? "reduced" : "full") : "none"},
+        {"instrument", instrument_json(id)},
         {"termination", termination_name(f.report.termination)},
         {"message", f.report.message},
         {"evaluations", f.report.evaluations},
@@ -466,6 +505,8 @@ Json fit_json(const Identification& id, const Robot& robot, const std::vector<st
         {"chi2_reduced", number(f.resolution.chi2_reduced)},
         {"condition", number(f.resolution.condition)},
         {"poorly_resolved", selected_names(id, 0, f.resolution.poor)},
+        {"std_from", std_from(f)},
+        {"at_bound", selected_names(id, 0, f.at_bound)},
         {"registration",
          {{"registered", id.registration.registered},
           {"reason", id.registration.reason},

@@ -166,6 +166,11 @@ void prepare(Identification& id, const Robot& robot, const Dataset& data, const 
     CalibrationProblem& p = id.problem;
     p.model = &id.model;
     p.poses = pose_measurements(data, id.split.calibration);
+    if (id.instrument == Instrument::LaserTracker) {
+        for (size_t k = 0; k < p.poses.size(); ++k) {
+            set_position_whitening(p.poses[k], id.tracker.whitening(data.poses[id.split.calibration[k]].position));
+        }
+    }
     p.selected = id.initial;
     p.delta0 = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(id.model.params.size()));
     p.sigma = options.sigma;
@@ -239,6 +244,11 @@ void predict_at_control(const Identification& id, const Dataset& data, IdentifyR
     const double s = std::sqrt(res.chi2_reduced);
     PredictionNoise noise;
     noise.position = s * id.problem.sigma.position;
+    if (id.instrument == Instrument::LaserTracker) {
+        for (const size_t k : id.split.control) {
+            noise.position_covariance.push_back(s * s * id.tracker.covariance(data.poses[k].position));
+        }
+    }
     if (id.eiv || id.mode == Mode::Matching) {
         const int n = id.model.chain.joint_count();
         noise.joints.resize(n);
@@ -288,8 +298,13 @@ Identification identify(const Robot& robot, const Dataset& data, const IdentifyO
     }
     Identification id;
     id.mode = options.mode;
-    id.eiv = options.eiv.value_or(options.mode == Mode::Matching);
+    id.eiv = options.eiv.value_or(options.mode == Mode::Matching || options.joint_noise_known);
     id.split = make_split(data, options.control, options.seed);
+    id.instrument = options.instrument;
+    id.tracker = options.tracker;
+    if (std::string why; id.instrument == Instrument::LaserTracker && !id.tracker.validate(&why)) {
+        throw UsageError(why);
+    }
     const OutlierPolicy& policy = options.outliers;
     id.outliers.mode = policy.mode;
     id.outliers.alpha = policy.test.alpha;

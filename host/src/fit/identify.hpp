@@ -17,6 +17,7 @@
 #include "data/split.hpp"
 #include "fit/calibration_problem.hpp"
 #include "fit/fit.hpp"
+#include "fit/instrument.hpp"
 #include "fit/outliers.hpp"
 #include "fit/prediction.hpp"
 #include "fit/statistics.hpp"
@@ -83,7 +84,12 @@ struct IdentifyOptions {
     Approach approach = Approach::ModInc;
     std::vector<Solver> solvers = {Solver::Ipopt};  ///< the first is the primary
     Mode mode = Mode::Measuring;
-    std::optional<bool> eiv;                         ///< errors in variables; default: on with Mode::Matching
+    /// Errors in variables; default: on with Mode::Matching, and in either mode when the
+    /// encoder noise is known (joint_noise_known).
+    std::optional<bool> eiv;
+    /// sigma.joint / sigma.joint_length were stated (--sigma-joint, --sigma-joint-length),
+    /// not the defaults: then the encoder noise enters the weights by default.
+    bool joint_noise_known = false;
     /// Names of the parameters to estimate; empty = every parameter of the model.
     std::vector<std::string> params;
     bool select = false;                             ///< forward selection from params (Sec. 11.3)
@@ -91,6 +97,10 @@ struct IdentifyOptions {
     std::optional<std::string> control;              ///< --control N|FRACTION
     std::uint64_t seed = 1;                          ///< of the split
     Sigmas sigma;
+    /// The instrument's noise model (instrument.hpp): Isotropic uses sigma.position for
+    /// every point; LaserTracker weighs each point by its own covariance from tracker.
+    Instrument instrument = Instrument::Isotropic;
+    TrackerNoise tracker;
     double bound_length = 0.05;                      ///< [m]
     double bound_angle = 5.0 * kRadPerDeg;  ///< [rad]
     double register_threshold = kRegisterAboveMeanError;
@@ -146,6 +156,8 @@ struct Identification {
     OutlierReport outliers;
     Mode mode = Mode::Measuring;
     bool eiv = false;
+    Instrument instrument = Instrument::Isotropic;
+    TrackerNoise tracker;            ///< with Instrument::LaserTracker
     std::vector<int> initial;        ///< the parameters asked for (model indices)
     PoseErrors before_errors;        ///< the nominal chain on every pose (registered with base: auto)
     SetStatistics before;

@@ -61,6 +61,10 @@ PositionPrediction predict_position_error(const ErrorModel& model, const Eigen::
         throw UsageError("predict_position_error: joint noise for " + std::to_string(noise.joints.size()) +
                          " joints, the chain has " + std::to_string(n));
     }
+    if (!noise.position_covariance.empty() && noise.position_covariance.size() != configurations.size()) {
+        throw UsageError("predict_position_error: " + std::to_string(noise.position_covariance.size()) +
+                         " point covariances for " + std::to_string(configurations.size()) + " configurations");
+    }
     const ParamFrames frames = model_frames(model, delta);
     rcal_data_t data;
     rcal_data_init(&data, &frames.model);
@@ -96,7 +100,11 @@ PositionPrediction predict_position_error(const ErrorModel& model, const Eigen::
             }
         }
         Eigen::Matrix3d S = J * covariance * J.transpose();
-        S.diagonal().array() += noise.position * noise.position;
+        if (noise.position_covariance.empty()) {
+            S.diagonal().array() += noise.position * noise.position;
+        } else {
+            S += noise.position_covariance[static_cast<size_t>(k)];
+        }
         if (joints) {
             for (int i = 0; i < n; ++i) {
                 Eigen::Vector3d v;

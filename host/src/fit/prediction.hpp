@@ -30,6 +30,9 @@ namespace rcal {
 /// Noise of a measurement added to the parameters' part (0: the parameters alone).
 struct PredictionNoise {
     double position = 0.0;  ///< per coordinate of the tool point [m]
+    /// Per configuration, the point's own 3x3 covariance [m^2] (a laser tracker,
+    /// instrument.hpp) instead of position: empty, or one per configuration.
+    std::vector<Eigen::Matrix3d> position_covariance;
     /// Per joint [rad | m] (empty: none): the encoders' noise carried to the tool.
     Eigen::VectorXd joints;
 };
