@@ -49,6 +49,10 @@ std::vector<OptionSpec> option_specs()
                                     by_default(d.outliers.max_share, 1.0) + "; more: exit 1"},
         {"control", true, "N | FRACTION of the poses for control (default 0; not with a set column)"},
         {"seed", true, "seed of the --control split (default 1)"},
+        {"instrument", true, "isotropic (default: --sigma-position for every point) | laser-tracker"},
+        {"tracker-at", true, "X,Y,Z: the laser tracker in the data's frame, mm (default 0,0,0: the data are its own)"},
+        {"sigma-radial", true, "A,B: the tracker's noise along the beam, A mm + B mm per m (default 0.01,0.001)"},
+        {"sigma-angular", true, "A,B: its noise across the beam, A mm + B mm per m (default 0.015,0.006)"},
         {"bound-length", true, "bound on every translation error, mm " + by_default(d.bound_length, 1e-3)},
         {"bound-angle", true, "bound on every rotation error, deg " + by_default(d.bound_angle, kRadPerDeg)},
         {"kalman-passes", true, "passes of the Kalman filter over the poses " + by_default(d.fit.kalman_passes, 1.0)},
@@ -93,6 +97,11 @@ IdentifyOptions identify_options(const Args& args)
         throw UsageError("--seed must be >= 0");
     }
     o.seed = static_cast<std::uint64_t>(seed);
+    if (const auto i = args.value("instrument")) {
+        o.instrument = parse_instrument(*i);
+    }
+    parse_tracker_options(o.instrument, o.tracker, args.value("tracker-at"), args.value("sigma-radial"),
+                          args.value("sigma-angular"));
     o.bound_length = positive(args, "bound-length", o.bound_length, 1e-3);
     o.bound_angle = positive(args, "bound-angle", o.bound_angle, kRadPerDeg);
     const long passes = args.integer("kalman-passes").value_or(o.fit.kalman_passes);
@@ -145,7 +154,8 @@ int run(const std::vector<std::string>& argv)
             "(Eq. 26-31). Every parameter is bounded (--bound-length, --bound-angle).\n"
             "\n"
             "Modes (Sec. 3): measuring = joints exact, poses measured with noise; matching =\n"
-            "known poses (a dime), joints read with noise. Matching turns on errors in\n"
+            "known poses (a dime), joints read with noise. Matching, or a stated encoder noise\n"
+            "(--sigma-joint, --sigma-joint-length) in either mode, turns on errors in\n"
             "variables (EIV, --no-eiv turns it off; --eiv turns it on when measuring): each\n"
             "pose also gets joint corrections dq with the prior N(0, sigma-joint), and the\n"
             "poses are weighted by the tight pose sigmas. With EIV Ipopt solves the full space\n"

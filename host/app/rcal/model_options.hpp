@@ -42,8 +42,9 @@ inline std::vector<OptionSpec> model_option_specs()
     return {
         {"approach", true, std::string("edh | inc | modinc (default ") + approach_name(d.approach) + ")"},
         {"mode", true, std::string("measuring | matching (default ") + mode_name(d.mode) + ")"},
-        {"eiv", false, "errors in variables: also estimate each pose's joint corrections"},
-        {"no-eiv", false, "no errors in variables (the default in measuring mode)"},
+        {"eiv", false, "errors in variables: also estimate each pose's joint corrections (default with --mode "
+                        "matching, or --sigma-joint / --sigma-joint-length given)"},
+        {"no-eiv", false, "no errors in variables (the default in measuring mode without a stated encoder noise)"},
         {"params", true, "all (default) | a comma list of parameter names of the approach"},
         {"sigma-position", true, "noise of a measured coordinate, mm " + by_default(d.sigma.position, 1e-3)},
         {"sigma-angle", true, "noise of a measured axis / orientation component, deg " +
@@ -74,6 +75,7 @@ inline void parse_model_options(const Args& args, IdentifyOptions& o)
     o.sigma.angle = positive(args, "sigma-angle", o.sigma.angle, kRadPerDeg);
     o.sigma.joint = positive(args, "sigma-joint", o.sigma.joint, kRadPerDeg);
     o.sigma.joint_length = positive(args, "sigma-joint-length", o.sigma.joint_length, 1e-3);
+    o.joint_noise_known = args.value("sigma-joint") || args.value("sigma-joint-length");
 }
 
 }  // namespace rcal
