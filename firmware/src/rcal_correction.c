@@ -802,10 +802,3 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
     }
     return count(&data->counters, singular ? RCAL_E_SINGULAR : RCAL_E_NOT_CONVERGED);
 }
-
-rcal_status_t rcal_compute_corrected_fk(const rcal_calibration_t* const cal, rcal_data_t* const data,
-                                        const rcal_real_t* const q)
-{
-    RCAL_ASSERT((cal != NULL) && (data != NULL) && (q != NULL));
-    return rcal_compute_fk(&cal->calibrated, data, q);
-}

@@ -1,5 +1,6 @@
 /* Internal helpers shared by the firmware sources; never installed, never included by
- * users. Everything here is static inline so the only exported symbols stay rcal_*. */
+ * users. Everything here is static inline (so the only exported symbols stay rcal_*),
+ * but the kinematics steps at the end that only the correction calls. */
 #ifndef RCAL_INTERNAL_H
 #define RCAL_INTERNAL_H
 
@@ -8,6 +9,7 @@
 #include <stdint.h>
 
 #include "rcal/rcal_config.h"
+#include "rcal/rcal_kinematics.h"
 #include "rcal/rcal_model.h"
 
 #if RCAL_SINGLE_PRECISION
@@ -194,5 +196,62 @@ static inline int chain_within(const rcal_model_t* const nominal, const rcal_mod
     }
     return 1;
 }
+
+/* The kinematics steps only the correction (rcal_correction.c) uses, defined in
+ * rcal_kinematics.c: not part of the installed API (they keep the rcal_ prefix because
+ * they link across two of the library's objects). */
+
+/* Largest |q[i] - last q[i]| [rad] for which rcal_compute_fk_near advances a joint's
+ * sine and cosine instead of evaluating them afresh. */
+#define RCAL_FK_NEAR_STEP RCAL_REAL_C(0.25)
+
+/* Forward kinematics (as rcal_compute_fk) at a q near the one of the last forward
+ * kinematics into data (of any chain with this joint count), e.g. the next iterate of
+ * a Newton method: for every joint with |q[i] - data->q[i]| <= RCAL_FK_NEAR_STEP the
+ * sine and cosine are advanced by the angle-addition formulas with a short series for
+ * the difference, no argument reduction; other joints, and a data without a valid
+ * forward kinematics, are evaluated afresh. The result agrees with rcal_compute_fk to
+ * a few ulp (not bit for bit: it depends on the previous q) and is deterministic for
+ * a given sequence of calls.
+ * Writes what rcal_compute_fk writes. Returns RCAL_OK, or RCAL_E_NONFINITE if any q[i]
+ * is NaN/Inf or beyond +-1e5 (double) / +-4000 (float) (data unchanged). Cost:
+ * rcal_compute_fk minus about 40 instructions per near joint; no allocation. */
+rcal_status_t rcal_compute_fk_near(const rcal_model_t* model, rcal_data_t* data, const rcal_real_t* q);
+
+/* The tool pose alone at a q near the last forward kinematics into data: as
+ * rcal_compute_fk_near (the same world_T_tool, q, sin_q and cos_q, bit for bit), but
+ * the joint frames are not stored: world_T_joint keeps older values and frames_valid
+ * is cleared, so no Jacobian can follow before a full forward kinematics. For a pose
+ * that is only tested (a residual after a last Newton step).
+ * Writes world_T_tool, q, sin_q, cos_q, sets fk_valid, clears frames_valid and
+ * jacobian_valid. Returns RCAL_OK, or RCAL_E_NONFINITE if any q[i] is NaN/Inf or
+ * beyond +-1e5 (double) / +-4000 (float builds) (data unchanged). Cost:
+ * rcal_compute_fk_near less the 12 stores of each joint frame; no allocation. */
+rcal_status_t rcal_compute_tool_near(const rcal_model_t* model, rcal_data_t* data, const rcal_real_t* q);
+
+/* Forward kinematics of two chains with the same joints at one configuration q, the
+ * sines and cosines computed once: model into data (exactly as rcal_compute_fk), and
+ * the tool pose of other into *other_world_T_tool. With other the nominal chain and
+ * model the calibrated one, this is what the nominal model promises and what the real
+ * robot reaches at q (Eq. 3-4: their difference is the pose error there).
+ * Writes what rcal_compute_fk writes, and *other_world_T_tool; nothing else.
+ * Requires other->joint_count == model->joint_count and data bound to model
+ * (asserted); the joint types should agree (each chain applies its own).
+ * Returns RCAL_OK, or RCAL_E_NONFINITE if any q[i] is NaN/Inf or
+ * beyond +-1e5 (double) / +-4000 (float builds) (nothing written).
+ * Cost: two forward kinematics without a second set of sin/cos (about 900 flops for
+ * 6 joints and 6 sin/cos pairs); no allocation. */
+rcal_status_t rcal_compute_fk_pair(const rcal_model_t* model, rcal_data_t* data, const rcal_model_t* other,
+                                   const rcal_real_t* q, rcal_transform_t* other_world_T_tool);
+
+/* Computes the geometric Jacobian (as rcal_compute_jacobian) from the frames the last
+ * rcal_compute_fk or rcal_compute_jacobian left in data, without recomputing them: the
+ * cheap second half when the caller first needed the pose alone (e.g. to test a
+ * residual before deciding on a Newton step).
+ * Writes columns 0..joint_count-1 of data->world_J_tool and sets jacobian_valid.
+ * Requires data->frames_valid from a call with this same model (frames_valid and the
+ * joint count are asserted). Cannot fail by contract. Cost: 12 flops per revolute
+ * joint; no allocation. */
+void rcal_compute_jacobian_from_fk(const rcal_model_t* model, rcal_data_t* data);
 
 #endif /* RCAL_INTERNAL_H */

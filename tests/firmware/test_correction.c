@@ -1021,7 +1021,8 @@ static void test_correction_config_defaults_and_validation(void** state)
     assert_int_equal(rcal_correction_config_validate(&bad), RCAL_OK);
 }
 
-/* A measuring arm: the calibrated FK at measured joints is the true tool pose. */
+/* A measuring arm: the calibrated FK (rcal_compute_fk of cal.calibrated) at measured
+ * joints is the true tool pose. */
 static void test_corrected_fk_is_true_tool_pose(void** state)
 {
     (void)state;
@@ -1034,7 +1035,7 @@ static void test_corrected_fk_is_true_tool_pose(void** state)
         for (int i = 0; i < 5; ++i) {
             qd[i] = (double)q[i];
         }
-        assert_int_equal(rcal_compute_corrected_fk(&fixture.cal, &fixture.kin, q), RCAL_OK);
+        assert_int_equal(rcal_compute_fk(&fixture.cal.calibrated, &fixture.kin, q), RCAL_OK);
         rcal_test_mat4_t truth;
         rcal_test_chain_fk(&fixture.truth, qd, &truth);
         const rcal_transform_t* t = rcal_get_tool_pose(&fixture.kin);
@@ -1046,7 +1047,7 @@ static void test_corrected_fk_is_true_tool_pose(void** state)
         }
     }
     const rcal_real_t q_bad[5] = {0, (rcal_real_t)NAN, 0, 0, 0};
-    assert_int_equal(rcal_compute_corrected_fk(&fixture.cal, &fixture.kin, q_bad), RCAL_E_NONFINITE);
+    assert_int_equal(rcal_compute_fk(&fixture.cal.calibrated, &fixture.kin, q_bad), RCAL_E_NONFINITE);
 }
 
 /* Continuity (issue 12): along random lines in joint space through a singular

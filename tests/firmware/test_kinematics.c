@@ -4,6 +4,7 @@
 #include <string.h>
 
 #include "rcal/rcal.h"
+#include "rcal_internal.h" /* the correction's kinematics steps */
 #include "rcal_test.h"
 #include "rcal_test_models.h"
 

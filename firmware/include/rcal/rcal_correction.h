@@ -243,15 +243,6 @@ void rcal_correction_data_init(rcal_correction_data_t* data, const rcal_model_t*
 rcal_status_t rcal_correct_joints(const rcal_calibration_t* cal, const rcal_correction_config_t* config,
                                   rcal_correction_data_t* data, const rcal_real_t* q_d, rcal_real_t* q_c);
 
-/// Corrected forward kinematics for measuring arms: the tool pose of the calibrated
-/// chain for measured joint readings q (joint_count entries [rad, m]), i.e.
-/// rcal_compute_fk(&cal->calibrated, data, q); read it with rcal_get_tool_pose(data).
-/// The pose is in the measurement frame G of the calibration.
-/// Writes what rcal_compute_fk writes. Requires data bound (rcal_data_init) to a chain
-/// with cal's joint count. Returns RCAL_OK, or RCAL_E_NONFINITE for a NaN/Inf in q
-/// (data unchanged). Cost: one forward kinematics; no allocation; reentrant.
-rcal_status_t rcal_compute_corrected_fk(const rcal_calibration_t* cal, rcal_data_t* data, const rcal_real_t* q);
-
 #ifdef __cplusplus
 }
 #endif

@@ -37,18 +37,14 @@ typedef struct {
     rcal_real_t world_J_tool[6 * RCAL_JACOBIAN_STRIDE];
     /// The joint values of the last forward kinematics and their sines and cosines
     /// (first joint_count entries; computed for every joint, prismatic ones too), the
-    /// starting point of rcal_compute_fk_near.
+    /// starting point of the correction's incremental forward kinematics.
     rcal_real_t q[RCAL_MAX_JOINTS];
     rcal_real_t sin_q[RCAL_MAX_JOINTS];
     rcal_real_t cos_q[RCAL_MAX_JOINTS];
     bool fk_valid;        ///< world_T_tool, q, sin_q, cos_q hold the last q
-    bool frames_valid;    ///< world_T_joint holds it too (not after rcal_compute_tool_near)
+    bool frames_valid;    ///< world_T_joint holds it too (not after the correction's tool-only steps)
     bool jacobian_valid;  ///< world_J_tool holds the last q
 } rcal_data_t;
-
-/// Largest |q[i] - last q[i]| [rad] for which rcal_compute_fk_near advances a joint's
-/// sine and cosine instead of evaluating them afresh.
-#define RCAL_FK_NEAR_STEP RCAL_REAL_C(0.25)
 
 /// Binds data to model: records its joint count and clears the stage flags.
 /// Requires model to pass rcal_model_validate. Cannot fail by contract.
@@ -65,46 +61,6 @@ void rcal_data_init(rcal_data_t* data, const rcal_model_t* model);
 /// 500 flops for 6 joints; no allocation.
 rcal_status_t rcal_compute_fk(const rcal_model_t* model, rcal_data_t* data, const rcal_real_t* q);
 
-/// Forward kinematics (as rcal_compute_fk) at a q near the one of the last forward
-/// kinematics into data (of any chain with this joint count), e.g. the next iterate of
-/// a Newton method: for every joint with |q[i] - data->q[i]| <= RCAL_FK_NEAR_STEP the
-/// sine and cosine are advanced by the angle-addition formulas with a short series for
-/// the difference, no argument reduction; other joints, and a data without a valid
-/// forward kinematics, are evaluated afresh. The result agrees with rcal_compute_fk to
-/// a few ulp (not bit for bit: it depends on the previous q) and is deterministic for
-/// a given sequence of calls.
-/// Writes what rcal_compute_fk writes. Returns RCAL_OK, or RCAL_E_NONFINITE if any q[i]
-/// is NaN/Inf or beyond +-1e5 (double) / +-4000 (float) (data unchanged). Cost: rcal_compute_fk minus about 40 instructions per
-/// near joint; no allocation.
-rcal_status_t rcal_compute_fk_near(const rcal_model_t* model, rcal_data_t* data, const rcal_real_t* q);
-
-/// The tool pose alone at a q near the last forward kinematics into data: as
-/// rcal_compute_fk_near (the same world_T_tool, q, sin_q and cos_q, bit for bit), but
-/// the joint frames are not stored: world_T_joint keeps older values and frames_valid
-/// is cleared, so no Jacobian can follow before a full forward kinematics. For a pose
-/// that is only tested (a residual after a last Newton step).
-/// Writes world_T_tool, q, sin_q, cos_q, sets fk_valid, clears frames_valid and
-/// jacobian_valid. Returns RCAL_OK, or RCAL_E_NONFINITE if any q[i] is NaN/Inf or
-/// beyond +-1e5 (double) / +-4000 (float builds) (data
-/// unchanged). Cost: rcal_compute_fk_near less the 12 stores of each joint frame; no
-/// allocation.
-rcal_status_t rcal_compute_tool_near(const rcal_model_t* model, rcal_data_t* data, const rcal_real_t* q);
-
-/// Forward kinematics of two chains with the same joints at one configuration q, the
-/// sines and cosines computed once: model into data (exactly as rcal_compute_fk), and
-/// the tool pose of other into *other_world_T_tool. With other the nominal chain and
-/// model the calibrated one, this is what the nominal model promises and what the real
-/// robot reaches at q (Eq. 3-4: their difference is the pose error there).
-/// Writes what rcal_compute_fk writes, and *other_world_T_tool; nothing else.
-/// Requires other->joint_count == model->joint_count and data bound to model
-/// (asserted); the joint types should agree (each chain applies its own).
-/// Returns RCAL_OK, or RCAL_E_NONFINITE if any q[i] is NaN/Inf or
-/// beyond +-1e5 (double) / +-4000 (float builds) (nothing written).
-/// Cost: two forward kinematics without a second set of sin/cos (about 900 flops for
-/// 6 joints and 6 sin/cos pairs); no allocation.
-rcal_status_t rcal_compute_fk_pair(const rcal_model_t* model, rcal_data_t* data, const rcal_model_t* other,
-                                   const rcal_real_t* q, rcal_transform_t* other_world_T_tool);
-
 /// Computes forward kinematics (as rcal_compute_fk) and the geometric Jacobian at
 /// the tool point, world frame, for joint positions q (model->joint_count entries).
 /// Writes everything rcal_compute_fk writes plus columns 0..joint_count-1 of
@@ -113,16 +69,6 @@ rcal_status_t rcal_compute_fk_pair(const rcal_model_t* model, rcal_data_t* data,
 /// beyond +-1e5 (double) / +-4000 (float builds) (data unchanged).
 /// Cost: rcal_compute_fk plus 9 flops per joint; no allocation.
 rcal_status_t rcal_compute_jacobian(const rcal_model_t* model, rcal_data_t* data, const rcal_real_t* q);
-
-/// Computes the geometric Jacobian (as rcal_compute_jacobian) from the frames the last
-/// rcal_compute_fk or rcal_compute_jacobian left in data, without recomputing them: the
-/// cheap second half when the caller first needed the pose alone (e.g. to test a
-/// residual before deciding on a Newton step).
-/// Writes columns 0..joint_count-1 of data->world_J_tool and sets jacobian_valid.
-/// Requires data->frames_valid from a call with this same model (frames_valid and the
-/// joint count are asserted). Cannot fail by contract. Cost: 12 flops per revolute joint; no
-/// allocation.
-void rcal_compute_jacobian_from_fk(const rcal_model_t* model, rcal_data_t* data);
 
 /// The tool pose of the last rcal_compute_fk / rcal_compute_jacobian (asserts fk_valid).
 const rcal_transform_t* rcal_get_tool_pose(const rcal_data_t* data);

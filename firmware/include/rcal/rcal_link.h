@@ -91,8 +91,8 @@ void rcal_link_init(rcal_link_t* link, rcal_slot_t* slot, const rcal_hmac_key_t*
 /// counters.last_error; the slot is unchanged.
 /// Requires rcal_link_init; one thread at a time (the slot's writer).
 /// Cost: one HMAC over the message (31 SHA-256 compressions), about 650 number
-/// conversions and two link-bound checks: 10-12 us on a 2-core x86_64 host, plus the
-/// waits of a retry (make bench). No allocation; stack: rcal_params_verify's plus
+/// conversions and two link-bound checks, plus the waits of a retry (firmware/README.md
+/// has the measured figures). No allocation; stack: rcal_params_verify's plus
 /// less than 100 bytes.
 rcal_status_t rcal_link_receive(rcal_link_t* link, const uint8_t* msg, size_t size);
 

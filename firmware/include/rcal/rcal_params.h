@@ -82,7 +82,7 @@ typedef struct {
 /// float range counts as non-finite.
 /// On RCAL_OK writes all of *out; on any failure *out is untouched. Nothing is kept.
 /// Cost: one HMAC over RCAL_PARAMS_SIZE bytes (31 compressions) plus about 650 number
-/// conversions: 9-12 us, 112 000 instructions on a 2-core x86_64 host (make bench).
+/// conversions (firmware/README.md has the measured figures).
 /// No allocation; stack at most 1.4 KiB with callees (Cortex-M7 double; 1.0 KiB on
 /// the Cortex-M4F float build); reentrant.
 rcal_status_t rcal_params_verify(const rcal_hmac_key_t* key, uint64_t model_hash, int64_t active_sequence,
