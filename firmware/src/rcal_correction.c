@@ -600,8 +600,6 @@ static rcal_status_t count(rcal_correction_counters_t* const counters, const rca
     case RCAL_E_MSG_FORMAT:
     case RCAL_E_MSG_VERSION:
     case RCAL_E_MSG_AUTH:
-    case RCAL_E_MSG_REPLAY:
-    case RCAL_E_MSG_ROBOT:
     case RCAL_E_MISMATCH:
     case RCAL_E_BOUNDS:
     case RCAL_E_STALE:

@@ -45,10 +45,12 @@ rcal_status_t rcal_link_receive(rcal_link_t* const link, const uint8_t* const ms
     /* A record installed with a sequence beyond the message's int64 range (only
      * possible by rcal_slot_install directly) makes every message a replay. */
     const int64_t active_sequence = (active > (uint64_t)INT64_MAX) ? INT64_MAX : (int64_t)active;
-    const uint64_t robot = ((uint64_t)link->slot->model_hash[0] << 32) | (uint64_t)link->slot->model_hash[1];
+    /* The active record's model hash is the slot's robot's: every record passed
+     * rcal_calibration_validate against it, the identity record of rcal_slot_init too. */
+    const uint64_t robot = ((uint64_t)hash[0] << 32) | (uint64_t)hash[1];
     rcal_status_t s = rcal_params_verify(link->key, robot, active_sequence, msg, size, &link->params);
     if (s == RCAL_OK) {
-        s = rcal_params_to_calibration(&link->params, &link->slot->limits, &link->record);
+        s = rcal_params_to_calibration(&link->params, rcal_slot_limits(link->slot), &link->record);
     }
     if (s == RCAL_OK) {
         s = install(link);

@@ -219,10 +219,10 @@ rcal_status_t rcal_params_verify(const rcal_hmac_key_t* const key, const uint64_
     }
     const int64_t sequence = load_i64(&msg[OFF_SEQUENCE]);
     if (sequence <= active_sequence) {
-        return RCAL_E_MSG_REPLAY;
+        return RCAL_E_STALE;
     }
     if (load_be64(&msg[OFF_MODEL_HASH]) != model_hash) {
-        return RCAL_E_MSG_ROBOT;
+        return RCAL_E_MISMATCH;
     }
     rcal_status_t s = check_structure(msg);
     const uint32_t n = msg[OFF_JOINT_COUNT];
@@ -323,11 +323,9 @@ uint32_t rcal_params_reject_index(const rcal_status_t status)
         return RCAL_PARAMS_REJECT_VERSION;
     case RCAL_E_MSG_AUTH:
         return RCAL_PARAMS_REJECT_AUTH;
-    case RCAL_E_MSG_REPLAY:
-    case RCAL_E_STALE: /* the slot's own replay check */
+    case RCAL_E_STALE: /* the message's and the slot's replay check */
         return RCAL_PARAMS_REJECT_REPLAY;
-    case RCAL_E_MSG_ROBOT:
-    case RCAL_E_MISMATCH: /* the slot's robot check */
+    case RCAL_E_MISMATCH: /* the message's and the slot's robot check */
         return RCAL_PARAMS_REJECT_ROBOT;
     case RCAL_E_ARG:
     case RCAL_E_NONFINITE:

@@ -122,3 +122,9 @@ void rcal_slot_identity(rcal_slot_t* const slot, uint64_t* const sequence, uint3
     model_hash[1] = cal->model_hash[1];
     rcal_slot_release(slot, cal);
 }
+
+const rcal_calibration_limits_t* rcal_slot_limits(const rcal_slot_t* const slot)
+{
+    RCAL_ASSERT(slot != NULL);
+    return &slot->limits;
+}

@@ -685,6 +685,25 @@ static void test_status_str_names_every_code(void** state)
     for (size_t i = 0; i < sizeof(all) / sizeof(all[0]); ++i) {
         assert_string_not_equal(rcal_status_str(all[i]), "unknown");
     }
+    /* The list the enum and the names are generated from: every code has its own
+     * name, and its value is the enum's (one code per reason). */
+#define STATUS_ENTRY(name, value, text) {name, value, text},
+    const struct {
+        rcal_status_t status;
+        int value;
+        const char* text;
+    } listed[] = {RCAL_STATUS_LIST(STATUS_ENTRY)};
+#undef STATUS_ENTRY
+    const size_t n = sizeof(listed) / sizeof(listed[0]);
+    assert_true(n >= 16U);
+    for (size_t i = 0; i < n; ++i) {
+        assert_int_equal((int)listed[i].status, listed[i].value);
+        assert_string_equal(rcal_status_str(listed[i].status), listed[i].text);
+        for (size_t k = 0; k < i; ++k) {
+            assert_int_not_equal((int)listed[i].status, (int)listed[k].status);
+            assert_string_not_equal(listed[i].text, listed[k].text);
+        }
+    }
 }
 
 int main(void)

@@ -215,7 +215,7 @@ static void test_convert_rejects_a_sequence_not_above_zero(void** state)
         fx.msg.sequence = sequences[i];
         encode(&fx.key);
         assert_int_equal(rcal_params_verify(&fx.key, HASH, INT64_MIN, fx.buf, RCAL_PARAMS_SIZE, &fx.params),
-                         sequences[i] == INT64_MIN ? RCAL_E_MSG_REPLAY : RCAL_OK);
+                         sequences[i] == INT64_MIN ? RCAL_E_STALE : RCAL_OK);
         if (sequences[i] != INT64_MIN) {
             assert_int_equal(convert(&limits), RCAL_E_STALE);
         }
@@ -342,15 +342,15 @@ static void test_link_every_bad_class_is_counted_under_its_reason(void** state)
     expect_rejected(RCAL_PARAMS_SIZE, RCAL_E_MSG_VERSION, RCAL_PARAMS_REJECT_VERSION, "version 1");
     /* replayed: the very message accepted before, and an older sequence */
     memcpy(fx.buf, old, sizeof(old));
-    expect_rejected(RCAL_PARAMS_SIZE, RCAL_E_MSG_REPLAY, RCAL_PARAMS_REJECT_REPLAY, "replayed");
+    expect_rejected(RCAL_PARAMS_SIZE, RCAL_E_STALE, RCAL_PARAMS_REJECT_REPLAY, "replayed");
     fx.msg = valid;
     fx.msg.sequence = T0 - 1;
     encode(&fx.key);
-    expect_rejected(RCAL_PARAMS_SIZE, RCAL_E_MSG_REPLAY, RCAL_PARAMS_REJECT_REPLAY, "older sequence");
+    expect_rejected(RCAL_PARAMS_SIZE, RCAL_E_STALE, RCAL_PARAMS_REJECT_REPLAY, "older sequence");
     /* another robot: other model hash, correctly signed */
     rcal_test_message_fill(&fx.msg, &fx.robot, &fx.calibrated2, T0 + 11, HASH ^ 1U);
     encode(&fx.key);
-    expect_rejected(RCAL_PARAMS_SIZE, RCAL_E_MSG_ROBOT, RCAL_PARAMS_REJECT_ROBOT, "other model hash");
+    expect_rejected(RCAL_PARAMS_SIZE, RCAL_E_MISMATCH, RCAL_PARAMS_REJECT_ROBOT, "other model hash");
     /* the right hash but another nominal chain (the slot's robot check) */
     static rcal_model_t other;
     other = fx.robot;
@@ -452,9 +452,7 @@ static void test_link_reject_index_maps_every_status(void** state)
     assert_int_equal(rcal_params_reject_index(RCAL_E_MSG_FORMAT), RCAL_PARAMS_REJECT_FORMAT);
     assert_int_equal(rcal_params_reject_index(RCAL_E_MSG_VERSION), RCAL_PARAMS_REJECT_VERSION);
     assert_int_equal(rcal_params_reject_index(RCAL_E_MSG_AUTH), RCAL_PARAMS_REJECT_AUTH);
-    assert_int_equal(rcal_params_reject_index(RCAL_E_MSG_REPLAY), RCAL_PARAMS_REJECT_REPLAY);
     assert_int_equal(rcal_params_reject_index(RCAL_E_STALE), RCAL_PARAMS_REJECT_REPLAY);
-    assert_int_equal(rcal_params_reject_index(RCAL_E_MSG_ROBOT), RCAL_PARAMS_REJECT_ROBOT);
     assert_int_equal(rcal_params_reject_index(RCAL_E_MISMATCH), RCAL_PARAMS_REJECT_ROBOT);
     assert_int_equal(rcal_params_reject_index(RCAL_E_ARG), RCAL_PARAMS_REJECT_INVALID);
     assert_int_equal(rcal_params_reject_index(RCAL_E_NONFINITE), RCAL_PARAMS_REJECT_INVALID);

@@ -342,26 +342,26 @@ static void test_params_old_sequence_is_a_replay(void** state)
     const int64_t sequences[] = {ACTIVE, ACTIVE - 1, 0, -1, INT64_MIN};
     for (size_t i = 0; i < sizeof(sequences) / sizeof(sequences[0]); ++i) {
         fx.msg.sequence = sequences[i];
-        expect_signed_rejected_as(RCAL_E_MSG_REPLAY, "old sequence");
+        expect_signed_rejected_as(RCAL_E_STALE, "old sequence");
     }
     /* Accepted once, the same message is a replay for the controller that took it. */
     fx.msg.sequence = ACTIVE + 5;
     encode(&fx.key);
     assert_int_equal(verify_buf(RCAL_PARAMS_SIZE, HASH, ACTIVE), RCAL_OK);
-    expect_rejected_as(RCAL_PARAMS_SIZE, HASH, fx.result.out.sequence, RCAL_E_MSG_REPLAY, "sent again");
+    expect_rejected_as(RCAL_PARAMS_SIZE, HASH, fx.result.out.sequence, RCAL_E_STALE, "sent again");
     fx.msg.sequence = INT64_MAX;
     encode(&fx.key);
     assert_int_equal(verify_buf(RCAL_PARAMS_SIZE, HASH, INT64_MAX - 1), RCAL_OK);
-    expect_rejected_as(RCAL_PARAMS_SIZE, HASH, INT64_MAX, RCAL_E_MSG_REPLAY, "at the maximum");
+    expect_rejected_as(RCAL_PARAMS_SIZE, HASH, INT64_MAX, RCAL_E_STALE, "at the maximum");
 }
 
 static void test_params_other_robot_is_rejected(void** state)
 {
     (void)state;
     encode(&fx.key);
-    expect_rejected_as(RCAL_PARAMS_SIZE, HASH ^ (UINT64_C(1) << 63), ACTIVE, RCAL_E_MSG_ROBOT, "top bit");
-    expect_rejected_as(RCAL_PARAMS_SIZE, HASH ^ 1U, ACTIVE, RCAL_E_MSG_ROBOT, "low bit");
-    expect_rejected_as(RCAL_PARAMS_SIZE, 0, ACTIVE, RCAL_E_MSG_ROBOT, "zero");
+    expect_rejected_as(RCAL_PARAMS_SIZE, HASH ^ (UINT64_C(1) << 63), ACTIVE, RCAL_E_MISMATCH, "top bit");
+    expect_rejected_as(RCAL_PARAMS_SIZE, HASH ^ 1U, ACTIVE, RCAL_E_MISMATCH, "low bit");
+    expect_rejected_as(RCAL_PARAMS_SIZE, 0, ACTIVE, RCAL_E_MISMATCH, "zero");
 }
 
 static void test_params_bad_structure_is_rejected(void** state)
@@ -466,11 +466,11 @@ static void test_params_checks_run_in_the_documented_order(void** state)
     encode(&fx.other_key);
     expect_rejected_as(RCAL_PARAMS_SIZE, HASH + 1U, ACTIVE, RCAL_E_MSG_AUTH, "tag before replay and robot");
     encode(&fx.key);
-    expect_rejected_as(RCAL_PARAMS_SIZE, HASH + 1U, ACTIVE, RCAL_E_MSG_REPLAY, "replay before robot");
+    expect_rejected_as(RCAL_PARAMS_SIZE, HASH + 1U, ACTIVE, RCAL_E_STALE, "replay before robot");
     fx.msg.sequence = ACTIVE + 1;
     fx.msg.joint_count = 0;
     encode(&fx.key);
-    expect_rejected_as(RCAL_PARAMS_SIZE, HASH + 1U, ACTIVE, RCAL_E_MSG_ROBOT, "robot before structure");
+    expect_rejected_as(RCAL_PARAMS_SIZE, HASH + 1U, ACTIVE, RCAL_E_MISMATCH, "robot before structure");
     fx.msg.joint_count = 6;
     fx.msg.task_dim = 4;
     fx.msg.max_link_rotation_rad = NAN;
@@ -525,8 +525,8 @@ static void test_params_each_reason_has_its_counter_and_name(void** state)
     assert_int_equal(rcal_params_reject_index(RCAL_E_MSG_FORMAT), RCAL_PARAMS_REJECT_FORMAT);
     assert_int_equal(rcal_params_reject_index(RCAL_E_MSG_VERSION), RCAL_PARAMS_REJECT_VERSION);
     assert_int_equal(rcal_params_reject_index(RCAL_E_MSG_AUTH), RCAL_PARAMS_REJECT_AUTH);
-    assert_int_equal(rcal_params_reject_index(RCAL_E_MSG_REPLAY), RCAL_PARAMS_REJECT_REPLAY);
-    assert_int_equal(rcal_params_reject_index(RCAL_E_MSG_ROBOT), RCAL_PARAMS_REJECT_ROBOT);
+    assert_int_equal(rcal_params_reject_index(RCAL_E_STALE), RCAL_PARAMS_REJECT_REPLAY);
+    assert_int_equal(rcal_params_reject_index(RCAL_E_MISMATCH), RCAL_PARAMS_REJECT_ROBOT);
     assert_int_equal(rcal_params_reject_index(RCAL_E_ARG), RCAL_PARAMS_REJECT_INVALID);
     assert_int_equal(rcal_params_reject_index(RCAL_E_NONFINITE), RCAL_PARAMS_REJECT_INVALID);
     assert_int_equal(rcal_params_reject_index(RCAL_E_RANGE), RCAL_PARAMS_REJECT_INVALID);
@@ -535,7 +535,7 @@ static void test_params_each_reason_has_its_counter_and_name(void** state)
     /* Every status has its own name. */
     const rcal_status_t all[] = {RCAL_OK,           RCAL_E_ARG,         RCAL_E_NONFINITE, RCAL_E_RANGE,
                                  RCAL_E_SINGULAR,   RCAL_E_MSG_FORMAT,  RCAL_E_MSG_VERSION, RCAL_E_MSG_AUTH,
-                                 RCAL_E_MSG_REPLAY, RCAL_E_MSG_ROBOT};
+                                 RCAL_E_STALE, RCAL_E_MISMATCH};
     const size_t count = sizeof(all) / sizeof(all[0]);
     for (size_t i = 0; i < count; ++i) {
         assert_int_not_equal(all[i], -1);

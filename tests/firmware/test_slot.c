@@ -114,6 +114,10 @@ static void test_slot_init_rejects_bad_robot_and_limits(void** state)
     limits.max_link_translation = RCAL_REAL_C(0.1);
     assert_int_equal(rcal_slot_init(&slot, &fixture.robot, hash, &limits), RCAL_OK);
     RCAL_ASSERT_NEAR(slot.limits.max_link_translation, 0.1, 0.0, 1e-7);
+    /* The limits a link reads (rcal_slot_limits): the ones given, else the defaults. */
+    RCAL_ASSERT_NEAR(rcal_slot_limits(&slot)->max_link_translation, 0.1, 0.0, 1e-7);
+    RCAL_ASSERT_NEAR(rcal_slot_limits(&slot)->max_link_rotation, 3.0 * 3.14159265358979323846 / 180.0, 0.0, 1e-7);
+    RCAL_ASSERT_NEAR(rcal_slot_limits(&fixture.slot)->max_link_translation, 0.025, 0.0, 1e-7);
 }
 
 static void test_slot_install_makes_record_active(void** state)

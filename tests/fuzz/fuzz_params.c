@@ -21,7 +21,7 @@ static void check(const int ok)
 static int documented(const rcal_status_t s)
 {
     return (s == RCAL_OK) || (s == RCAL_E_MSG_FORMAT) || (s == RCAL_E_MSG_VERSION) || (s == RCAL_E_MSG_AUTH) ||
-           (s == RCAL_E_MSG_REPLAY) || (s == RCAL_E_MSG_ROBOT) || (s == RCAL_E_ARG) || (s == RCAL_E_NONFINITE) ||
+           (s == RCAL_E_STALE) || (s == RCAL_E_MISMATCH) || (s == RCAL_E_ARG) || (s == RCAL_E_NONFINITE) ||
            (s == RCAL_E_RANGE);
 }
 
@@ -55,7 +55,7 @@ static void verify_one(const rcal_hmac_key_t* key, const uint8_t* msg, const siz
     check(rcal_params_verify(key, FUZZ_MODEL_HASH, FUZZ_ACTIVE_SEQUENCE, msg, size, &again) == RCAL_OK);
     check(memcmp(&out, &again, sizeof(out)) == 0);
     /* The same message is a replay for the controller that took it. */
-    check(rcal_params_verify(key, FUZZ_MODEL_HASH, out.sequence, msg, size, &again) == RCAL_E_MSG_REPLAY);
+    check(rcal_params_verify(key, FUZZ_MODEL_HASH, out.sequence, msg, size, &again) == RCAL_E_STALE);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)

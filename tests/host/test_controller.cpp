@@ -144,7 +144,7 @@ void test_controller_takes_a_calibration_and_the_true_robot_lands(void**)
         assert_true(r.sequence == static_cast<uint64_t>(seq));
     }
     assert_int_equal(c.accepted, 1);
-    assert_int_equal(c.last_error, RCAL_E_MSG_ROBOT);
+    assert_int_equal(c.last_error, RCAL_E_MISMATCH);
 }
 
 void test_controller_follows_targets_and_refuses_bad_ones(void**)

@@ -140,7 +140,7 @@ void test_publish_message_arrives_and_verifies_against_the_file(void**)
     assert_int_equal(rcal_params_verify(&k, cal.model_hash, 0, bytes.data(), bytes.size(), &out), RCAL_E_MSG_AUTH);
     rcal_hmac_key_init(&k, key.data(), key.size());
     assert_int_equal(rcal_params_verify(&k, cal.model_hash + 1, 0, bytes.data(), bytes.size(), &out),
-                     RCAL_E_MSG_ROBOT);
+                     RCAL_E_MISMATCH);
 }
 
 void test_publish_link_deviation_and_bounds(void**)
@@ -168,6 +168,55 @@ void test_publish_link_deviation_and_bounds(void**)
     } catch (const rcal::InputError& e) {
         assert_non_null(std::strstr(e.what(), "turns link"));
     }
+}
+
+// What rcal publish sends, a controller bound by the message's own bounds accepts:
+// bounds just around the calibration's largest link translation and rotation, where
+// the publisher's figures (link_deviation) and the firmware's test (squared length,
+// cosine of the angle) round differently. The verdict is the firmware's on both ends.
+void test_publish_sends_only_what_a_controller_accepts(void**)
+{
+    const rcal::Calibration cal = sample();
+    const rcal::LinkDeviation d = rcal::link_deviation(cal.nominal, cal.calibrated);
+    const std::vector<uint8_t> key = rcal::parse_key(kKeyHex, "k.key");
+    rcal_hmac_key_t k;
+    rcal_hmac_key_init(&k, key.data(), key.size());
+    // The controller's own limits are wide: the message's bounds decide.
+    rcal_calibration_limits_t wide;
+    wide.max_link_translation = 1.0;
+    wide.max_link_rotation = 1.0;
+    wide.max_correction_revolute = 1.0;
+    wide.max_correction_prismatic = 1.0;
+    const rcal::ModelHashWords hash = rcal::model_hash_words(cal.model_hash);
+    int sent = 0;
+    int refused = 0;
+    for (const double f : {1.0 - 1e-6, 1.0 - 1e-12, 1.0, 1.0 + 1e-12, 1.0 + 1e-6}) {
+        for (const bool translation : {true, false}) {
+            rcal::CorrectionBounds b;
+            if (translation) {
+                b.max_link_translation_m = d.translation_m * f;
+            } else {
+                b.max_link_rotation_rad = d.rotation_rad * f;
+            }
+            std::vector<uint8_t> bytes;
+            try {
+                bytes = rcal::signed_calibration(rcal::calibration_message(cal, 7, b, "c.yaml"), key);
+            } catch (const rcal::InputError& e) {
+                ++refused;
+                assert_true(f <= 1.0 + 1e-12);
+                assert_non_null(std::strstr(e.what(), translation ? "moves link 0 by" : "turns link"));
+                continue;
+            }
+            ++sent;
+            static rcal_slot_t slot;
+            static rcal_link_t link;
+            assert_int_equal(rcal_slot_init(&slot, &cal.nominal, hash.w, &wide), RCAL_OK);
+            rcal_link_init(&link, &slot, &k, nullptr, nullptr);
+            assert_int_equal(rcal_link_receive(&link, bytes.data(), bytes.size()), RCAL_OK);
+        }
+    }
+    // Well inside and well outside the bound the answer is clear.
+    assert_true(sent >= 2 && refused >= 2);
 }
 
 void test_publish_utc_times_parse(void**)
@@ -282,6 +331,7 @@ int main()
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_publish_message_arrives_and_verifies_against_the_file),
         cmocka_unit_test(test_publish_link_deviation_and_bounds),
+        cmocka_unit_test(test_publish_sends_only_what_a_controller_accepts),
         cmocka_unit_test(test_publish_utc_times_parse),
         cmocka_unit_test(test_publish_key_files),
         cmocka_unit_test(test_publish_command_exit_codes),

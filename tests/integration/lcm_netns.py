@@ -97,7 +97,7 @@ def test(p, url, w, procs):
     flipped = bytearray(valid)
     flipped[700] ^= 0x10
     auth, fmt, replay, robot = ("message authentication failed", "bad message format",
-                                "message sequence not newer (replay)", "message made for another robot")
+                                "not newer than the active calibration (replay)", "made for another robot")
     bad = [
         ("forged (wrong key)", encode("forged.bin", truth, w.path("other.key"), seq + 1001), "auth", auth),
         ("truncated by one byte", valid[:-1], "format", fmt),

@@ -83,7 +83,7 @@ void rcal_link_init(rcal_link_t* link, rcal_slot_t* slot, const rcal_hmac_key_t*
 ///      in between, while it returns RCAL_E_BUSY.
 /// Returns RCAL_OK when the calibration became active (counters.accepted + 1), else the
 /// first failure: any status of rcal_params_verify (RCAL_E_MSG_FORMAT, _VERSION,
-/// _AUTH, _REPLAY, _ROBOT, RCAL_E_ARG, RCAL_E_NONFINITE, RCAL_E_RANGE), of
+/// _AUTH, RCAL_E_STALE, RCAL_E_MISMATCH, RCAL_E_ARG, RCAL_E_NONFINITE, RCAL_E_RANGE), of
 /// rcal_params_to_calibration (RCAL_E_STALE, RCAL_E_BOUNDS), of rcal_slot_install
 /// (RCAL_E_MISMATCH, RCAL_E_NONFINITE, RCAL_E_RANGE, RCAL_E_ARG, RCAL_E_BOUNDS,
 /// RCAL_E_STALE), or RCAL_E_BUSY when every attempt found the spare buffer held. Each

@@ -67,8 +67,10 @@ typedef struct {
 ///   RCAL_E_MSG_VERSION  version is not RCAL_PARAMS_VERSION;
 ///   RCAL_E_MSG_AUTH     auth_tag is not HMAC-SHA256(key, message with auth_tag zeroed)
 ///                       (compared in constant time);
-///   RCAL_E_MSG_REPLAY   sequence <= active_sequence;
-///   RCAL_E_MSG_ROBOT    model_hash differs from this robot's;
+///   RCAL_E_STALE        sequence <= active_sequence (a replay; the slot's code for
+///                       the same reason);
+///   RCAL_E_MISMATCH     model_hash differs from this robot's (made for another robot;
+///                       the slot's code for the same reason);
 ///   RCAL_E_ARG          joint_count outside 1..min(8, RCAL_MAX_JOINTS), a joint type
 ///                       other than 0/1, task_dim not 3/5/6, or a nonzero byte where
 ///                       the layout demands zeros (unused joints and links);
@@ -125,8 +127,8 @@ enum {
     RCAL_PARAMS_REJECT_FORMAT = 0,  ///< RCAL_E_MSG_FORMAT
     RCAL_PARAMS_REJECT_VERSION = 1, ///< RCAL_E_MSG_VERSION
     RCAL_PARAMS_REJECT_AUTH = 2,    ///< RCAL_E_MSG_AUTH
-    RCAL_PARAMS_REJECT_REPLAY = 3,  ///< RCAL_E_MSG_REPLAY, and the slot's RCAL_E_STALE
-    RCAL_PARAMS_REJECT_ROBOT = 4,   ///< RCAL_E_MSG_ROBOT, and the slot's RCAL_E_MISMATCH
+    RCAL_PARAMS_REJECT_REPLAY = 3,  ///< RCAL_E_STALE (from the message or the slot)
+    RCAL_PARAMS_REJECT_ROBOT = 4,   ///< RCAL_E_MISMATCH (from the message or the slot)
     RCAL_PARAMS_REJECT_INVALID = 5, ///< RCAL_E_ARG, RCAL_E_NONFINITE, RCAL_E_RANGE, RCAL_E_BOUNDS
     RCAL_PARAMS_REJECT_OTHER = 7,   ///< any other failure (6 is reserved)
     RCAL_PARAMS_REJECT_COUNT = 8    ///< length of the rejected[] array

@@ -133,6 +133,11 @@ void rcal_slot_release(rcal_slot_t* slot, const rcal_calibration_t* cal);
 /// Cannot fail by contract.
 void rcal_slot_identity(rcal_slot_t* slot, uint64_t* sequence, uint32_t model_hash[2]);
 
+/// The limits the slot validates every record with (set by rcal_slot_init, never
+/// changed after it): what a link applies when it turns a message into a record.
+/// Callable from any thread once rcal_slot_init has completed. Cannot fail by contract.
+const rcal_calibration_limits_t* rcal_slot_limits(const rcal_slot_t* slot);
+
 #ifdef __cplusplus
 }
 #endif

@@ -70,20 +70,6 @@ std::string channel_option(const Args& args, const std::string& name, const std:
     return c;
 }
 
-std::string key_path(const Args& args)
-{
-    std::string path = args.value_or("key", "");
-    if (path.empty()) {
-        const char* const env = std::getenv("RCAL_KEY_FILE");
-        path = env != nullptr ? env : "";
-    }
-    if (path.empty()) {
-        throw UsageError("no key: give --key KEYFILE or set RCAL_KEY_FILE (the controller accepts only "
-                         "calibrations tagged with the pre-shared key)");
-    }
-    return path;
-}
-
 rcal_calibration_limits_t limits_option(const Args& args, const Robot& robot)
 {
     rcal_calibration_limits_t limits;
@@ -136,10 +122,9 @@ int run(const std::vector<std::string>& argv)
     }
     args.expect_positional(1, 1, kUsage);
     const Robot robot = load_robot(args.positional()[0]);
-    const std::string key_file = key_path(args);
-    const std::vector<std::uint8_t> key = load_key_file(key_file);
-    if (key_file_is_exposed(key_file)) {
-        std::cerr << "rcal-controller: warning: key file " << key_file << " is readable by others (chmod 600 it)\n";
+    const LinkKey key = find_link_key(args.value_or("key", ""));
+    if (key.exposed) {
+        std::cerr << "rcal-controller: warning: key file " << key.file << " is readable by others (chmod 600 it)\n";
     }
     RuntimeOptions options;
     options.rate_hz = positive(args, "rate", 1000.0);
@@ -161,7 +146,7 @@ int run(const std::vector<std::string>& argv)
     }
     const rcal_calibration_limits_t limits = limits_option(args, robot);
 
-    Controller controller(robot, key, limits, !options.target_channel.empty());
+    Controller controller(robot, key.bytes, limits, !options.target_channel.empty());
     std::unique_ptr<ToolError> truth;
     if (const auto truth_file = args.value("truth")) {
         const Calibration cal = load_calibration(*truth_file);

@@ -21,24 +21,20 @@ const char* const kUsage =
 
 double length_to_si(const Calibration& cal)
 {
-    if (cal.length_unit == "mm") {
-        return 1e-3;
+    const double s = length_unit_to_si(cal.length_unit);
+    if (s == 0.0) {
+        throw InputError("unknown length unit '" + cal.length_unit + "' in the calibration file");
     }
-    if (cal.length_unit == "m") {
-        return 1.0;
-    }
-    throw InputError("unknown length unit '" + cal.length_unit + "' in the calibration file");
+    return s;
 }
 
 double angle_to_si(const Calibration& cal)
 {
-    if (cal.angle_unit == "deg") {
-        return M_PI / 180.0;
+    const double s = angle_unit_to_si(cal.angle_unit);
+    if (s == 0.0) {
+        throw InputError("unknown angle unit '" + cal.angle_unit + "' in the calibration file");
     }
-    if (cal.angle_unit == "rad") {
-        return 1.0;
-    }
-    throw InputError("unknown angle unit '" + cal.angle_unit + "' in the calibration file");
+    return s;
 }
 
 std::int64_t sequence_option(const Args& args)
@@ -91,20 +87,10 @@ int run(const std::vector<std::string>& argv)
         throw UsageError("--channel must have 1 to 63 characters");
     }
     const std::int64_t sequence = sequence_option(args);
-    std::string key_file = args.value_or("key", "");
-    if (key_file.empty()) {
-        const char* const env = std::getenv("RCAL_KEY_FILE");
-        key_file = env != nullptr ? env : "";
-    }
-    if (key_file.empty()) {
-        throw UsageError("no key: give --key KEYFILE or set RCAL_KEY_FILE (controllers accept only "
-                         "authenticated calibrations)");
-    }
-
+    const LinkKey key = find_link_key(args.value_or("key", ""));
     const Calibration cal = load_calibration(cal_file);
-    const std::vector<std::uint8_t> key = load_key_file(key_file);
-    if (key_file_is_exposed(key_file)) {
-        std::cerr << "rcal: warning: key file " << key_file << " is readable by others (chmod 600 it)\n";
+    if (key.exposed) {
+        std::cerr << "rcal: warning: key file " << key.file << " is readable by others (chmod 600 it)\n";
     }
     CorrectionBounds bounds;
     const double length = length_to_si(cal);
@@ -120,7 +106,7 @@ int run(const std::vector<std::string>& argv)
         bounds.max_correction_m = *v * length;
     }
     const CalibrationMessage msg = calibration_message(cal, sequence, bounds, cal_file);
-    const std::vector<std::uint8_t> bytes = signed_calibration(msg, key);
+    const std::vector<std::uint8_t> bytes = signed_calibration(msg, key.bytes);
 
     LcmBus bus(args.value_or("lcm-url", ""));
     bus.publish(channel, bytes);

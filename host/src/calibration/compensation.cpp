@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "calibration/firmware_record.hpp"
 #include "model/chain.hpp"
 #include "util/errors.hpp"
 
@@ -12,19 +13,11 @@ rcal_calibration_t calibration_record(const Calibration& cal, const Robot& robot
 {
     check_calibration_matches(cal, robot, cal_file);
     const rcal_model_t controller = nominal_chain(robot).compile();
-    const uint32_t hash[2] = {static_cast<uint32_t>(cal.model_hash >> 32U),
-                              static_cast<uint32_t>(cal.model_hash & 0xFFFFFFFFU)};
-    rcal_calibration_t record;
-    rcal_calibration_init(&record, &cal.nominal, hash);
-    record.calibrated = cal.calibrated;
-    record.task_dim = static_cast<uint32_t>(cal.task_dim);
-    for (size_t i = 0; i < cal.joint_min.size(); ++i) {
-        record.joint_min[i] = cal.joint_min[i];
-        record.joint_max[i] = cal.joint_max[i];
-    }
+    const rcal_calibration_t record = firmware_record(cal);
     rcal_calibration_limits_t limits;
     rcal_calibration_limits_init(&limits);
-    const rcal_status_t s = rcal_calibration_validate(&record, &controller, hash, &limits);
+    // check_calibration_matches has compared the model hashes: the record's is the robot's.
+    const rcal_status_t s = rcal_calibration_validate(&record, &controller, record.model_hash, &limits);
     if (s == RCAL_E_BOUNDS) {
         throw InputError(cal_file + ": a controller would reject this calibration: it moves a link by more than " +
                          "25 mm or 3 deg from the nominal chain (rcal_calibration_validate: " + rcal_status_str(s) +

@@ -72,7 +72,7 @@ Trajectory::Trajectory(const Robot& robot)
         hi[i] = j.upper - margin;
         double amplitude = 0.1 * (j.upper - j.lower);
         if (j.type == JointType::Revolute) {
-            amplitude = std::min(amplitude, 20.0 * M_PI / 180.0);
+            amplitude = std::min(amplitude, 20.0 * kRadPerDeg);
         }
         amplitude_.push_back(amplitude);
         omega_.push_back(2.0 * M_PI * (0.1 + 0.02 * static_cast<double>(i)));
@@ -171,9 +171,7 @@ Controller::Controller(const Robot& robot, const std::vector<std::uint8_t>& key,
       state_(std::make_unique<State>())
 {
     State& s = *state_;
-    const std::uint32_t hash[2] = {static_cast<std::uint32_t>(model_hash_ >> 32U),
-                                   static_cast<std::uint32_t>(model_hash_ & 0xFFFFFFFFU)};
-    const rcal_status_t st = rcal_slot_init(&s.slot, &robot_, hash, &limits);
+    const rcal_status_t st = rcal_slot_init(&s.slot, &robot_, model_hash_words(model_hash_).w, &limits);
     if (st != RCAL_OK) {
         throw InputError(std::string("cannot run a controller for ") + robot.name + ": " + rcal_status_str(st) +
                          (st == RCAL_E_ARG ? " (the calibration limits must be positive, rotation below 180 deg)" : ""));

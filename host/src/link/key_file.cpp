@@ -2,6 +2,8 @@
 
 #include <sys/stat.h>
 
+#include <cstdlib>
+
 #include "util/errors.hpp"
 #include "util/io.hpp"
 
@@ -84,6 +86,23 @@ bool key_file_is_exposed(const std::string& path)
 {
     struct stat st {};
     return ::stat(path.c_str(), &st) == 0 && (st.st_mode & (S_IRGRP | S_IROTH)) != 0;
+}
+
+LinkKey find_link_key(const std::string& given)
+{
+    LinkKey key;
+    key.file = given;
+    if (key.file.empty()) {
+        const char* const env = std::getenv("RCAL_KEY_FILE");
+        key.file = env != nullptr ? env : "";
+    }
+    if (key.file.empty()) {
+        throw UsageError("no key: give --key KEYFILE or set RCAL_KEY_FILE (a controller accepts only "
+                         "calibrations tagged with the pre-shared key)");
+    }
+    key.bytes = load_key_file(key.file);
+    key.exposed = key_file_is_exposed(key.file);
+    return key;
 }
 
 }  // namespace rcal

@@ -33,4 +33,14 @@ std::vector<std::uint8_t> parse_key(const std::string& text, const std::string& 
 /// True when the file at path can be read by its group or others (worth a warning).
 bool key_file_is_exposed(const std::string& path);
 
+/// The link's key as `rcal publish` and `rcal-controller` find it (INTERFACE §6): the
+/// file given (--key) when not empty, else $RCAL_KEY_FILE, read by load_key_file.
+struct LinkKey {
+    std::string file;
+    std::vector<std::uint8_t> bytes;
+    bool exposed = false;  ///< key_file_is_exposed(file): the caller warns
+};
+/// Throws UsageError when neither names a file, InputError as load_key_file.
+LinkKey find_link_key(const std::string& given);
+
 }  // namespace rcal

@@ -1,9 +1,11 @@
 #include "link/publish.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
 
+#include "calibration/firmware_record.hpp"
 #include "rcal/rcal_params.h"
 #include "util/errors.hpp"
 #include "util/format.hpp"
@@ -22,6 +24,27 @@ void put_chain(std::array<std::array<double, 12>, 9>& out, const rcal_model_t& m
             out[i][9 + k] = m.link[i].p[k];
         }
     }
+}
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Which link breaks which bound, and by how much, for the message (the verdict is
+// rcal_calibration_validate's): the translation when it is over its bound, else the
+// rotation when it is; at the bound (the two formulas round differently) the one
+// nearer to its bound.
+std::string bound_broken(const Calibration& cal, const CorrectionBounds& bounds)
+{
+    const LinkDeviation dev = link_deviation(cal.nominal, cal.calibrated);
+    const double t = dev.translation_m / bounds.max_link_translation_m;
+    const double r = dev.rotation_rad / bounds.max_link_rotation_rad;
+    if (t > 1.0 || (!(r > 1.0) && t >= r)) {
+        return "the calibration moves link " + std::to_string(dev.translation_link) + " by " +
+               fmt("%.6g", dev.translation_m * 1e3) + " mm, more than the bound of " +
+               fmt("%.6g", bounds.max_link_translation_m * 1e3) + " mm (--max-link-translation)";
+    }
+    return "the calibration turns link " + std::to_string(dev.rotation_link) + " by " +
+           fmt("%.6g", dev.rotation_rad * kDegPerRad) + " deg, more than the bound of " +
+           fmt("%.6g", bounds.max_link_rotation_rad * kDegPerRad) + " deg (--max-link-rotation)";
 }
 
 }  // namespace
@@ -88,18 +111,28 @@ CalibrationMessage calibration_message(const Calibration& cal, const std::int64_
             throw InputError("correction bounds must be positive and finite");
         }
     }
-    const LinkDeviation dev = link_deviation(cal.nominal, cal.calibrated);
-    if (dev.translation_m > bounds.max_link_translation_m) {
-        throw InputError(cal_file + ": the calibration moves link " + std::to_string(dev.translation_link) + " by " +
-                         fmt("%.6g", dev.translation_m * 1e3) + " mm, more than the bound of " +
-                         fmt("%.6g", bounds.max_link_translation_m * 1e3) +
-                         " mm (--max-link-translation); the controller would reject it");
+    // The record a controller would install, checked by the controller's own test
+    // (rcal_calibration_validate, what rcal_slot_install runs) under the message's
+    // bounds: what every controller with these bounds would refuse is not sent.
+    rcal_calibration_t record = firmware_record(cal);
+    const uint32_t n = record.nominal.joint_count;
+    for (uint32_t i = 0; i < n; ++i) {
+        record.max_correction[i] =
+            record.nominal.joint_type[i] == RCAL_JOINT_PRISMATIC ? bounds.max_correction_m : bounds.max_correction_rad;
     }
-    if (dev.rotation_rad > bounds.max_link_rotation_rad) {
-        throw InputError(cal_file + ": the calibration turns link " + std::to_string(dev.rotation_link) + " by " +
-                         fmt("%.6g", dev.rotation_rad * 180.0 / M_PI) + " deg, more than the bound of " +
-                         fmt("%.6g", bounds.max_link_rotation_rad * 180.0 / M_PI) +
-                         " deg (--max-link-rotation); the controller would reject it");
+    rcal_calibration_limits_t limits;
+    limits.max_link_translation = bounds.max_link_translation_m;
+    // A bound of half a turn or more limits nothing; the firmware's limits stay below it.
+    limits.max_link_rotation = std::min(bounds.max_link_rotation_rad, std::nextafter(kPi, 0.0));
+    limits.max_correction_revolute = bounds.max_correction_rad;
+    limits.max_correction_prismatic = bounds.max_correction_m;
+    const rcal_status_t s = rcal_calibration_validate(&record, &record.nominal, record.model_hash, &limits);
+    if (s == RCAL_E_BOUNDS) {
+        throw InputError(cal_file + ": " + bound_broken(cal, bounds) + "; the controller would reject it");
+    }
+    if (s != RCAL_OK) {
+        throw InputError(cal_file + ": the controller would reject this calibration (rcal_calibration_validate: " +
+                         rcal_status_str(s) + ")");
     }
     CalibrationMessage m;
     m.version = RCAL_PARAMS_VERSION;
@@ -108,17 +141,16 @@ CalibrationMessage calibration_message(const Calibration& cal, const std::int64_
     }
     m.sequence = sequence;
     m.model_hash = cal.model_hash;
-    m.joint_count = static_cast<int>(cal.nominal.joint_count);
-    for (uint32_t i = 0; i < cal.nominal.joint_count; ++i) {
-        m.joint_type[i] = cal.nominal.joint_type[i];
-        m.max_correction[i] =
-            cal.nominal.joint_type[i] == RCAL_JOINT_PRISMATIC ? bounds.max_correction_m : bounds.max_correction_rad;
-        m.joint_min[i] = cal.joint_min[i];
-        m.joint_max[i] = cal.joint_max[i];
+    m.joint_count = static_cast<int>(n);
+    for (uint32_t i = 0; i < n; ++i) {
+        m.joint_type[i] = record.nominal.joint_type[i];
+        m.max_correction[i] = record.max_correction[i];
+        m.joint_min[i] = record.joint_min[i];
+        m.joint_max[i] = record.joint_max[i];
     }
-    m.task_dim = cal.task_dim;
-    put_chain(m.nominal_link, cal.nominal);
-    put_chain(m.calibrated_link, cal.calibrated);
+    m.task_dim = static_cast<int>(record.task_dim);
+    put_chain(m.nominal_link, record.nominal);
+    put_chain(m.calibrated_link, record.calibrated);
     m.max_link_translation_m = bounds.max_link_translation_m;
     m.max_link_rotation_rad = bounds.max_link_rotation_rad;
     return m;

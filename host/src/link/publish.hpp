@@ -1,7 +1,8 @@
 // The calibration message `rcal publish` sends (INTERFACE §3, §6): built from a
-// calibration file, checked against the correction bounds it carries, tagged with
-// the pre-shared key by the firmware's own rcal_params_sign (so publisher and
-// controller share one definition of what is authenticated).
+// calibration file through the firmware's record (firmware_record), checked by the
+// firmware's own rcal_calibration_validate under the correction bounds it carries,
+// tagged with the pre-shared key by the firmware's rcal_params_sign (so publisher and
+// controller share one definition of what is accepted and what is authenticated).
 #pragma once
 
 #include <cstdint>
@@ -10,13 +11,14 @@
 
 #include "calibration/calibration_file.hpp"
 #include "link/lcm_io.hpp"
+#include "util/format.hpp"
 
 namespace rcal {
 
 /// Correction bounds written into the message (SI). A controller applies the smaller
 /// of these and its own configured bounds.
 struct CorrectionBounds {
-    static constexpr double kFiveDegrees = 5.0 * 3.14159265358979323846 / 180.0;
+    static constexpr double kFiveDegrees = 5.0 * kRadPerDeg;
     double max_link_translation_m = 0.05;         ///< |p_cal - p_nom| per link
     double max_link_rotation_rad = kFiveDegrees;  ///< angle of R_nom^T R_cal per link
     double max_correction_rad = kFiveDegrees;     ///< |q_c - q_d|, revolute joints
@@ -25,7 +27,8 @@ struct CorrectionBounds {
 
 /// The largest difference between the calibrated and the nominal chain, per link:
 /// translation |p_cal - p_nom| [m] and rotation angle of R_nom^T R_cal [rad], with the
-/// index of the link where each is largest (link 0 = world to joint 1).
+/// index of the link where each is largest (link 0 = world to joint 1). The figures a
+/// refusal names; whether a calibration is refused is rcal_calibration_validate's call.
 struct LinkDeviation {
     double translation_m = 0.0;
     int translation_link = 0;
@@ -35,10 +38,12 @@ struct LinkDeviation {
 LinkDeviation link_deviation(const rcal_model_t& nominal, const rcal_model_t& calibrated);
 
 /// The message for cal (version RCAL_PARAMS_VERSION, utime from cal.created, tag
-/// zero): the record's chains, in the robot's own frame. Throws InputError naming
-/// cal_file when the calibration is further from its
-/// nominal chain than bounds allow (the controller would reject it), when a bound
-/// is not positive, or when cal.created is not an ISO 8601 UTC time.
+/// zero): the firmware record's fields (firmware_record), chains in the robot's own
+/// frame, max_correction from bounds. Throws InputError naming cal_file when a bound
+/// is not positive and finite, when rcal_calibration_validate refuses the record under
+/// bounds (further from its nominal chain than they allow: the message names the link
+/// and the figure; any other reason: its status), or when cal.created is not an ISO
+/// 8601 UTC time.
 CalibrationMessage calibration_message(const Calibration& cal, std::int64_t sequence, const CorrectionBounds& bounds,
                                        const std::string& cal_file);
 

@@ -202,18 +202,12 @@ Robot parse_robot(const std::string& text, const std::string& file)
     rd.keys(units, "units", {"length", "angle"}, {});
     robot.units.length = rd.text(units["length"], "units.length");
     robot.units.angle = rd.text(units["angle"], "units.angle");
-    if (robot.units.length == "mm") {
-        robot.units.length_to_si = 1e-3;
-    } else if (robot.units.length == "m") {
-        robot.units.length_to_si = 1.0;
-    } else {
+    robot.units.length_to_si = length_unit_to_si(robot.units.length);
+    if (robot.units.length_to_si == 0.0) {
         rd.fail(units["length"], "units.length must be mm or m, not '" + robot.units.length + "'");
     }
-    if (robot.units.angle == "deg") {
-        robot.units.angle_to_si = 3.14159265358979323846 / 180.0;
-    } else if (robot.units.angle == "rad") {
-        robot.units.angle_to_si = 1.0;
-    } else {
+    robot.units.angle_to_si = angle_unit_to_si(robot.units.angle);
+    if (robot.units.angle_to_si == 0.0) {
         rd.fail(units["angle"], "units.angle must be deg or rad, not '" + robot.units.angle + "'");
     }
 
@@ -376,6 +370,21 @@ std::uint64_t model_hash(const Robot& robot)
     }
     put_frame(out, robot.flange_T_tool);
     return fnv1a(out.str());
+}
+
+ModelHashWords model_hash_words(const std::uint64_t hash)
+{
+    return ModelHashWords{{static_cast<std::uint32_t>(hash >> 32U), static_cast<std::uint32_t>(hash & 0xFFFFFFFFU)}};
+}
+
+double length_unit_to_si(const std::string& unit)
+{
+    return unit == "mm" ? 1e-3 : unit == "m" ? 1.0 : 0.0;
+}
+
+double angle_unit_to_si(const std::string& unit)
+{
+    return unit == "deg" ? kRadPerDeg : unit == "rad" ? 1.0 : 0.0;
 }
 
 std::string model_hash_text(const std::uint64_t hash)
