@@ -127,7 +127,7 @@ int run(const std::vector<std::string>& argv)
         std::cerr << "rcal-controller: warning: key file " << key.file << " is readable by others (chmod 600 it)\n";
     }
     RuntimeOptions options;
-    options.rate_hz = positive(args, "rate", 1000.0);
+    options.rate_hz = positive(args, "rate", kDefaultLoopRateHz);
     options.status_hz = positive(args, "status-rate", 10.0);
     options.calibration_channel = channel_option(args, "channel", kCalibrationChannel);
     options.status_channel = channel_option(args, "status-channel", kStatusChannel);
@@ -146,7 +146,7 @@ int run(const std::vector<std::string>& argv)
     }
     const rcal_calibration_limits_t limits = limits_option(args, robot);
 
-    Controller controller(robot, key.bytes, limits, !options.target_channel.empty());
+    Controller controller(robot, key.bytes, limits, !options.target_channel.empty(), options.rate_hz);
     std::unique_ptr<ToolError> truth;
     if (const auto truth_file = args.value("truth")) {
         const Calibration cal = load_calibration(*truth_file);
@@ -208,6 +208,7 @@ int run(const std::vector<std::string>& argv)
     info.robot = robot.name;
     info.model_hash = controller.model_hash();
     info.rate_hz = options.rate_hz;
+    info.change_limit = controller.correction_change_limit();
     info.realtime = rt.describe();
     info.command_channel = options.command_channel;
     info.commands = runtime.commands_published();
