@@ -608,8 +608,6 @@ static rcal_status_t count(rcal_correction_counters_t* const counters, const rca
     case RCAL_E_MSG_FORMAT:
     case RCAL_E_MSG_VERSION:
     case RCAL_E_MSG_AUTH:
-    case RCAL_E_MSG_REPLAY:
-    case RCAL_E_MSG_ROBOT:
     case RCAL_E_MISMATCH:
     case RCAL_E_BOUNDS:
     case RCAL_E_STALE:
@@ -809,13 +807,6 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
         return count(&data->counters, RCAL_E_CLAMPED);
     }
     return count(&data->counters, singular ? RCAL_E_SINGULAR : RCAL_E_NOT_CONVERGED);
-}
-
-rcal_status_t rcal_compute_corrected_fk(const rcal_calibration_t* const cal, rcal_data_t* const data,
-                                        const rcal_real_t* const q)
-{
-    RCAL_ASSERT((cal != NULL) && (data != NULL) && (q != NULL));
-    return rcal_compute_fk(&cal->calibrated, data, q);
 }
 
 rcal_status_t rcal_correct_joints_tracking(const rcal_calibration_t* const cal,

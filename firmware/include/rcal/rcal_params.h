@@ -67,8 +67,10 @@ typedef struct {
 ///   RCAL_E_MSG_VERSION  version is not RCAL_PARAMS_VERSION;
 ///   RCAL_E_MSG_AUTH     auth_tag is not HMAC-SHA256(key, message with auth_tag zeroed)
 ///                       (compared in constant time);
-///   RCAL_E_MSG_REPLAY   sequence <= active_sequence;
-///   RCAL_E_MSG_ROBOT    model_hash differs from this robot's;
+///   RCAL_E_STALE        sequence <= active_sequence (a replay; the slot's code for
+///                       the same reason);
+///   RCAL_E_MISMATCH     model_hash differs from this robot's (made for another robot;
+///                       the slot's code for the same reason);
 ///   RCAL_E_ARG          joint_count outside 1..min(8, RCAL_MAX_JOINTS), a joint type
 ///                       other than 0/1, task_dim not 3/5/6, or a nonzero byte where
 ///                       the layout demands zeros (unused joints and links);
@@ -82,7 +84,7 @@ typedef struct {
 /// float range counts as non-finite.
 /// On RCAL_OK writes all of *out; on any failure *out is untouched. Nothing is kept.
 /// Cost: one HMAC over RCAL_PARAMS_SIZE bytes (31 compressions) plus about 650 number
-/// conversions: 9-12 us, 112 000 instructions on a 2-core x86_64 host (make bench).
+/// conversions (firmware/README.md has the measured figures).
 /// No allocation; stack at most 1.4 KiB with callees (Cortex-M7 double; 1.0 KiB on
 /// the Cortex-M4F float build); reentrant.
 rcal_status_t rcal_params_verify(const rcal_hmac_key_t* key, uint64_t model_hash, int64_t active_sequence,
@@ -125,8 +127,8 @@ enum {
     RCAL_PARAMS_REJECT_FORMAT = 0,  ///< RCAL_E_MSG_FORMAT
     RCAL_PARAMS_REJECT_VERSION = 1, ///< RCAL_E_MSG_VERSION
     RCAL_PARAMS_REJECT_AUTH = 2,    ///< RCAL_E_MSG_AUTH
-    RCAL_PARAMS_REJECT_REPLAY = 3,  ///< RCAL_E_MSG_REPLAY, and the slot's RCAL_E_STALE
-    RCAL_PARAMS_REJECT_ROBOT = 4,   ///< RCAL_E_MSG_ROBOT, and the slot's RCAL_E_MISMATCH
+    RCAL_PARAMS_REJECT_REPLAY = 3,  ///< RCAL_E_STALE (from the message or the slot)
+    RCAL_PARAMS_REJECT_ROBOT = 4,   ///< RCAL_E_MISMATCH (from the message or the slot)
     RCAL_PARAMS_REJECT_INVALID = 5, ///< RCAL_E_ARG, RCAL_E_NONFINITE, RCAL_E_RANGE, RCAL_E_BOUNDS
     RCAL_PARAMS_REJECT_OTHER = 7,   ///< any other failure (6 is reserved)
     RCAL_PARAMS_REJECT_COUNT = 8    ///< length of the rejected[] array
