@@ -64,6 +64,8 @@ std::string joint_spread(const Robot& robot, const Dataset& data, const std::vec
 namespace {
 
 const EnumName<Mode> kModes[] = {{Mode::Measuring, "measuring"}, {Mode::Matching, "matching"}};
+const EnumName<OutlierMode> kOutlierModes[] = {
+    {OutlierMode::Auto, "auto"}, {OutlierMode::Off, "off"}, {OutlierMode::List, "list"}};
 
 }  // namespace
 
@@ -265,12 +267,9 @@ void predict_at_control(const Identification& id, const Dataset& data, IdentifyR
 OutlierPolicy parse_outlier_policy(const std::string& text)
 {
     OutlierPolicy p;
-    if (text == "auto") {
-        p.mode = OutlierMode::Auto;
-        return p;
-    }
-    if (text == "off") {
-        p.mode = OutlierMode::Off;
+    // "auto" and "off" name a mode; anything else (also "list") is a list of pose ids.
+    if (const auto m = enum_value(kOutlierModes, text); m && *m != OutlierMode::List) {
+        p.mode = *m;
         return p;
     }
     p.mode = OutlierMode::List;
@@ -278,18 +277,7 @@ OutlierPolicy parse_outlier_policy(const std::string& text)
     return p;
 }
 
-const char* outlier_mode_name(const OutlierMode m)
-{
-    switch (m) {
-    case OutlierMode::Auto:
-        return "auto";
-    case OutlierMode::Off:
-        return "off";
-    case OutlierMode::List:
-        return "list";
-    }
-    return "?";
-}
+const char* outlier_mode_name(const OutlierMode m) { return enum_name(kOutlierModes, m); }
 
 Identification identify(const Robot& robot, const Dataset& data, const IdentifyOptions& options)
 {
