@@ -328,17 +328,17 @@ void test_compensate_registered_fit_works_in_the_robot_frame(void**)
     static rcal_link_t link;
     rcal_link_init(&link, &slot, &k, nullptr, nullptr);
     // The chains in the measurement frame (what publish once sent): refused, robot mismatch.
-    rcal::CalibrationMessage raw = rcal::calibration_message(cal, 7, rcal::CorrectionBounds{}, "c.yaml");
+    rcal_params_t raw = rcal::calibration_message(cal, 7, rcal::CorrectionBounds{}, "c.yaml");
     const rcal_transform_t nominal_in_G =
         rcal::to_firmware(rcal::from_firmware(cal.registration) * rcal::from_firmware(cal.nominal.link[0]));
     const rcal_transform_t calibrated_in_G = rcal::measurement_chain(cal).link[0];
     for (int e = 0; e < 9; ++e) {
-        raw.nominal_link[0][static_cast<size_t>(e)] = nominal_in_G.R[e];
-        raw.calibrated_link[0][static_cast<size_t>(e)] = calibrated_in_G.R[e];
+        raw.nominal.link[0].R[e] = nominal_in_G.R[e];
+        raw.calibrated.link[0].R[e] = calibrated_in_G.R[e];
     }
     for (int e = 0; e < 3; ++e) {
-        raw.nominal_link[0][static_cast<size_t>(9 + e)] = nominal_in_G.p[e];
-        raw.calibrated_link[0][static_cast<size_t>(9 + e)] = calibrated_in_G.p[e];
+        raw.nominal.link[0].p[e] = nominal_in_G.p[e];
+        raw.calibrated.link[0].p[e] = calibrated_in_G.p[e];
     }
     std::vector<uint8_t> bytes = rcal::signed_calibration(raw, key);
     assert_int_equal(rcal_link_receive(&link, bytes.data(), bytes.size()), RCAL_E_MISMATCH);

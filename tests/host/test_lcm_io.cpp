@@ -108,16 +108,19 @@ void test_lcm_random_messages_round_trip_byte_for_byte(void**)
         assert_int_equal(again.size(), bytes.size());
         assert_memory_equal(again.data(), bytes.data(), bytes.size());
         // and the host's own translation (lcm_io) is lossless both ways
-        const rcal::CalibrationMessage m = rcal::decode_calibration(bytes);
+        std::array<uint8_t, 32> tag{};
+        const rcal_params_t m = rcal::decode_calibration(bytes, nullptr, &tag);
         assert_true(m.model_hash == hash);
-        const std::vector<uint8_t> host = rcal::encode_calibration(m);
+        assert_memory_equal(&m, &out, sizeof(m));  // LCM's decoder reads what the firmware's does
+        std::vector<uint8_t> host = rcal::encode_calibration(m);
+        std::memcpy(&host[RCAL_PARAMS_TAG_OFFSET], tag.data(), tag.size());
         assert_memory_equal(host.data(), bytes.data(), bytes.size());
     }
 }
 
 void test_lcm_decode_refuses_other_bytes(void**)
 {
-    std::vector<uint8_t> bytes = rcal::encode_calibration(rcal::CalibrationMessage{});
+    std::vector<uint8_t> bytes = rcal::encode_calibration(rcal_params_t{});
     bytes.pop_back();
     bool threw = false;
     try {
@@ -126,8 +129,8 @@ void test_lcm_decode_refuses_other_bytes(void**)
         threw = true;
     }
     assert_true(threw);
-    rcal::CalibrationMessage m;
-    m.joint_count = 200;
+    rcal_params_t m{};
+    m.nominal.joint_count = 200;
     threw = false;
     try {
         (void)rcal::encode_calibration(m);

@@ -130,10 +130,14 @@ void test_publish_message_arrives_and_verifies_against_the_file(void**)
         assert_true(out.joint_min[i] < out.joint_max[i]);
     }
     // LCM's own decoder reads the same message.
-    const rcal::CalibrationMessage m = rcal::decode_calibration(bytes);
-    assert_int_equal(m.version, RCAL_PARAMS_VERSION);
-    assert_int_equal(m.joint_count, 5);
-    assert_memory_equal(m.auth_tag.data(), &bytes[RCAL_PARAMS_TAG_OFFSET], 32);
+    int32_t version = 0;
+    std::array<uint8_t, 32> tag{};
+    const rcal_params_t m = rcal::decode_calibration(bytes, &version, &tag);
+    assert_int_equal(version, RCAL_PARAMS_VERSION);
+    assert_int_equal(m.nominal.joint_count, 5);
+    assert_memory_equal(tag.data(), &bytes[RCAL_PARAMS_TAG_OFFSET], 32);
+    // ... the same record the firmware decoded, field for field.
+    assert_memory_equal(&m, &out, sizeof(m));
     // Another key or another robot: rejected, with its own reason.
     const std::vector<uint8_t> other = rcal::parse_key("ff00112233445566778899aabbccddee", "other");
     rcal_hmac_key_init(&k, other.data(), other.size());

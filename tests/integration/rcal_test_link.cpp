@@ -91,7 +91,7 @@ std::vector<std::uint8_t> signed_message(const std::string& cal_file, const std:
                                          const std::int64_t sequence, const std::uint64_t* model_hash)
 {
     const rcal::Calibration cal = rcal::load_calibration(cal_file);
-    rcal::CalibrationMessage msg = rcal::calibration_message(cal, sequence, rcal::CorrectionBounds{}, cal_file);
+    rcal_params_t msg = rcal::calibration_message(cal, sequence, rcal::CorrectionBounds{}, cal_file);
     if (model_hash != nullptr) {
         msg.model_hash = *model_hash;
     }

@@ -105,7 +105,7 @@ int run(const std::vector<std::string>& argv)
         bounds.max_correction_rad = *v * angle;
         bounds.max_correction_m = *v * length;
     }
-    const CalibrationMessage msg = calibration_message(cal, sequence, bounds, cal_file);
+    const rcal_params_t msg = calibration_message(cal, sequence, bounds, cal_file);
     const std::vector<std::uint8_t> bytes = signed_calibration(msg, key.bytes);
 
     LcmBus bus(args.value_or("lcm-url", ""));

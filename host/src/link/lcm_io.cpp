@@ -2,6 +2,7 @@
 
 #include <lcm/lcm-cpp.hpp>
 
+#include <algorithm>
 #include <cstring>
 
 #include "rcalmsg/calibration_t.hpp"
@@ -39,30 +40,65 @@ std::int64_t i64(const std::uint64_t u)
 
 }  // namespace
 
-std::vector<std::uint8_t> encode_calibration(const CalibrationMessage& m)
+namespace {
+
+// The generated message's link rows [R row-major, p] of a compiled chain, links
+// 0..joint_count; the rest stay zero.
+void put_chain(double out[9][12], const rcal_model_t& m)
 {
-    rcalmsg::calibration_t c{};
-    c.version = m.version;
-    c.utime = m.utime;
-    c.sequence = m.sequence;
-    c.model_hash = i64(m.model_hash);
-    c.joint_count = to_int8(m.joint_count, "joint_count");
-    for (size_t i = 0; i < 8; ++i) {
-        c.joint_type[i] = to_int8(m.joint_type[i], "joint_type");
-        c.max_correction[i] = m.max_correction[i];
-        c.joint_min[i] = m.joint_min[i];
-        c.joint_max[i] = m.joint_max[i];
-    }
-    c.task_dim = to_int8(m.task_dim, "task_dim");
-    for (size_t i = 0; i < 9; ++i) {
-        for (size_t k = 0; k < 12; ++k) {
-            c.nominal_link[i][k] = m.nominal_link[i][k];
-            c.calibrated_link[i][k] = m.calibrated_link[i][k];
+    for (uint32_t i = 0; i <= m.joint_count; ++i) {
+        for (size_t k = 0; k < 9; ++k) {
+            out[i][k] = m.link[i].R[k];
+        }
+        for (size_t k = 0; k < 3; ++k) {
+            out[i][9 + k] = m.link[i].p[k];
         }
     }
-    c.max_link_translation_m = m.max_link_translation_m;
-    c.max_link_rotation_rad = m.max_link_rotation_rad;
-    std::memcpy(c.auth_tag, m.auth_tag.data(), sizeof(c.auth_tag));
+}
+
+void get_chain(rcal_model_t& m, const rcalmsg::calibration_t& c, const double in[9][12])
+{
+    std::memset(&m, 0, sizeof(m));  // padding too: the firmware's decoder zeroes its record whole
+    m.joint_count = static_cast<uint32_t>(c.joint_count);
+    for (uint32_t i = 0; i < m.joint_count; ++i) {
+        m.joint_type[i] = static_cast<uint8_t>(c.joint_type[i]);
+    }
+    for (uint32_t i = 0; i <= m.joint_count; ++i) {
+        for (size_t k = 0; k < 9; ++k) {
+            m.link[i].R[k] = in[i][k];
+        }
+        for (size_t k = 0; k < 3; ++k) {
+            m.link[i].p[k] = in[i][9 + k];
+        }
+    }
+}
+
+}  // namespace
+
+std::vector<std::uint8_t> encode_calibration(const rcal_params_t& p)
+{
+    rcalmsg::calibration_t c{};
+    c.version = RCAL_PARAMS_VERSION;
+    c.utime = p.utime;
+    c.sequence = p.sequence;
+    c.model_hash = i64(p.model_hash);
+    const int n = static_cast<int>(std::min<uint32_t>(p.nominal.joint_count, 1000U));
+    c.joint_count = to_int8(n, "joint_count");
+    if (n > static_cast<int>(RCAL_PARAMS_MESSAGE_JOINTS) || p.calibrated.joint_count != p.nominal.joint_count) {
+        throw ComputeError("LCM message: joint_count " + std::to_string(n) +
+                           " is more than 8 or differs between the chains");
+    }
+    for (size_t i = 0; i < static_cast<size_t>(n); ++i) {
+        c.joint_type[i] = to_int8(p.nominal.joint_type[i], "joint_type");
+        c.max_correction[i] = p.max_correction[i];
+        c.joint_min[i] = p.joint_min[i];
+        c.joint_max[i] = p.joint_max[i];
+    }
+    c.task_dim = to_int8(static_cast<int>(std::min<uint32_t>(p.task_dim, 1000U)), "task_dim");
+    put_chain(c.nominal_link, p.nominal);
+    put_chain(c.calibrated_link, p.calibrated);
+    c.max_link_translation_m = p.max_link_translation;
+    c.max_link_rotation_rad = p.max_link_rotation;
     std::vector<std::uint8_t> bytes(static_cast<size_t>(c.getEncodedSize()));
     if (c.encode(bytes.data(), 0, static_cast<int>(bytes.size())) != static_cast<int>(bytes.size())) {
         throw ComputeError("calibration message: LCM's encoder failed");
@@ -70,7 +106,8 @@ std::vector<std::uint8_t> encode_calibration(const CalibrationMessage& m)
     return bytes;
 }
 
-CalibrationMessage decode_calibration(const std::vector<std::uint8_t>& bytes)
+rcal_params_t decode_calibration(const std::vector<std::uint8_t>& bytes, std::int32_t* const version,
+                                 std::array<std::uint8_t, 32>* const auth_tag)
 {
     rcalmsg::calibration_t c{};
     const int used = c.decode(bytes.data(), 0, static_cast<int>(bytes.size()));
@@ -78,29 +115,31 @@ CalibrationMessage decode_calibration(const std::vector<std::uint8_t>& bytes)
         throw InputError("not an rcalmsg.calibration_t of " + std::to_string(c.getEncodedSize()) + " bytes (" +
                          std::to_string(bytes.size()) + " bytes, or another fingerprint)");
     }
-    CalibrationMessage m;
-    m.version = c.version;
-    m.utime = c.utime;
-    m.sequence = c.sequence;
-    m.model_hash = u64(c.model_hash);
-    m.joint_count = c.joint_count;
-    for (size_t i = 0; i < 8; ++i) {
-        m.joint_type[i] = c.joint_type[i];
-        m.max_correction[i] = c.max_correction[i];
-        m.joint_min[i] = c.joint_min[i];
-        m.joint_max[i] = c.joint_max[i];
+    if (c.joint_count < 0 || c.joint_count > static_cast<int>(RCAL_PARAMS_MESSAGE_JOINTS)) {
+        throw InputError("rcalmsg.calibration_t: joint_count " + std::to_string(c.joint_count) + " is not 0..8");
     }
-    m.task_dim = c.task_dim;
-    for (size_t i = 0; i < 9; ++i) {
-        for (size_t k = 0; k < 12; ++k) {
-            m.nominal_link[i][k] = c.nominal_link[i][k];
-            m.calibrated_link[i][k] = c.calibrated_link[i][k];
-        }
+    rcal_params_t p;
+    std::memset(&p, 0, sizeof(p));
+    p.sequence = c.sequence;
+    p.model_hash = u64(c.model_hash);
+    p.utime = c.utime;
+    p.task_dim = static_cast<uint32_t>(static_cast<uint8_t>(c.task_dim));
+    get_chain(p.nominal, c, c.nominal_link);
+    get_chain(p.calibrated, c, c.calibrated_link);
+    p.max_link_translation = c.max_link_translation_m;
+    p.max_link_rotation = c.max_link_rotation_rad;
+    for (size_t i = 0; i < static_cast<size_t>(c.joint_count); ++i) {
+        p.max_correction[i] = c.max_correction[i];
+        p.joint_min[i] = c.joint_min[i];
+        p.joint_max[i] = c.joint_max[i];
     }
-    m.max_link_translation_m = c.max_link_translation_m;
-    m.max_link_rotation_rad = c.max_link_rotation_rad;
-    std::memcpy(m.auth_tag.data(), c.auth_tag, sizeof(c.auth_tag));
-    return m;
+    if (version != nullptr) {
+        *version = c.version;
+    }
+    if (auth_tag != nullptr) {
+        std::memcpy(auth_tag->data(), c.auth_tag, sizeof(c.auth_tag));
+    }
+    return p;
 }
 
 namespace {

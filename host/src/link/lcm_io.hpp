@@ -12,6 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "rcal/rcal_params.h"
+
 namespace lcm {
 class LCM;
 }
@@ -22,33 +24,23 @@ namespace rcal {
 inline const char* const kCalibrationChannel = "RCAL_CALIBRATION";
 inline const char* const kStatusChannel = "RCAL_STATUS";
 
-/// The fields of rcalmsg::calibration_t (shared/lcm/rcalmsg/calibration_t.lcm, where
-/// every field's unit and frame is documented), in host types.
-struct CalibrationMessage {
-    std::int32_t version = 0;
-    std::int64_t utime = 0;       ///< time of the fit [us since the Unix epoch]
-    std::int64_t sequence = 0;    ///< > the controller's active sequence
-    std::uint64_t model_hash = 0; ///< robot model hash (carried as int64 bits)
-    int joint_count = 0;          ///< 1..8
-    std::array<int, 8> joint_type{};
-    int task_dim = 0;             ///< G = 3, 5, 6
-    std::array<std::array<double, 12>, 9> nominal_link{};    ///< R row-major [-], p [m]
-    std::array<std::array<double, 12>, 9> calibrated_link{}; ///< same layout
-    double max_link_translation_m = 0.0;
-    double max_link_rotation_rad = 0.0;
-    std::array<double, 8> max_correction{}; ///< [rad revolute, m prismatic]
-    std::array<double, 8> joint_min{};      ///< joint limits, same units
-    std::array<double, 8> joint_max{};
-    std::array<std::uint8_t, 32> auth_tag{};
-};
+/// The calibration message (rcalmsg::calibration_t, shared/lcm/rcalmsg/calibration_t.lcm,
+/// where every field's unit and frame is documented) is the firmware's decoded record,
+/// rcal_params_t, on the host too: one shape with one set of names from the publisher to
+/// the controller; only lcm-gen's generated code (inside lcm_io.cpp) holds the wire
+/// names. Encodes params with lcm-gen's C++ encoder (the 8-byte fingerprint, then the
+/// fields): version RCAL_PARAMS_VERSION, joint count and types from params.nominal, the
+/// links 0..joint_count of both chains (zeros beyond), auth_tag zero (rcal_params_sign
+/// writes it). Throws ComputeError if the joint count is outside 0..8 or a joint type
+/// or task_dim does not fit its int8 field.
+std::vector<std::uint8_t> encode_calibration(const rcal_params_t& params);
 
-/// Encodes msg with lcm-gen's C++ encoder (the 8-byte fingerprint, then the fields).
-/// Throws ComputeError if a count or type does not fit its int8 field.
-std::vector<std::uint8_t> encode_calibration(const CalibrationMessage& msg);
-
-/// Decodes bytes with lcm-gen's C++ decoder. Throws InputError if they are not a
-/// whole calibration_t (size or fingerprint).
-CalibrationMessage decode_calibration(const std::vector<std::uint8_t>& bytes);
+/// Decodes bytes with lcm-gen's C++ decoder into the record (no verification: that is
+/// rcal_params_verify's), and the message's version and auth_tag when asked for. Throws
+/// InputError if they are not a whole calibration_t (size or fingerprint) or carry more
+/// than 8 joints.
+rcal_params_t decode_calibration(const std::vector<std::uint8_t>& bytes, std::int32_t* version = nullptr,
+                                 std::array<std::uint8_t, 32>* auth_tag = nullptr);
 
 /// The fields of rcalmsg::controller_status_t (shared/lcm/rcalmsg/controller_status_t.lcm
 /// documents each), in host types.

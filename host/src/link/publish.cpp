@@ -14,18 +14,6 @@ namespace rcal {
 
 namespace {
 
-void put_chain(std::array<std::array<double, 12>, 9>& out, const rcal_model_t& m)
-{
-    for (uint32_t i = 0; i <= m.joint_count; ++i) {
-        for (size_t k = 0; k < 9; ++k) {
-            out[i][k] = m.link[i].R[k];
-        }
-        for (size_t k = 0; k < 3; ++k) {
-            out[i][9 + k] = m.link[i].p[k];
-        }
-    }
-}
-
 constexpr double kPi = 3.14159265358979323846;
 
 // Which link breaks which bound, and by how much, for the message (the verdict is
@@ -101,7 +89,7 @@ bool parse_utc_time(const std::string& text, std::int64_t* const utime_us)
     return true;
 }
 
-CalibrationMessage calibration_message(const Calibration& cal, const std::int64_t sequence,
+rcal_params_t calibration_message(const Calibration& cal, const std::int64_t sequence,
                                        const CorrectionBounds& bounds, const std::string& cal_file)
 {
     const double all[] = {bounds.max_link_translation_m, bounds.max_link_rotation_rad, bounds.max_correction_rad,
@@ -134,29 +122,28 @@ CalibrationMessage calibration_message(const Calibration& cal, const std::int64_
         throw InputError(cal_file + ": the controller would reject this calibration (rcal_calibration_validate: " +
                          rcal_status_str(s) + ")");
     }
-    CalibrationMessage m;
-    m.version = RCAL_PARAMS_VERSION;
+    // The message is the record as verified on the robot (rcal_params_t), with the
+    // message's own bounds; the controller takes the tighter of them and its own.
+    rcal_params_t m{};
     if (!parse_utc_time(cal.created, &m.utime)) {
         throw InputError(cal_file + ": created '" + cal.created + "' is not an ISO 8601 UTC time");
     }
     m.sequence = sequence;
     m.model_hash = cal.model_hash;
-    m.joint_count = static_cast<int>(n);
+    m.task_dim = record.task_dim;
+    m.nominal = record.nominal;
+    m.calibrated = record.calibrated;
     for (uint32_t i = 0; i < n; ++i) {
-        m.joint_type[i] = record.nominal.joint_type[i];
         m.max_correction[i] = record.max_correction[i];
         m.joint_min[i] = record.joint_min[i];
         m.joint_max[i] = record.joint_max[i];
     }
-    m.task_dim = static_cast<int>(record.task_dim);
-    put_chain(m.nominal_link, record.nominal);
-    put_chain(m.calibrated_link, record.calibrated);
-    m.max_link_translation_m = bounds.max_link_translation_m;
-    m.max_link_rotation_rad = bounds.max_link_rotation_rad;
+    m.max_link_translation = bounds.max_link_translation_m;
+    m.max_link_rotation = bounds.max_link_rotation_rad;
     return m;
 }
 
-std::vector<std::uint8_t> signed_calibration(const CalibrationMessage& msg, const std::vector<std::uint8_t>& key)
+std::vector<std::uint8_t> signed_calibration(const rcal_params_t& msg, const std::vector<std::uint8_t>& key)
 {
     std::vector<std::uint8_t> bytes = encode_calibration(msg);
     rcal_hmac_key_t k;

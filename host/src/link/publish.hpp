@@ -37,18 +37,19 @@ struct LinkDeviation {
 };
 LinkDeviation link_deviation(const rcal_model_t& nominal, const rcal_model_t& calibrated);
 
-/// The message for cal (version RCAL_PARAMS_VERSION, utime from cal.created, tag
-/// zero): the firmware record's fields (firmware_record), chains in the robot's own
-/// frame, max_correction from bounds. Throws InputError naming cal_file when a bound
+/// The message for cal, as the record the controller's rcal_params_verify decodes
+/// (rcal_params_t, the one shape of the message on both ends): the firmware record's
+/// fields (firmware_record), chains in the robot's own frame, utime from cal.created,
+/// max_correction and the link bounds from bounds. Throws InputError naming cal_file when a bound
 /// is not positive and finite, when rcal_calibration_validate refuses the record under
 /// bounds (further from its nominal chain than they allow: the message names the link
 /// and the figure; any other reason: its status), or when cal.created is not an ISO
 /// 8601 UTC time.
-CalibrationMessage calibration_message(const Calibration& cal, std::int64_t sequence, const CorrectionBounds& bounds,
+rcal_params_t calibration_message(const Calibration& cal, std::int64_t sequence, const CorrectionBounds& bounds,
                                        const std::string& cal_file);
 
 /// Encodes msg with LCM's encoder and writes its tag with key: the bytes to publish.
-std::vector<std::uint8_t> signed_calibration(const CalibrationMessage& msg, const std::vector<std::uint8_t>& key);
+std::vector<std::uint8_t> signed_calibration(const rcal_params_t& msg, const std::vector<std::uint8_t>& key);
 
 /// The default sequence number: now [us since the Unix epoch, CLOCK_REALTIME], so a
 /// later publish wins as long as the publishing clocks do not step back.
