@@ -1,6 +1,7 @@
 /* Internal helpers shared by the firmware sources; never installed, never included by
  * users. Everything here is static inline (so the only exported symbols stay rcal_*),
- * but the kinematics steps at the end that only the correction calls. */
+ * but the kinematics steps at the end that only the correction calls and the slot's
+ * install under given limits that only the link calls. */
 #ifndef RCAL_INTERNAL_H
 #define RCAL_INTERNAL_H
 
@@ -11,6 +12,7 @@
 #include "rcal/rcal_config.h"
 #include "rcal/rcal_kinematics.h"
 #include "rcal/rcal_model.h"
+#include "rcal/rcal_slot.h"
 
 #if RCAL_SINGLE_PRECISION
 #define RCAL_SQRT sqrtf
@@ -253,5 +255,12 @@ rcal_status_t rcal_compute_fk_pair(const rcal_model_t* model, rcal_data_t* data,
  * joint count are asserted). Cannot fail by contract. Cost: 12 flops per revolute
  * joint; no allocation. */
 void rcal_compute_jacobian_from_fk(const rcal_model_t* model, rcal_data_t* data);
+
+/* rcal_slot_install under the given limits instead of the slot's own, defined in
+ * rcal_slot.c: the link (rcal_link.c) installs a message's record under the tighter of
+ * the message's link bounds and the slot's, so the record is validated once. Requires
+ * limits to pass rcal_calibration_limits_validate. */
+rcal_status_t rcal_slot_install_within(rcal_slot_t* slot, const rcal_calibration_t* cal,
+                                       const rcal_calibration_limits_t* limits);
 
 #endif /* RCAL_INTERNAL_H */

@@ -18,14 +18,14 @@ void rcal_link_init(rcal_link_t* const link, rcal_slot_t* const slot, const rcal
     link->counters.last_error = RCAL_OK;
 }
 
-static rcal_status_t install(rcal_link_t* const link)
+static rcal_status_t install(rcal_link_t* const link, const rcal_calibration_limits_t* const within)
 {
     rcal_status_t s = RCAL_E_BUSY;
     for (uint32_t attempt = 0U; attempt < link->install_attempts; ++attempt) {
         if (attempt > 0U) {
             link->wait(link->wait_context);
         }
-        s = rcal_slot_install(link->slot, &link->record);
+        s = rcal_slot_install_within(link->slot, &link->record, within);
         if (s != RCAL_E_BUSY) {
             break;
         }
@@ -49,11 +49,21 @@ rcal_status_t rcal_link_receive(rcal_link_t* const link, const uint8_t* const ms
      * rcal_calibration_validate against it, the identity record of rcal_slot_init too. */
     const uint64_t robot = ((uint64_t)hash[0] << 32) | (uint64_t)hash[1];
     rcal_status_t s = rcal_params_verify(link->key, robot, active_sequence, msg, size, &link->params);
+    const rcal_calibration_limits_t* const limits = rcal_slot_limits(link->slot);
     if (s == RCAL_OK) {
-        s = rcal_params_to_calibration(&link->params, rcal_slot_limits(link->slot), &link->record);
+        s = rcal_params_to_calibration(&link->params, limits, &link->record);
     }
     if (s == RCAL_OK) {
-        s = install(link);
+        /* The record is validated once, at install, under the tighter of the
+         * message's link bounds and the controller's. */
+        rcal_calibration_limits_t within = *limits;
+        if (link->params.max_link_translation < within.max_link_translation) {
+            within.max_link_translation = link->params.max_link_translation;
+        }
+        if (link->params.max_link_rotation < within.max_link_rotation) {
+            within.max_link_rotation = link->params.max_link_rotation;
+        }
+        s = install(link, &within);
     }
     if (s == RCAL_OK) {
         link->counters.accepted++;

@@ -232,33 +232,24 @@ rcal_status_t rcal_params_verify(const rcal_hmac_key_t* const key, const uint64_
     if (s != RCAL_OK) {
         return s;
     }
-    /* Validate each chain in scratch storage, so that *out is written only once
-     * everything has passed (one model on the stack, not two). */
-    rcal_model_t scratch;
-    decode_chain(msg, OFF_NOMINAL, n, &scratch);
-    s = rcal_model_validate(&scratch);
-    if (s != RCAL_OK) {
-        return s;
-    }
-    decode_chain(msg, OFF_CALIBRATED, n, &scratch);
-    s = rcal_model_validate(&scratch);
-    if (s != RCAL_OK) {
-        return s;
-    }
+    /* Every check of the message has passed: only now is *out written. The chains are
+     * validated once, with the whole record, at install (rcal_calibration_validate). */
     memset(out, 0, sizeof(*out));
-    out->sequence = sequence;
-    out->model_hash = model_hash;
+    rcal_calibration_t* const cal = &out->calibration;
+    decode_chain(msg, OFF_NOMINAL, n, &cal->nominal);
+    decode_chain(msg, OFF_CALIBRATED, n, &cal->calibrated);
+    cal->task_dim = msg[OFF_TASK_DIM];
+    rcal_calibration_set_sequence(cal, (uint64_t)sequence);
+    cal->model_hash[0] = (uint32_t)(model_hash >> 32);
+    cal->model_hash[1] = (uint32_t)(model_hash & 0xFFFFFFFFU);
+    for (uint32_t i = 0U; i < n; ++i) {
+        cal->max_correction[i] = load_real(&msg[OFF_MAX_CORRECTION + 8U * i]);
+        cal->joint_min[i] = load_real(&msg[OFF_JOINT_MIN + 8U * i]);
+        cal->joint_max[i] = load_real(&msg[OFF_JOINT_MAX + 8U * i]);
+    }
     out->utime = load_i64(&msg[OFF_UTIME]);
-    out->task_dim = msg[OFF_TASK_DIM];
-    out->calibrated = scratch;
-    decode_chain(msg, OFF_NOMINAL, n, &out->nominal);
     out->max_link_translation = load_real(&msg[OFF_MAX_TRANSLATION]);
     out->max_link_rotation = load_real(&msg[OFF_MAX_ROTATION]);
-    for (uint32_t i = 0U; i < n; ++i) {
-        out->max_correction[i] = load_real(&msg[OFF_MAX_CORRECTION + 8U * i]);
-        out->joint_min[i] = load_real(&msg[OFF_JOINT_MIN + 8U * i]);
-        out->joint_max[i] = load_real(&msg[OFF_JOINT_MAX + 8U * i]);
-    }
     return RCAL_OK;
 }
 
@@ -271,32 +262,21 @@ rcal_status_t rcal_params_to_calibration(const rcal_params_t* const params, cons
                                          rcal_calibration_t* const cal)
 {
     RCAL_ASSERT((params != NULL) && (limits != NULL) && (cal != NULL));
-    RCAL_ASSERT(params->nominal.joint_count == params->calibrated.joint_count);
-    if (params->sequence <= 0) {
+    const rcal_calibration_t* const from = &params->calibration;
+    const uint64_t sequence = rcal_calibration_get_sequence(from);
+    if ((sequence == 0U) || (sequence > (uint64_t)INT64_MAX)) {
         return RCAL_E_STALE;
     }
-    if (!chain_within(&params->nominal, &params->calibrated,
-                      real_min(params->max_link_translation, limits->max_link_translation),
-                      real_min(params->max_link_rotation, limits->max_link_rotation))) {
-        return RCAL_E_BOUNDS;
-    }
-    cal->nominal = params->nominal;
-    cal->calibrated = params->calibrated;
-    cal->task_dim = params->task_dim;
-    rcal_calibration_set_sequence(cal, (uint64_t)params->sequence);
-    cal->model_hash[0] = (uint32_t)(params->model_hash >> 32);
-    cal->model_hash[1] = (uint32_t)(params->model_hash & 0xFFFFFFFFU);
+    *cal = *from;
     for (uint32_t i = 0U; i < (uint32_t)RCAL_MAX_JOINTS; ++i) {
         rcal_real_t bound = RCAL_REAL_C(0.0);
-        if (i < params->nominal.joint_count) {
-            const rcal_real_t ceiling = (params->nominal.joint_type[i] == (uint8_t)RCAL_JOINT_REVOLUTE)
+        if (i < from->nominal.joint_count) {
+            const rcal_real_t ceiling = (from->nominal.joint_type[i] == (uint8_t)RCAL_JOINT_REVOLUTE)
                                             ? limits->max_correction_revolute
                                             : limits->max_correction_prismatic;
-            bound = real_min(params->max_correction[i], ceiling);
+            bound = real_min(from->max_correction[i], ceiling);
         }
         cal->max_correction[i] = bound;
-        cal->joint_min[i] = params->joint_min[i];
-        cal->joint_max[i] = params->joint_max[i];
     }
     return RCAL_OK;
 }

@@ -73,8 +73,15 @@ static rcal_status_t finish(rcal_slot_t* const slot, const rcal_status_t status)
 
 rcal_status_t rcal_slot_install(rcal_slot_t* const slot, const rcal_calibration_t* const cal)
 {
-    RCAL_ASSERT((slot != NULL) && (cal != NULL));
-    const rcal_status_t valid = rcal_calibration_validate(cal, &slot->robot, slot->model_hash, &slot->limits);
+    RCAL_ASSERT(slot != NULL);
+    return rcal_slot_install_within(slot, cal, &slot->limits);
+}
+
+rcal_status_t rcal_slot_install_within(rcal_slot_t* const slot, const rcal_calibration_t* const cal,
+                                       const rcal_calibration_limits_t* const limits)
+{
+    RCAL_ASSERT((slot != NULL) && (cal != NULL) && (limits != NULL));
+    const rcal_status_t valid = rcal_calibration_validate(cal, &slot->robot, slot->model_hash, limits);
     if (valid != RCAL_OK) {
         return finish(slot, valid);
     }

@@ -51,7 +51,7 @@ static double best_us(const rcal_hmac_key_t* key, const int what)
             rcal_status_t s;
             if (what == 0) {
                 s = rcal_params_verify(key, UINT64_C(42), 0, msg, sizeof(msg), &out);
-                sink = out.sequence;
+                sink = (int64_t)rcal_calibration_get_sequence(&out.calibration);
             } else if (what == 3) {
                 s = rcal_link_receive(&link, batch[k], RCAL_PARAMS_SIZE);
             } else if (what == 1) {

@@ -1,6 +1,7 @@
 /* The controller's end of the calibration link: rcal_params_to_calibration (the
- * record a verified message becomes, under the tighter of its bounds and the
- * controller's) and rcal_link_receive (verify -> convert -> install). Messages are
+ * record a verified message becomes, under the controller's correction ceilings) and
+ * rcal_link_receive (verify -> convert -> install, which validates the record once,
+ * under the tighter of the message's link bounds and the controller's). Messages are
  * encoded by LCM's own generated C encoder; every bad message class is rejected, counted
  * under its own reason, and leaves the slot bytewise as it was. */
 #include <math.h>
@@ -164,20 +165,32 @@ static void test_convert_prismatic_joints_use_the_length_ceiling(void** state)
     RCAL_ASSERT_NEAR(fx.out.cal.max_correction[1], 0.08726646259971647, 0.0, RCAL_TOL(1e-15, 1e-7));
 }
 
+/* fx.msg through the receive path of a fresh controller with limits. */
+static rcal_status_t receive_under(const rcal_calibration_limits_t* limits)
+{
+    assert_int_equal(rcal_slot_init(&fx.slot, &fx.robot, hash_halves, limits), RCAL_OK);
+    rcal_link_init(&fx.link, &fx.slot, &fx.key, NULL, NULL);
+    encode(&fx.key);
+    return rcal_link_receive(&fx.link, fx.buf, RCAL_PARAMS_SIZE);
+}
+
 /* The calibrated chain in fx.msg moves a link by `moved` (a translation [m] or a
  * rotation [rad]); message_bound points at the message's bound of that kind and
- * limit at the controller's. Whichever of the two is tighter decides. */
+ * limit at the controller's. Whichever of the two is tighter decides, at install (the
+ * one validation of the record); the conversion itself checks no chain. */
 static void expect_tighter_bound_decides(const double moved, double* const message_bound,
                                          rcal_calibration_limits_t* const limits, rcal_real_t* const limit)
 {
     *message_bound = 0.9 * moved;
     verified();
-    assert_int_equal(convert(limits), RCAL_E_BOUNDS);
+    assert_int_equal(convert(limits), RCAL_OK);
+    assert_int_equal(receive_under(limits), RCAL_E_BOUNDS);
     *message_bound = 1.1 * moved;
     verified();
     assert_int_equal(convert(limits), RCAL_OK);
+    assert_int_equal(receive_under(limits), RCAL_OK);
     *limit = (rcal_real_t)(0.9 * moved);
-    assert_int_equal(convert(limits), RCAL_E_BOUNDS);
+    assert_int_equal(receive_under(limits), RCAL_E_BOUNDS);
 }
 
 static void test_convert_enforces_the_message_link_bounds_when_tighter(void** state)
@@ -220,9 +233,9 @@ static void test_convert_rejects_a_sequence_not_above_zero(void** state)
             assert_int_equal(convert(&limits), RCAL_E_STALE);
         }
     }
-    fx.params.sequence = INT64_MIN;
+    rcal_calibration_set_sequence(&fx.params.calibration, (uint64_t)INT64_MIN);
     assert_int_equal(convert(&limits), RCAL_E_STALE);
-    fx.params.sequence = INT64_MAX;
+    rcal_calibration_set_sequence(&fx.params.calibration, (uint64_t)INT64_MAX);
     assert_int_equal(convert(&limits), RCAL_OK);
     assert_true(rcal_calibration_get_sequence(&fx.out.cal) == (uint64_t)INT64_MAX);
 }

@@ -1,7 +1,9 @@
 /* Decoding and verification of calibration messages. Messages are encoded by LCM's
  * own generated C encoder (lcm-gen --c-no-pubsub), the reference for the firmware's
  * decoder. Every bad message class is rejected with its own status and leaves the
- * output untouched (checked against a fill pattern, with guard words behind it). */
+ * output untouched (checked against a fill pattern, with guard words behind it). The
+ * chains are the record's, validated once at install: those cases go through the
+ * receive path (rcal_link_receive). */
 #include <float.h>
 #include <math.h>
 #include <string.h>
@@ -74,6 +76,28 @@ static void expect_rejected_as(const size_t size, const uint64_t hash, const int
     assert_memory_equal(&fx.result, &fx.pattern, sizeof(fx.result));
 }
 
+/* fx.msg, signed with the right key, passes verification (its chains and joint limits
+ * are the record's, not the message's, to check) and the receive path of a controller
+ * of fx.nominal rejects it with want at install, the record's one validation. */
+static void expect_install_rejected_as(const rcal_status_t want, const char* what)
+{
+    encode(&fx.key);
+    if (verify_buf(RCAL_PARAMS_SIZE, HASH, ACTIVE) != RCAL_OK) {
+        fail_msg("%s: not verified", what);
+    }
+    static rcal_slot_t slot;
+    static rcal_link_t link;
+    const uint32_t halves[2] = {(uint32_t)(HASH >> 32), (uint32_t)HASH};
+    assert_int_equal(rcal_slot_init(&slot, &fx.nominal, halves, NULL), RCAL_OK);
+    rcal_link_init(&link, &slot, &fx.key, NULL, NULL);
+    const rcal_status_t got = rcal_link_receive(&link, fx.buf, RCAL_PARAMS_SIZE);
+    if (got != want) {
+        fail_msg("%s: got '%s', want '%s'", what, rcal_status_str(got), rcal_status_str(want));
+    }
+    assert_true(rcal_calibration_get_sequence(rcal_slot_acquire(&slot)) == 0U);
+    rcal_slot_release(&slot, slot.buffer);
+}
+
 /* Encodes and signs fx.msg with the right key, then expects want. */
 static void expect_signed_rejected_as(const rcal_status_t want, const char* what)
 {
@@ -99,13 +123,14 @@ static void expect_real_from(const rcal_real_t got, const double want)
 }
 
 /* Everything in out matches msg field by field. */
-static void expect_decoded(const rcal_params_t* out, const rcalmsg_calibration_t* msg)
+static void expect_decoded(const rcal_params_t* params, const rcalmsg_calibration_t* msg)
 {
-    assert_int_equal(out->sequence, msg->sequence);
+    const rcal_calibration_t* const out = &params->calibration;
+    assert_true(rcal_calibration_get_sequence(out) == (uint64_t)msg->sequence);
     uint64_t hash;
     memcpy(&hash, &msg->model_hash, sizeof(hash));
-    assert_true(out->model_hash == hash);
-    assert_int_equal(out->utime, msg->utime);
+    assert_true(out->model_hash[0] == (uint32_t)(hash >> 32) && out->model_hash[1] == (uint32_t)hash);
+    assert_int_equal(params->utime, msg->utime);
     assert_int_equal(out->task_dim, msg->task_dim);
     const uint32_t n = (uint32_t)msg->joint_count;
     const rcal_model_t* chains[2] = {&out->nominal, &out->calibrated};
@@ -122,8 +147,8 @@ static void expect_decoded(const rcal_params_t* out, const rcalmsg_calibration_t
             }
         }
     }
-    expect_real_from(out->max_link_translation, msg->max_link_translation_m);
-    expect_real_from(out->max_link_rotation, msg->max_link_rotation_rad);
+    expect_real_from(params->max_link_translation, msg->max_link_translation_m);
+    expect_real_from(params->max_link_rotation, msg->max_link_rotation_rad);
     for (uint32_t i = 0; i < RCAL_MAX_JOINTS; ++i) { /* the tests build with RCAL_MAX_JOINTS = 8 */
         expect_real_from(out->max_correction[i], msg->max_correction[i]);
         expect_real_from(out->joint_min[i], msg->joint_min[i]);
@@ -148,10 +173,11 @@ static void test_params_valid_message_round_trips_exactly(void** state)
     check_guards();
     expect_decoded(&fx.result.out, &fx.msg);
     /* The chains come back as the very models that went in. */
-    assert_memory_equal(&fx.result.out.nominal, &fx.nominal, sizeof(fx.nominal));
-    assert_memory_equal(&fx.result.out.calibrated, &fx.calibrated, sizeof(fx.calibrated));
-    assert_true(fx.result.out.model_hash == HASH);
-    assert_int_equal(fx.result.out.sequence, ACTIVE + 1);
+    assert_memory_equal(&fx.result.out.calibration.nominal, &fx.nominal, sizeof(fx.nominal));
+    assert_memory_equal(&fx.result.out.calibration.calibrated, &fx.calibrated, sizeof(fx.calibrated));
+    assert_true(fx.result.out.calibration.model_hash[0] == (uint32_t)(HASH >> 32) &&
+                fx.result.out.calibration.model_hash[1] == (uint32_t)HASH);
+    assert_true(rcal_calibration_get_sequence(&fx.result.out.calibration) == (uint64_t)(ACTIVE + 1));
 }
 
 static void test_params_tag_is_hmac_of_the_encoding_with_tag_zeroed(void** state)
@@ -213,10 +239,10 @@ static void expect_number(const double value)
         if (verify_buf(RCAL_PARAMS_SIZE, HASH, ACTIVE) != RCAL_OK) {
             fail_msg("%.17g (%a) was rejected", value, value);
         }
-        expect_real_from(fx.result.out.nominal.link[0].p[0], value);
-        expect_real_from(fx.result.out.calibrated.link[0].p[0], value);
+        expect_real_from(fx.result.out.calibration.nominal.link[0].p[0], value);
+        expect_real_from(fx.result.out.calibration.calibrated.link[0].p[0], value);
     } else {
-        expect_rejected_as(RCAL_PARAMS_SIZE, HASH, ACTIVE, RCAL_E_NONFINITE, "beyond the real type's range");
+        expect_install_rejected_as(RCAL_E_NONFINITE, "beyond the real type's range");
     }
 }
 
@@ -348,7 +374,8 @@ static void test_params_old_sequence_is_a_replay(void** state)
     fx.msg.sequence = ACTIVE + 5;
     encode(&fx.key);
     assert_int_equal(verify_buf(RCAL_PARAMS_SIZE, HASH, ACTIVE), RCAL_OK);
-    expect_rejected_as(RCAL_PARAMS_SIZE, HASH, fx.result.out.sequence, RCAL_E_STALE, "sent again");
+    expect_rejected_as(RCAL_PARAMS_SIZE, HASH, (int64_t)rcal_calibration_get_sequence(&fx.result.out.calibration),
+                       RCAL_E_STALE, "sent again");
     fx.msg.sequence = INT64_MAX;
     encode(&fx.key);
     assert_int_equal(verify_buf(RCAL_PARAMS_SIZE, HASH, INT64_MAX - 1), RCAL_OK);
@@ -434,23 +461,23 @@ static void test_params_bad_chains_are_rejected(void** state)
     (void)state;
     const rcalmsg_calibration_t good = fx.msg;
     fx.msg.calibrated_link[3][4] = NAN;
-    expect_signed_rejected_as(RCAL_E_NONFINITE, "NaN in calibrated R");
+    expect_install_rejected_as(RCAL_E_NONFINITE, "NaN in calibrated R");
     fx.msg = good;
     fx.msg.nominal_link[6][10] = INFINITY;
-    expect_signed_rejected_as(RCAL_E_NONFINITE, "Inf in nominal p (the tool link)");
+    expect_install_rejected_as(RCAL_E_NONFINITE, "Inf in nominal p (the tool link)");
     fx.msg = good;
     for (int k = 0; k < 9; ++k) {
         fx.msg.calibrated_link[2][k] *= 1.001;
     }
-    expect_signed_rejected_as(RCAL_E_RANGE, "scaled rotation");
+    expect_install_rejected_as(RCAL_E_RANGE, "scaled rotation");
     fx.msg = good;
     fx.msg.nominal_link[0][1] += 1e-3;
-    expect_signed_rejected_as(RCAL_E_RANGE, "skewed rotation");
+    expect_install_rejected_as(RCAL_E_RANGE, "skewed rotation");
     fx.msg = good;
     for (int k = 6; k < 9; ++k) {
         fx.msg.calibrated_link[5][k] = -fx.msg.calibrated_link[5][k];
     }
-    expect_signed_rejected_as(RCAL_E_RANGE, "reflection");
+    expect_install_rejected_as(RCAL_E_RANGE, "reflection");
 }
 
 static void test_params_checks_run_in_the_documented_order(void** state)
@@ -458,6 +485,7 @@ static void test_params_checks_run_in_the_documented_order(void** state)
     (void)state;
     /* Each message breaks two rules; the earlier check must report. */
     const double good_r = fx.msg.nominal_link[1][0];
+    const double good_c = fx.msg.calibrated_link[1][0];
     fx.msg.version = 3;
     encode(&fx.other_key);
     expect_rejected_as(RCAL_PARAMS_SIZE, HASH, ACTIVE, RCAL_E_MSG_VERSION, "version before tag");
@@ -481,9 +509,14 @@ static void test_params_checks_run_in_the_documented_order(void** state)
     expect_signed_rejected_as(RCAL_E_RANGE, "bounds before chains");
     fx.msg.max_link_rotation_rad = 0.1;
     fx.msg.nominal_link[1][0] = 2.0;
-    expect_signed_rejected_as(RCAL_E_RANGE, "nominal before calibrated");
+    /* The chains are checked once, at install (rcal_calibration_validate): a NaN or Inf
+     * in either chain before a rotation that is not one, then each chain. */
+    expect_install_rejected_as(RCAL_E_NONFINITE, "non-finite before not orthonormal");
+    fx.msg.calibrated_link[1][0] = good_c;
+    expect_install_rejected_as(RCAL_E_RANGE, "the nominal chain");
     fx.msg.nominal_link[1][0] = good_r;
-    expect_signed_rejected_as(RCAL_E_NONFINITE, "and the calibrated chain last");
+    fx.msg.calibrated_link[1][0] = NAN;
+    expect_install_rejected_as(RCAL_E_NONFINITE, "and the calibrated chain");
 }
 
 static void test_params_one_and_eight_joints_are_accepted(void** state)
@@ -496,7 +529,7 @@ static void test_params_one_and_eight_joints_are_accepted(void** state)
     encode(&fx.key);
     assert_int_equal(verify_buf(RCAL_PARAMS_SIZE, HASH, ACTIVE), RCAL_OK);
     expect_decoded(&fx.result.out, &fx.msg);
-    assert_memory_equal(&fx.result.out.calibrated, &fx.calibrated, sizeof(fx.calibrated));
+    assert_memory_equal(&fx.result.out.calibration.calibrated, &fx.calibrated, sizeof(fx.calibrated));
     rcal_test_model_from_dh(&fx.nominal, rcal_test_stanford + 2, 1, NULL, NULL);
     rcal_test_perturb_model(&fx.calibrated, &fx.nominal, &rng, 0.01, 0.002);
     rcal_test_message_fill(&fx.msg, &fx.nominal, &fx.calibrated, ACTIVE + 1, HASH);
@@ -504,7 +537,7 @@ static void test_params_one_and_eight_joints_are_accepted(void** state)
     encode(&fx.key);
     assert_int_equal(verify_buf(RCAL_PARAMS_SIZE, HASH, ACTIVE), RCAL_OK);
     expect_decoded(&fx.result.out, &fx.msg);
-    assert_int_equal(fx.result.out.nominal.joint_type[0], RCAL_JOINT_PRISMATIC);
+    assert_int_equal(fx.result.out.calibration.nominal.joint_type[0], RCAL_JOINT_PRISMATIC);
     check_guards();
 }
 

@@ -40,22 +40,36 @@ static void verify_one(const rcal_hmac_key_t* key, const uint8_t* msg, const siz
         return;
     }
     check(size == RCAL_PARAMS_SIZE);
-    check(out.sequence > FUZZ_ACTIVE_SEQUENCE);
-    check(out.model_hash == FUZZ_MODEL_HASH);
-    check((out.task_dim == 3U) || (out.task_dim == 5U) || (out.task_dim == 6U));
-    check(rcal_model_validate(&out.nominal) == RCAL_OK);
-    check(rcal_model_validate(&out.calibrated) == RCAL_OK);
-    check(out.nominal.joint_count == out.calibrated.joint_count);
-    check(memcmp(out.nominal.joint_type, out.calibrated.joint_type, sizeof(out.nominal.joint_type)) == 0);
+    const rcal_calibration_t* const cal = &out.calibration;
+    const uint64_t sequence = rcal_calibration_get_sequence(cal);
+    check((sequence > (uint64_t)FUZZ_ACTIVE_SEQUENCE) && (sequence <= (uint64_t)INT64_MAX));
+    check((cal->model_hash[0] == (uint32_t)(FUZZ_MODEL_HASH >> 32)) &&
+          (cal->model_hash[1] == (uint32_t)FUZZ_MODEL_HASH));
+    check((cal->task_dim == 3U) || (cal->task_dim == 5U) || (cal->task_dim == 6U));
+    check(cal->nominal.joint_count == cal->calibrated.joint_count);
+    check(memcmp(cal->nominal.joint_type, cal->calibrated.joint_type, sizeof(cal->nominal.joint_type)) == 0);
     check((out.max_link_translation > 0) && (out.max_link_rotation > 0));
     for (uint32_t i = 0; i < RCAL_MAX_JOINTS; ++i) {
-        check((i < out.nominal.joint_count) ? (out.max_correction[i] > 0) : (out.max_correction[i] == 0));
+        check((i < cal->nominal.joint_count) ? (cal->max_correction[i] > 0) : (cal->max_correction[i] == 0));
+    }
+    /* The chains are the record's to check, once, at install: a record that passes
+     * the controller's validation (here against its own nominal chain, when that is
+     * one) has two valid chains; any other is refused with a documented status. */
+    if (rcal_model_validate(&cal->nominal) == RCAL_OK) {
+        static rcal_calibration_t record;
+        rcal_calibration_limits_t limits;
+        rcal_calibration_limits_init(&limits);
+        check(rcal_params_to_calibration(&out, &limits, &record) == RCAL_OK);
+        const rcal_status_t v = rcal_calibration_validate(&record, &cal->nominal, cal->model_hash, &limits);
+        check((v == RCAL_OK) || (v == RCAL_E_NONFINITE) || (v == RCAL_E_RANGE) || (v == RCAL_E_ARG) ||
+              (v == RCAL_E_BOUNDS));
+        check((v != RCAL_OK) || (rcal_model_validate(&cal->calibrated) == RCAL_OK));
     }
     memset(&again, 0, sizeof(again));
     check(rcal_params_verify(key, FUZZ_MODEL_HASH, FUZZ_ACTIVE_SEQUENCE, msg, size, &again) == RCAL_OK);
     check(memcmp(&out, &again, sizeof(out)) == 0);
     /* The same message is a replay for the controller that took it. */
-    check(rcal_params_verify(key, FUZZ_MODEL_HASH, out.sequence, msg, size, &again) == RCAL_E_STALE);
+    check(rcal_params_verify(key, FUZZ_MODEL_HASH, (int64_t)sequence, msg, size, &again) == RCAL_E_STALE);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size)

@@ -333,12 +333,12 @@ void test_compensate_registered_fit_works_in_the_robot_frame(void**)
         rcal::to_firmware(rcal::from_firmware(cal.registration) * rcal::from_firmware(cal.nominal.link[0]));
     const rcal_transform_t calibrated_in_G = rcal::measurement_chain(cal).link[0];
     for (int e = 0; e < 9; ++e) {
-        raw.nominal.link[0].R[e] = nominal_in_G.R[e];
-        raw.calibrated.link[0].R[e] = calibrated_in_G.R[e];
+        raw.calibration.nominal.link[0].R[e] = nominal_in_G.R[e];
+        raw.calibration.calibrated.link[0].R[e] = calibrated_in_G.R[e];
     }
     for (int e = 0; e < 3; ++e) {
-        raw.nominal.link[0].p[e] = nominal_in_G.p[e];
-        raw.calibrated.link[0].p[e] = calibrated_in_G.p[e];
+        raw.calibration.nominal.link[0].p[e] = nominal_in_G.p[e];
+        raw.calibration.calibrated.link[0].p[e] = calibrated_in_G.p[e];
     }
     std::vector<uint8_t> bytes = rcal::signed_calibration(raw, key);
     assert_int_equal(rcal_link_receive(&link, bytes.data(), bytes.size()), RCAL_E_MISMATCH);
@@ -346,8 +346,8 @@ void test_compensate_registered_fit_works_in_the_robot_frame(void**)
     assert_int_equal(rcal_link_receive(&link, bytes.data(), bytes.size()), RCAL_OK);
     static rcal_params_t got;
     assert_int_equal(rcal_params_verify(&k, cal.model_hash, 0, bytes.data(), bytes.size(), &got), RCAL_OK);
-    assert_memory_equal(&got.nominal, &record.nominal, sizeof(got.nominal));
-    assert_memory_equal(&got.calibrated, &record.calibrated, sizeof(got.calibrated));
+    assert_memory_equal(&got.calibration.nominal, &record.nominal, sizeof(record.nominal));
+    assert_memory_equal(&got.calibration.calibrated, &record.calibrated, sizeof(record.calibrated));
 }
 
 // --- the program ------------------------------------------------------------------

@@ -28,13 +28,15 @@ void put_chain(double link[9][12], const rcal_model_t& m)
 }
 
 // The LCM struct of a decoded record (the inverse of the firmware's decoder).
-rcalmsg::calibration_t from_params(const rcal_params_t& p, const uint8_t* tag)
+rcalmsg::calibration_t from_params(const rcal_params_t& params, const uint8_t* tag)
 {
+    const rcal_calibration_t& p = params.calibration;
     rcalmsg::calibration_t c{};
     c.version = RCAL_PARAMS_VERSION;
-    c.utime = p.utime;
-    c.sequence = p.sequence;
-    std::memcpy(&c.model_hash, &p.model_hash, sizeof(c.model_hash));
+    c.utime = params.utime;
+    c.sequence = static_cast<int64_t>(rcal_calibration_get_sequence(&p));
+    const uint64_t hash = (static_cast<uint64_t>(p.model_hash[0]) << 32) | p.model_hash[1];
+    std::memcpy(&c.model_hash, &hash, sizeof(c.model_hash));
     c.joint_count = static_cast<int8_t>(p.nominal.joint_count);
     for (uint32_t i = 0; i < 8; ++i) {
         c.joint_type[i] = static_cast<int8_t>(p.nominal.joint_type[i]);
@@ -45,8 +47,8 @@ rcalmsg::calibration_t from_params(const rcal_params_t& p, const uint8_t* tag)
     c.task_dim = static_cast<int8_t>(p.task_dim);
     put_chain(c.nominal_link, p.nominal);
     put_chain(c.calibrated_link, p.calibrated);
-    c.max_link_translation_m = p.max_link_translation;
-    c.max_link_rotation_rad = p.max_link_rotation;
+    c.max_link_translation_m = params.max_link_translation;
+    c.max_link_rotation_rad = params.max_link_rotation;
     std::memcpy(c.auth_tag, tag, sizeof(c.auth_tag));
     return c;
 }
@@ -110,7 +112,7 @@ void test_lcm_random_messages_round_trip_byte_for_byte(void**)
         // and the host's own translation (lcm_io) is lossless both ways
         std::array<uint8_t, 32> tag{};
         const rcal_params_t m = rcal::decode_calibration(bytes, nullptr, &tag);
-        assert_true(m.model_hash == hash);
+        assert_true(((static_cast<uint64_t>(m.calibration.model_hash[0]) << 32) | m.calibration.model_hash[1]) == hash);
         assert_memory_equal(&m, &out, sizeof(m));  // LCM's decoder reads what the firmware's does
         std::vector<uint8_t> host = rcal::encode_calibration(m);
         std::memcpy(&host[RCAL_PARAMS_TAG_OFFSET], tag.data(), tag.size());
@@ -130,7 +132,7 @@ void test_lcm_decode_refuses_other_bytes(void**)
     }
     assert_true(threw);
     rcal_params_t m{};
-    m.nominal.joint_count = 200;
+    m.calibration.nominal.joint_count = 200;
     threw = false;
     try {
         (void)rcal::encode_calibration(m);

@@ -115,26 +115,27 @@ void test_publish_message_arrives_and_verifies_against_the_file(void**)
     rcal_hmac_key_init(&k, key.data(), key.size());
     static rcal_params_t out;
     assert_int_equal(rcal_params_verify(&k, cal.model_hash, 0, bytes.data(), bytes.size(), &out), RCAL_OK);
-    assert_int_equal(out.sequence, 4242);
-    assert_true(out.model_hash == cal.model_hash);
-    assert_int_equal(out.task_dim, 5);
+    const rcal_calibration_t& record = out.calibration;
+    assert_int_equal(rcal_calibration_get_sequence(&record), 4242);
+    assert_true(((static_cast<uint64_t>(record.model_hash[0]) << 32) | record.model_hash[1]) == cal.model_hash);
+    assert_int_equal(record.task_dim, 5);
     assert_int_equal(out.utime, INT64_C(1797152400) * 1000000);  // 2026-12-13T09:00:00Z
-    expect_chain(out.nominal, cal.nominal);
-    expect_chain(out.calibrated, cal.calibrated);
+    expect_chain(record.nominal, cal.nominal);
+    expect_chain(record.calibrated, cal.calibrated);
     RCAL_ASSERT_NEAR(out.max_link_translation, 0.05, 0, 0);
     RCAL_ASSERT_NEAR(out.max_link_rotation, 5 * M_PI / 180, 1e-17, 0);
     for (uint32_t i = 0; i < 5; ++i) {
-        RCAL_ASSERT_NEAR(out.max_correction[i], 5 * M_PI / 180, 1e-17, 0);
+        RCAL_ASSERT_NEAR(record.max_correction[i], 5 * M_PI / 180, 1e-17, 0);
         // The robot's joint limits, from the calibration file, bit for bit.
-        assert_true(out.joint_min[i] == cal.joint_min[i] && out.joint_max[i] == cal.joint_max[i]);
-        assert_true(out.joint_min[i] < out.joint_max[i]);
+        assert_true(record.joint_min[i] == cal.joint_min[i] && record.joint_max[i] == cal.joint_max[i]);
+        assert_true(record.joint_min[i] < record.joint_max[i]);
     }
     // LCM's own decoder reads the same message.
     int32_t version = 0;
     std::array<uint8_t, 32> tag{};
     const rcal_params_t m = rcal::decode_calibration(bytes, &version, &tag);
     assert_int_equal(version, RCAL_PARAMS_VERSION);
-    assert_int_equal(m.nominal.joint_count, 5);
+    assert_int_equal(m.calibration.nominal.joint_count, 5);
     assert_memory_equal(tag.data(), &bytes[RCAL_PARAMS_TAG_OFFSET], 32);
     // ... the same record the firmware decoded, field for field.
     assert_memory_equal(&m, &out, sizeof(m));

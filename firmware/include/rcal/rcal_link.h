@@ -79,19 +79,21 @@ void rcal_link_init(rcal_link_t* link, rcal_slot_t* slot, const rcal_hmac_key_t*
 ///   1. rcal_params_verify against the slot's robot model hash and the active record's
 ///      sequence (read with rcal_slot_identity);
 ///   2. rcal_params_to_calibration with the slot's limits;
-///   3. rcal_slot_install, retried up to install_attempts times in all, calling wait
-///      in between, while it returns RCAL_E_BUSY.
+///   3. rcal_slot_install's checks and swap (the record's one validation, both chains
+///      included) under the tighter of the message's link bounds and the slot's
+///      limits, retried up to install_attempts times in all, calling wait in between,
+///      while it returns RCAL_E_BUSY.
 /// Returns RCAL_OK when the calibration became active (counters.accepted + 1), else the
 /// first failure: any status of rcal_params_verify (RCAL_E_MSG_FORMAT, _VERSION,
 /// _AUTH, RCAL_E_STALE, RCAL_E_MISMATCH, RCAL_E_ARG, RCAL_E_NONFINITE, RCAL_E_RANGE), of
-/// rcal_params_to_calibration (RCAL_E_STALE, RCAL_E_BOUNDS), of rcal_slot_install
+/// rcal_params_to_calibration (RCAL_E_STALE), of rcal_slot_install
 /// (RCAL_E_MISMATCH, RCAL_E_NONFINITE, RCAL_E_RANGE, RCAL_E_ARG, RCAL_E_BOUNDS,
 /// RCAL_E_STALE), or RCAL_E_BUSY when every attempt found the spare buffer held. Each
 /// failure adds one to counters.rejected[rcal_params_reject_index(status)] and sets
 /// counters.last_error; the slot is unchanged.
 /// Requires rcal_link_init; one thread at a time (the slot's writer).
 /// Cost: one HMAC over the message (31 SHA-256 compressions), about 650 number
-/// conversions and two link-bound checks, plus the waits of a retry (firmware/README.md
+/// conversions and one link-bound check, plus the waits of a retry (firmware/README.md
 /// has the measured figures). No allocation; stack: rcal_params_verify's plus
 /// less than 100 bytes.
 rcal_status_t rcal_link_receive(rcal_link_t* link, const uint8_t* msg, size_t size);

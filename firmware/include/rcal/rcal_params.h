@@ -37,25 +37,22 @@ extern "C" {
 /// Offset of auth_tag, the message's last RCAL_SHA256_SIZE bytes.
 #define RCAL_PARAMS_TAG_OFFSET (RCAL_PARAMS_SIZE - RCAL_SHA256_SIZE)
 
-/// A decoded, verified calibration, ready for the calibration slot's install
-/// validation. Converted to the library's real type (round to nearest in float builds).
+/// A decoded, authenticated calibration message: the calibration record it carries
+/// (rcal_calibration_t, the controller's one record, with the same field names) and the
+/// message's own fields. Converted to the library's real type (round to nearest in float
+/// builds). The record is not validated here: rcal_slot_install does that, once, with
+/// rcal_calibration_validate (rcal_link_receive runs it under the tighter of the
+/// message's link bounds and the controller's).
 typedef struct {
-    int64_t sequence;      ///< the message's sequence number (> the active one when verified)
-    uint64_t model_hash;   ///< robot model hash (== this robot's when verified)
-    int64_t utime;         ///< time of the fit [us since the Unix epoch, UTC]
-    uint32_t task_dim;     ///< task coordinates G the calibration was identified in: 3, 5 or 6
-    rcal_model_t nominal;  ///< nominal compiled chain; passes rcal_model_validate
-    rcal_model_t calibrated; ///< calibrated compiled chain, same joints; passes rcal_model_validate
-    rcal_real_t max_link_translation; ///< bound on |p_cal - p_nom| per link [m], > 0
-    rcal_real_t max_link_rotation;    ///< bound on the angle of R_nom^T R_cal per link [rad], > 0
-    /// Bound on |q_corrected - q_target| per joint [rad revolute, m prismatic], > 0 for
-    /// the first joint_count entries, 0 for the rest.
-    rcal_real_t max_correction[RCAL_MAX_JOINTS];
-    /// The robot's joint limits [rad revolute, m prismatic], as the message carries
-    /// them (checked finite and joint_min < joint_max by rcal_calibration_validate at
-    /// install); 0 beyond joint_count.
-    rcal_real_t joint_min[RCAL_MAX_JOINTS];
-    rcal_real_t joint_max[RCAL_MAX_JOINTS];
+    /// The record as the message carries it: both chains (joint count and types from
+    /// the message), task_dim, sequence and model_hash (the message's 64-bit numbers in
+    /// two halves, as rcal_calibration_t holds them), max_correction as the message asks
+    /// (rcal_params_to_calibration applies the controller's ceiling), joint_min and
+    /// joint_max; every entry beyond joint_count zero.
+    rcal_calibration_t calibration;
+    int64_t utime;                    ///< time of the fit [us since the Unix epoch, UTC]
+    rcal_real_t max_link_translation; ///< the message's bound on |p_cal - p_nom| per link [m], > 0
+    rcal_real_t max_link_rotation;    ///< the message's bound on the angle of R_nom^T R_cal per link [rad], > 0
 } rcal_params_t;
 
 /// Decodes and verifies one received calibration message of size bytes, for a
@@ -76,43 +73,35 @@ typedef struct {
 ///                       the layout demands zeros (unused joints and links);
 ///   RCAL_E_NONFINITE, RCAL_E_RANGE
 ///                       a bound that is NaN/Inf or <= 0 (translation, rotation, then
-///                       each max_correction);
-///   rcal_model_validate of the nominal, then of the calibrated chain
-///                       (RCAL_E_NONFINITE for NaN/Inf, RCAL_E_RANGE for a rotation not
-///                       orthonormal or a reflection).
+///                       each max_correction).
+/// The chains, joint limits and the record as a whole are checked once, where every
+/// record is, by rcal_calibration_validate at install (rcal_slot_install): a NaN, a
+/// rotation not orthonormal, another nominal chain are rejected there.
 /// In float builds the doubles are rounded to nearest first, so a double beyond the
-/// float range counts as non-finite.
+/// float range becomes +-Inf (a bound: RCAL_E_NONFINITE here; a chain entry or a joint
+/// limit: RCAL_E_NONFINITE at install).
 /// On RCAL_OK writes all of *out; on any failure *out is untouched. Nothing is kept.
 /// Cost: one HMAC over RCAL_PARAMS_SIZE bytes (31 compressions) plus about 650 number
-/// conversions (firmware/README.md has the measured figures).
-/// No allocation; stack at most 1.4 KiB with callees (Cortex-M7 double; 1.0 KiB on
-/// the Cortex-M4F float build); reentrant.
+/// conversions (firmware/README.md has the measured figures and the stack).
+/// No allocation; reentrant.
 rcal_status_t rcal_params_verify(const rcal_hmac_key_t* key, uint64_t model_hash, int64_t active_sequence,
                                  const uint8_t* msg, size_t size, rcal_params_t* out);
 
-/// Converts a verified message (rcal_params_verify) into the calibration record a
-/// controller installs (rcal_slot_install), under the tighter of the message's own
-/// bounds and the controller's limits (normally the ones given to rcal_slot_init):
-///   nominal, calibrated, task_dim    from the message;
-///   sequence, model_hash             the message's 64-bit numbers in two halves;
-///   max_correction[i]                min(params->max_correction[i], the limits'
-///                                    max_correction_revolute or _prismatic for joint
-///                                    i's type), 0 for i >= joint_count;
-///   joint_min, joint_max             from the message.
-/// Checks, in this order:
-///   RCAL_E_STALE   params->sequence <= 0: not newer than the identity record a slot
-///                  starts with (sequence 0), and not a valid 64-bit record sequence;
-///   RCAL_E_BOUNDS  a link of the calibrated chain moves more than
-///                  min(params->max_link_translation, limits->max_link_translation) or
-///                  turns more than min(params->max_link_rotation,
-///                  limits->max_link_rotation) from the same nominal link: the message
-///                  asked for a tighter bound than the controller's and breaks it.
-/// The record is not checked against the robot here: rcal_slot_install does that
-/// (robot, nominal chain, the controller's limits, sequence newer than the active one).
-/// On RCAL_OK writes all of *cal; on failure *cal is untouched.
+/// The record a controller installs (rcal_slot_install) from a verified message
+/// (rcal_params_verify), under the controller's limits (normally the ones given to
+/// rcal_slot_init): params->calibration, except
+///   max_correction[i]   min(the message's max_correction[i], the limits'
+///                       max_correction_revolute or _prismatic for joint i's type), 0
+///                       for i >= joint_count.
+/// Returns RCAL_E_STALE, writing nothing, when the sequence is not in 1..INT64_MAX (not
+/// newer than the identity record a slot starts with, sequence 0, and not a message's
+/// int64 sequence); else RCAL_OK and all of *cal.
+/// Nothing else is checked here: rcal_slot_install validates the record, once
+/// (rcal_calibration_validate), and rcal_link_receive has it do so under the tighter of
+/// the message's link bounds (max_link_translation, max_link_rotation) and the limits'.
 /// Requires params to have passed rcal_params_verify and limits
-/// rcal_calibration_limits_validate. Cost: about 30 flops per link and one cos, one
-/// copy of both chains; no allocation, reentrant.
+/// rcal_calibration_limits_validate. Cost: one copy of the record; no allocation,
+/// reentrant.
 rcal_status_t rcal_params_to_calibration(const rcal_params_t* params, const rcal_calibration_limits_t* limits,
                                          rcal_calibration_t* cal);
 

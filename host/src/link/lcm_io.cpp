@@ -75,13 +75,14 @@ void get_chain(rcal_model_t& m, const rcalmsg::calibration_t& c, const double in
 
 }  // namespace
 
-std::vector<std::uint8_t> encode_calibration(const rcal_params_t& p)
+std::vector<std::uint8_t> encode_calibration(const rcal_params_t& params)
 {
+    const rcal_calibration_t& p = params.calibration;
     rcalmsg::calibration_t c{};
     c.version = RCAL_PARAMS_VERSION;
-    c.utime = p.utime;
-    c.sequence = p.sequence;
-    c.model_hash = i64(p.model_hash);
+    c.utime = params.utime;
+    c.sequence = i64(rcal_calibration_get_sequence(&p));
+    c.model_hash = i64((static_cast<std::uint64_t>(p.model_hash[0]) << 32) | p.model_hash[1]);
     const int n = static_cast<int>(std::min<uint32_t>(p.nominal.joint_count, 1000U));
     c.joint_count = to_int8(n, "joint_count");
     if (n > static_cast<int>(RCAL_PARAMS_MESSAGE_JOINTS) || p.calibrated.joint_count != p.nominal.joint_count) {
@@ -97,8 +98,8 @@ std::vector<std::uint8_t> encode_calibration(const rcal_params_t& p)
     c.task_dim = to_int8(static_cast<int>(std::min<uint32_t>(p.task_dim, 1000U)), "task_dim");
     put_chain(c.nominal_link, p.nominal);
     put_chain(c.calibrated_link, p.calibrated);
-    c.max_link_translation_m = p.max_link_translation;
-    c.max_link_rotation_rad = p.max_link_rotation;
+    c.max_link_translation_m = params.max_link_translation;
+    c.max_link_rotation_rad = params.max_link_rotation;
     std::vector<std::uint8_t> bytes(static_cast<size_t>(c.getEncodedSize()));
     if (c.encode(bytes.data(), 0, static_cast<int>(bytes.size())) != static_cast<int>(bytes.size())) {
         throw ComputeError("calibration message: LCM's encoder failed");
@@ -118,16 +119,19 @@ rcal_params_t decode_calibration(const std::vector<std::uint8_t>& bytes, std::in
     if (c.joint_count < 0 || c.joint_count > static_cast<int>(RCAL_PARAMS_MESSAGE_JOINTS)) {
         throw InputError("rcalmsg.calibration_t: joint_count " + std::to_string(c.joint_count) + " is not 0..8");
     }
-    rcal_params_t p;
-    std::memset(&p, 0, sizeof(p));
-    p.sequence = c.sequence;
-    p.model_hash = u64(c.model_hash);
-    p.utime = c.utime;
+    rcal_params_t params;
+    std::memset(&params, 0, sizeof(params));
+    rcal_calibration_t& p = params.calibration;
+    rcal_calibration_set_sequence(&p, u64(c.sequence));
+    const std::uint64_t hash = u64(c.model_hash);
+    p.model_hash[0] = static_cast<std::uint32_t>(hash >> 32);
+    p.model_hash[1] = static_cast<std::uint32_t>(hash & 0xFFFFFFFFU);
     p.task_dim = static_cast<uint32_t>(static_cast<uint8_t>(c.task_dim));
     get_chain(p.nominal, c, c.nominal_link);
     get_chain(p.calibrated, c, c.calibrated_link);
-    p.max_link_translation = c.max_link_translation_m;
-    p.max_link_rotation = c.max_link_rotation_rad;
+    params.utime = c.utime;
+    params.max_link_translation = c.max_link_translation_m;
+    params.max_link_rotation = c.max_link_rotation_rad;
     for (size_t i = 0; i < static_cast<size_t>(c.joint_count); ++i) {
         p.max_correction[i] = c.max_correction[i];
         p.joint_min[i] = c.joint_min[i];
@@ -139,7 +143,7 @@ rcal_params_t decode_calibration(const std::vector<std::uint8_t>& bytes, std::in
     if (auth_tag != nullptr) {
         std::memcpy(auth_tag->data(), c.auth_tag, sizeof(c.auth_tag));
     }
-    return p;
+    return params;
 }
 
 namespace {

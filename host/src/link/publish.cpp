@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <ctime>
 
 #include "calibration/firmware_record.hpp"
@@ -124,20 +125,15 @@ rcal_params_t calibration_message(const Calibration& cal, const std::int64_t seq
     }
     // The message is the record as verified on the robot (rcal_params_t), with the
     // message's own bounds; the controller takes the tighter of them and its own.
-    rcal_params_t m{};
+    rcal_params_t m;
+    std::memset(&m, 0, sizeof(m));
     if (!parse_utc_time(cal.created, &m.utime)) {
         throw InputError(cal_file + ": created '" + cal.created + "' is not an ISO 8601 UTC time");
     }
-    m.sequence = sequence;
-    m.model_hash = cal.model_hash;
-    m.task_dim = record.task_dim;
-    m.nominal = record.nominal;
-    m.calibrated = record.calibrated;
-    for (uint32_t i = 0; i < n; ++i) {
-        m.max_correction[i] = record.max_correction[i];
-        m.joint_min[i] = record.joint_min[i];
-        m.joint_max[i] = record.joint_max[i];
-    }
+    m.calibration = record;
+    std::uint64_t bits;
+    std::memcpy(&bits, &sequence, sizeof(bits));
+    rcal_calibration_set_sequence(&m.calibration, bits);
     m.max_link_translation = bounds.max_link_translation_m;
     m.max_link_rotation = bounds.max_link_rotation_rad;
     return m;
