@@ -87,6 +87,15 @@ void test_controller_help_and_bad_usage(void**)
     expect("rcal-controller", "", 2, "usage");
     expect("rcal-controller", std::string(kRobot) + " --key " + key + " --bogus", 2, "unknown option '--bogus'");
     expect("rcal-controller", std::string(kRobot) + " --key " + key + " --rate 0", 2, "--rate");
+    expect("rcal-controller", "--help", 0, "--max-correction-rate");
+    for (const char* bad : {" --max-correction-rate 0", " --max-correction-rate -0.5"}) {
+        expect("rcal-controller", std::string(kRobot) + " --key " + key + bad, 2,
+               "--max-correction-rate must be a positive number of rad/s");
+    }
+    expect("rcal-controller", std::string(kRobot) + " --key " + key + " --max-correction-rate fast", 2,
+           "'--max-correction-rate' wants a finite number");
+    expect("rcal-controller", std::string(kRobot) + " --key " + key + " --rate 100000 --max-correction-rate 1e-320", 2,
+           "too small or too large to represent");
     expect("rcal-controller", std::string(kRobot) + " --key " + key + " --priority 120", 2, "--priority");
     expect("rcal-controller", std::string(kRobot) + " --key " + key + " --max-link-rotation 200", 2,
            "--max-link-rotation");

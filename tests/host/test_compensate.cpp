@@ -459,12 +459,14 @@ void test_compensate_program_errors_name_file_and_write_nothing(void**)
     assert_int_equal(std::system(("rm -rf " + dir).c_str()), 0);
 }
 
-// --trajectory --rate: rows are ticks of the controller's loop (5 kHz: at most 0.0057
-// deg per row). A path that moves the target 0.2 deg per row and then holds: the
-// correction, read from the output itself, starts from zero, changes by at most
-// 0.5 rad/s / rate per row, and once it has caught up it is the stateless answer (the library's compensate, the one
-// `rcal compensate` without --trajectory gives) exactly. --rate without --trajectory,
-// and a rate that is not positive, exit 2.
+// --trajectory --rate [--max-correction-rate]: rows are ticks of the controller's loop
+// (5 kHz). A path that moves the target 0.2 deg per row and then holds: the correction,
+// read from the output itself, starts from zero, changes by at most the rate limit /
+// rate per row (the firmware's default 0.5 rad/s, then 0.2 rad/s given on the command
+// line), and once it has caught up it is the stateless answer (the library's
+// compensate, the one `rcal compensate` without --trajectory gives) exactly.
+// --rate or --max-correction-rate without --trajectory, a rate or a limit that is not
+// a positive number, and a limit too small to represent per tick exit 2 and write nothing.
 void test_compensate_program_trajectory_is_rate_limited(void**)
 {
     const Setup s = make_setup();
@@ -488,61 +490,80 @@ void test_compensate_program_trajectory_is_rate_limited(void**)
     }
     rcal::write_file_atomic(dir + "/path.csv", csv.str());
     const double rate = 5000.0;
-    const double limit_deg = 0.5 / rate / s.robot.units.angle_to_si;  // the firmware's default rate limit
     const std::string base = dir + "/seed5.yaml " + dir + "/cal.yaml " + dir + "/path.csv -o " + dir + "/out.csv";
-    const Run r = run_rcal(dir, base + " --trajectory --rate 5000");
-    assert_int_equal(r.status, 0);
-    std::printf("    %s", r.err.c_str());
-    assert_true(r.err.find("tracking at 5000 Hz") != std::string::npos);
-    const rcal::CsvTable out = rcal::CsvTable::load(dir + "/out.csv");
-    assert_int_equal(out.rows(), static_cast<size_t>(rows));
     const rcal_calibration_t record = rcal::calibration_record(s.cal, s.robot, "c.yaml");
     static rcal_correction_data_t data;
-    rcal_correction_data_init(&data, &record.nominal);
-    Eigen::VectorXd previous = Eigen::VectorXd::Zero(5);
-    double worst = 0.0;
-    double stateless_worst = 0.0;
-    Eigen::VectorXd stateless_previous;
-    int caught_up = -1;
-    for (int k = 0; k < rows; ++k) {
-        const Eigen::VectorXd& q_d = qs[static_cast<size_t>(k)];
-        Eigen::VectorXd delta(5);
-        for (int i = 0; i < 5; ++i) {
-            delta[i] = out.number(static_cast<size_t>(k), out.require("q" + std::to_string(i + 1))) - q_d[i];
+    // {option, limit [rad/s]}: the firmware's default (0.5 rad/s, as documented), then one given
+    for (const auto& [option, rad_per_s] : {std::pair<std::string, double>{"", 0.5}, {" --max-correction-rate 0.2", 0.2}}) {
+        const double limit_deg = rad_per_s / rate / s.robot.units.angle_to_si;
+        const Run r = run_rcal(dir, base + " --trajectory --rate 5000" + option);
+        assert_int_equal(r.status, 0);
+        std::printf("    %s", r.err.c_str());
+        assert_true(r.err.find("tracking at 5000 Hz") != std::string::npos);
+        const rcal::CsvTable out = rcal::CsvTable::load(dir + "/out.csv");
+        assert_int_equal(out.rows(), static_cast<size_t>(rows));
+        rcal_correction_data_init(&data, &record.nominal);
+        Eigen::VectorXd previous = Eigen::VectorXd::Zero(5);
+        double worst = 0.0;
+        double stateless_worst = 0.0;
+        Eigen::VectorXd stateless_previous;
+        int caught_up = -1;
+        for (int k = 0; k < rows; ++k) {
+            const Eigen::VectorXd& q_d = qs[static_cast<size_t>(k)];
+            Eigen::VectorXd delta(5);
+            for (int i = 0; i < 5; ++i) {
+                delta[i] = out.number(static_cast<size_t>(k), out.require("q" + std::to_string(i + 1))) - q_d[i];
+            }
+            worst = std::max(worst, (delta - previous).cwiseAbs().maxCoeff());
+            previous = delta;
+            const rcal::Compensated c = rcal::compensate(record, s.robot, q_d, data);
+            const Eigen::VectorXd stateless = c.q - q_d;
+            if (stateless_previous.size() == 5) {
+                stateless_worst = std::max(stateless_worst, (stateless - stateless_previous).cwiseAbs().maxCoeff());
+            }
+            stateless_previous = stateless;
+            bool same = true;
+            for (int i = 0; i < 5; ++i) {
+                same = same && out.number(static_cast<size_t>(k), out.require("q" + std::to_string(i + 1))) == c.q[i];
+            }
+            if (same && caught_up < 0 && k >= moving) {
+                caught_up = k;
+            }
+            if (caught_up >= 0) {
+                assert_true(same);
+            }
         }
-        worst = std::max(worst, (delta - previous).cwiseAbs().maxCoeff());
-        previous = delta;
-        const rcal::Compensated c = rcal::compensate(record, s.robot, q_d, data);
-        const Eigen::VectorXd stateless = c.q - q_d;
-        if (stateless_previous.size() == 5) {
-            stateless_worst = std::max(stateless_worst, (stateless - stateless_previous).cwiseAbs().maxCoeff());
-        }
-        stateless_previous = stateless;
-        bool same = true;
-        for (int i = 0; i < 5; ++i) {
-            same = same && out.number(static_cast<size_t>(k), out.require("q" + std::to_string(i + 1))) == c.q[i];
-        }
-        if (same && caught_up < 0 && k >= moving) {
-            caught_up = k;
-        }
-        if (caught_up >= 0) {
-            assert_true(same);
-        }
+        print_message("    %.2g rad/s: largest per-row change of the correction %.4g deg (limit %.4g deg at 5 kHz; the "
+                      "target moves 0.2 deg per row, the stateless correction %.4g deg per row), the stateless answer "
+                      "from row %d on\n",
+                      rad_per_s, worst, limit_deg, stateless_worst, caught_up);
+        assert_true(worst <= limit_deg * (1.0 + 1e-9));
+        assert_true(worst > 0.99 * limit_deg);  // it did hold the correction back
+        assert_true(caught_up > moving);
+        // the summary states the limit it used, per row in the robot's angle unit
+        char want[64];
+        std::snprintf(want, sizeof(want), "limit %.6g %s per row", limit_deg, s.robot.units.angle.c_str());
+        assert_true(r.err.find(want) != std::string::npos);
     }
-    print_message("    largest per-row change of the correction %.4g deg (limit %.4g deg at 5 kHz; the target "
-                  "moves 0.2 deg per row, the stateless correction %.4g deg per row), the stateless answer from row "
-                  "%d on\n",
-                  worst, limit_deg, stateless_worst, caught_up);
-    assert_true(worst <= limit_deg * (1.0 + 1e-9));
-    assert_true(worst > 0.99 * limit_deg);  // it did hold the correction back
-    assert_true(caught_up > moving);
-    // usage errors
-    Run bad = run_rcal(dir, base + " --rate 250");
-    assert_int_equal(bad.status, 2);
-    assert_true(bad.err.find("--rate needs --trajectory") != std::string::npos);
-    bad = run_rcal(dir, base + " --trajectory --rate 0");
-    assert_int_equal(bad.status, 2);
-    assert_true(bad.err.find("--rate must be") != std::string::npos);
+    // usage errors: exit 2, a message naming the option, no output file
+    assert_int_equal(std::remove((dir + "/out.csv").c_str()), 0);
+    for (const auto& [args, message] : std::vector<std::pair<std::string, std::string>>{
+             {" --rate 250", "--rate needs --trajectory"},
+             {" --max-correction-rate 0.2", "--max-correction-rate needs --trajectory"},
+             {" --trajectory --rate 0", "--rate must be"},
+             {" --trajectory --max-correction-rate 0", "--max-correction-rate must be a positive number of rad/s"},
+             {" --trajectory --max-correction-rate -1", "--max-correction-rate must be a positive number of rad/s"},
+             {" --trajectory --max-correction-rate fast", "'--max-correction-rate' wants a finite number"},
+             {" --trajectory --max-correction-rate inf", "'--max-correction-rate' wants a finite number"},
+             {" --trajectory --rate 100000 --max-correction-rate 1e-320", "too small or too large to represent"},
+         }) {
+        const Run bad = run_rcal(dir, base + args);
+        assert_int_equal(bad.status, 2);
+        if (bad.err.find(message) == std::string::npos) {
+            fail_msg("'%s': wanted '%s' in: %s", args.c_str(), message.c_str(), bad.err.c_str());
+        }
+        assert_int_equal(::access((dir + "/out.csv").c_str(), F_OK), -1);
+    }
     assert_int_equal(std::system(("rm -rf " + dir).c_str()), 0);
 }
 

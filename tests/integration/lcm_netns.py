@@ -6,11 +6,12 @@ packet on the machine: UDP multicast inside a private network namespace made for
 where no namespace can be made, LCM's tcpq provider over 127.0.0.1. The test is the
 same on each; the first line of its output names the transport.
 
-rcal-controller (1 kHz, a simulated true robot) runs; `rcal publish` sends a
+rcal-controller (1 kHz, --max-correction-rate 0.3 rad/s, a simulated true robot) runs; `rcal publish` sends a
 calibration; `rcal status --json` reads the controller's own status. Checks:
   1. the calibration is active within 100 ms of the publish (active_since_utime -
      sequence, the publish time in us) with no missed deadline, and the simulated
-     tool-tip error drops from millimetres to nothing;
+     tool-tip error drops from millimetres to nothing; the new correction blends in
+     at the given rate limit (0.3 mrad per tick);
   2. forged (wrong key), truncated, bit-flipped, replayed (the same message, an older
      sequence) and wrong-robot messages are each rejected and counted under their own
      reason, one at a time, while the active calibration stays and the loop keeps its
@@ -35,6 +36,7 @@ from linktest import (REASONS, Failure, Monitor, Programs, missed_events, run, r
                       start_probe, stalls_near, stop_probe, unexplained_misses)
 
 RATE = 1000.0
+MAX_RATE = 0.3  # --max-correction-rate [rad/s]; the firmware's default is 0.5
 ROBOT = "tests/data/robots/puma560.yaml"
 OTHER_ROBOT = "tests/data/robots/ur5.yaml"
 
@@ -55,7 +57,8 @@ def test(p, url, w, procs):
     probe = start_probe(p, 60)
     procs.append(probe)
     ctrl = start_controller(p, ROBOT, w.path("key"), url, w.path("summary.txt"), w.path("controller.log"),
-                            ["--rate", str(int(RATE)), "--truth", w.path("truth.yaml")])
+                            ["--rate", str(int(RATE)), "--max-correction-rate", str(MAX_RATE), "--truth",
+                             w.path("truth.yaml")])
     procs.append(ctrl)
     mon = Monitor(p, url)
     procs.append(mon.proc)
@@ -76,7 +79,7 @@ def test(p, url, w, procs):
     check(0 <= latency_ms <= 100.0, f"the calibration is active {latency_ms:.1f} ms after the publish (<= 100)")
     check(active["accepted"] == 1 and active["last_error"] == 0, "accepted once, nothing rejected")
     limit = active["correction_change_limit"]
-    check(abs(limit - 0.5 / RATE) < 1e-12 and 0.5 * limit < active["correction_change_max"] <= limit * (1 + 1e-9),
+    check(abs(limit - MAX_RATE / RATE) < 1e-12 and 0.5 * limit < active["correction_change_max"] <= limit * (1 + 1e-9),
           f"the new correction blends in at the rate limit: largest per-tick change "
           f"{active['correction_change_max'] * 1e3:.3f} mrad (limit {limit * 1e3:.3f} mrad)")
     after = mon.wait_for(lambda s: s["utime"] > active["active_since_utime"] + 200000, 3.0, "a later status")

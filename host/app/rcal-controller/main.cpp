@@ -10,6 +10,7 @@
 #include <exception>
 #include <iostream>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,12 +24,14 @@
 #include "rcal/rcal.h"
 #include "util/cli.hpp"
 #include "util/errors.hpp"
+#include "util/format.hpp"
 
 namespace rcal {
 namespace {
 
 const char* const kUsage =
-    "rcal-controller ROBOT.yaml [--lcm-url URL] [--key KEYFILE] [--rate HZ] [--duration S]\n"
+    "rcal-controller ROBOT.yaml [--lcm-url URL] [--key KEYFILE] [--rate HZ] [--max-correction-rate RAD_PER_S]\n"
+    "       [--duration S]\n"
     "       [--channel RCAL_CALIBRATION] [--status-channel RCAL_STATUS] [--command-channel RCAL_COMMAND]\n"
     "       [--target-channel NAME] [--truth CALIB.yaml] [--priority N] [...]";
 
@@ -99,6 +102,10 @@ int run(const std::vector<std::string>& argv)
         {"lcm-url", true, "LCM URL (default: $LCM_DEFAULT_URL, else LCM's default udpm://239.255.76.67:7667?ttl=0)"},
         {"key", true, "pre-shared key file, hex digits as for rcal publish (default: $RCAL_KEY_FILE)"},
         {"rate", true, "loop rate [Hz] (default 1000)"},
+        {"max-correction-rate", true,
+         std::string("the fastest a joint's correction may change [rad/s; m/s for a "
+                     "prismatic joint] (default ") +
+             fmt("%g", default_max_correction_rate()) + ", the firmware's)"},
         {"duration", true, "stop after S seconds (default: run until SIGINT or SIGTERM)"},
         {"channel", true, "channel of the calibrations (default RCAL_CALIBRATION)"},
         {"status-channel", true, "channel of the 10 Hz controller_status_t (default RCAL_STATUS)"},
@@ -145,8 +152,13 @@ int run(const std::vector<std::string>& argv)
         throw UsageError("--duration must be positive (or 0: until a signal)");
     }
     const rcal_calibration_limits_t limits = limits_option(args, robot);
+    const std::optional<double> max_rate = args.number("max-correction-rate");
+    if (max_rate && !(*max_rate > 0.0)) {
+        throw UsageError("--max-correction-rate must be a positive number of rad/s (m/s for a prismatic joint)");
+    }
 
-    Controller controller(robot, key.bytes, limits, !options.target_channel.empty(), options.rate_hz);
+    // A rate limit too small to represent per tick: InputError, exit 2.
+    Controller controller(robot, key.bytes, limits, !options.target_channel.empty(), options.rate_hz, max_rate);
     std::unique_ptr<ToolError> truth;
     if (const auto truth_file = args.value("truth")) {
         const Calibration cal = load_calibration(*truth_file);

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <sstream>
 
 #include "calibration/calibration_file.hpp"
@@ -12,12 +13,13 @@
 #include "util/cli.hpp"
 #include "util/csv.hpp"
 #include "util/errors.hpp"
+#include "util/format.hpp"
 #include "util/io.hpp"
 
 namespace rcal {
 namespace {
 
-const char* const kUsage = "rcal compensate ROBOT.yaml CALIB.yaml TARGETS.csv -o CORRECTED.csv [--trajectory [--rate HZ]]";
+const char* const kUsage = "rcal compensate ROBOT.yaml CALIB.yaml TARGETS.csv -o CORRECTED.csv [--trajectory [--rate HZ] [--max-correction-rate RAD_PER_S]]";
 
 std::string num17(const double v)
 {
@@ -32,6 +34,10 @@ int run(const std::vector<std::string>& argv)
         {"o", true, "output CSV of corrected joint commands (required)"},
         {"trajectory", false, "rows are consecutive ticks of the controller's loop: tracking mode, rate limited"},
         {"rate", true, "with --trajectory: the loop rate [Hz] (default 1000)"},
+        {"max-correction-rate", true,
+         std::string("with --trajectory: the fastest a joint's correction may change [rad/s; m/s for a "
+                     "prismatic joint] (default ") +
+             fmt("%g", default_max_correction_rate()) + ", the firmware's)"},
     };
     const Args args("compensate", specs, argv);
     if (args.help()) {
@@ -46,7 +52,7 @@ int run(const std::vector<std::string>& argv)
             "orientation_limited, clamped, singular, not_converged); a summary goes to stderr.\n"
             "With --trajectory the rows are consecutive ticks at --rate Hz, corrected as the\n"
             "controller's loop does (rcal_correct_joints_tracking): the correction changes by at\n"
-            "most 0.5 rad/s x the period per row and starts from zero at the first row.",
+            "most --max-correction-rate x the period per row and starts from zero at the first row.",
             specs);
         return 0;
     }
@@ -59,11 +65,23 @@ int run(const std::vector<std::string>& argv)
     if (args.value("rate") && !trajectory) {
         throw UsageError("--rate needs --trajectory; usage: " + std::string(kUsage));
     }
+    if (args.value("max-correction-rate") && !trajectory) {
+        throw UsageError("--max-correction-rate needs --trajectory; usage: " + std::string(kUsage));
+    }
     const double rate_hz = args.number("rate").value_or(kDefaultLoopRateHz);
     if (!(rate_hz > 0.0) || !std::isfinite(rate_hz)) {
         throw UsageError("--rate must be a positive number of Hz");
     }
-    const rcal_correction_config_t config = correction_config(rate_hz);
+    const std::optional<double> max_rate = args.number("max-correction-rate");
+    if (max_rate && !(*max_rate > 0.0)) {
+        throw UsageError("--max-correction-rate must be a positive number of rad/s (m/s for a prismatic joint)");
+    }
+    rcal_correction_config_t config;
+    try {
+        config = correction_config(rate_hz, max_rate);
+    } catch (const ComputeError& e) {
+        throw UsageError(std::string("--rate / --max-correction-rate: ") + e.what());
+    }
     const std::string& robot_file = args.positional()[0];
     const std::string& cal_file = args.positional()[1];
     const std::string& targets_file = args.positional()[2];
@@ -85,7 +103,8 @@ int run(const std::vector<std::string>& argv)
         << "), calibration " << cal_file << ", G = " << cal.task_dim << "; units " << robot.units.length << ", "
         << robot.units.angle;
     if (trajectory) {
-        out << "; a trajectory of ticks at " << rate_hz << " Hz, rate-limited tracking mode";
+        out << "; a trajectory of ticks at " << rate_hz << " Hz, rate-limited tracking mode (at most "
+            << static_cast<double>(config.max_correction_rate) << " rad/s)";
     }
     out << "\n";
     out << (id_col ? "id," : "");

@@ -6,6 +6,7 @@
 #include "calibration/firmware_record.hpp"
 #include "model/chain.hpp"
 #include "util/errors.hpp"
+#include "util/format.hpp"
 
 namespace rcal {
 
@@ -30,15 +31,34 @@ rcal_calibration_t calibration_record(const Calibration& cal, const Robot& robot
     return record;
 }
 
-rcal_correction_config_t correction_config(const double rate_hz)
+rcal_correction_config_t correction_config(const double rate_hz, const std::optional<double> max_correction_rate)
 {
     rcal_correction_config_t config;
     rcal_correction_config_init(&config);
+    if (!(rate_hz > 0.0) || !std::isfinite(rate_hz)) {
+        throw ComputeError("the loop rate must be positive and finite, not " + fmt("%g", rate_hz) + " Hz");
+    }
     config.period = static_cast<rcal_real_t>(1.0 / rate_hz);
+    if (max_correction_rate) {
+        if (!(*max_correction_rate > 0.0) || !std::isfinite(*max_correction_rate)) {
+            throw ComputeError("the correction's rate limit must be positive and finite, not " +
+                               fmt("%g", *max_correction_rate) + " rad/s");
+        }
+        config.max_correction_rate = static_cast<rcal_real_t>(*max_correction_rate);
+    }
     if (rcal_correction_config_validate(&config) != RCAL_OK) {
-        throw ComputeError("the loop rate must be positive and finite");
+        throw ComputeError("the correction's rate limit per tick (" +
+                           fmt("%g", static_cast<double>(config.max_correction_rate)) + " rad/s at " +
+                           fmt("%g", rate_hz) + " Hz) is too small or too large to represent");
     }
     return config;
+}
+
+double default_max_correction_rate()
+{
+    rcal_correction_config_t config;
+    rcal_correction_config_init(&config);
+    return static_cast<double>(config.max_correction_rate);
 }
 
 Compensated compensate(const rcal_calibration_t& record, const Robot& robot, const Eigen::VectorXd& q_d,

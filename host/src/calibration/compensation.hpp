@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,9 +29,19 @@ rcal_calibration_t calibration_record(const Calibration& cal, const Robot& robot
 /// `rcal compensate --trajectory --rate`.
 inline constexpr double kDefaultLoopRateHz = 1000.0;
 
-/// The firmware's default correction settings, with the loop period 1 / rate_hz for
-/// tracking mode (rate_hz > 0, finite).
-rcal_correction_config_t correction_config(double rate_hz);
+/// The firmware's default correction settings (rcal_correction_config_init, where every
+/// default lives), with the loop period 1 / rate_hz for tracking mode and, where given,
+/// max_correction_rate [rad/s revolute, m/s prismatic: SI, whatever the robot's units]
+/// in place of the firmware's default (0.5). Throws ComputeError naming the value when
+/// rcal_correction_config_validate refuses them (a rate or limit that is not positive
+/// and finite, or whose per-tick product max_correction_rate / rate_hz is 0 or not
+/// finite).
+rcal_correction_config_t correction_config(double rate_hz, std::optional<double> max_correction_rate = std::nullopt);
+
+/// The firmware's default rate limit of the correction in tracking mode
+/// (rcal_correction_config_init's max_correction_rate) [rad/s revolute, m/s prismatic]:
+/// for help texts, which must not restate it.
+double default_max_correction_rate();
 
 /// One corrected target.
 struct Compensated {

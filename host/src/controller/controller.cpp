@@ -163,7 +163,8 @@ void wait_50us(void*)
 }  // namespace
 
 Controller::Controller(const Robot& robot, const std::vector<std::uint8_t>& key,
-                       const rcal_calibration_limits_t& limits, const bool external_targets, const double rate_hz)
+                       const rcal_calibration_limits_t& limits, const bool external_targets, const double rate_hz,
+                       const std::optional<double> max_correction_rate)
     : robot_(nominal_chain(robot).compile()),
       model_hash_(rcal::model_hash(robot)),
       external_targets_(external_targets),
@@ -179,9 +180,9 @@ Controller::Controller(const Robot& robot, const std::vector<std::uint8_t>& key,
     rcal_hmac_key_init(&s.key, key.data(), key.size());
     rcal_link_init(&s.link, &s.slot, &s.key, wait_50us, nullptr);
     try {
-        s.config = correction_config(rate_hz);
-    } catch (const ComputeError&) {
-        throw InputError("cannot run a controller at " + std::to_string(rate_hz) + " Hz");
+        s.config = correction_config(rate_hz, max_correction_rate);
+    } catch (const ComputeError& e) {
+        throw InputError(std::string("cannot run a controller: ") + e.what());
     }
     change_limit_ = static_cast<double>(s.config.max_correction_rate) * static_cast<double>(s.config.period);
     rcal_correction_data_init(&s.work, &robot_);

@@ -20,6 +20,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -97,11 +98,13 @@ public:
     /// calibrations authenticated with key and within limits (rcal_slot_init), with
     /// the firmware's default correction settings in tracking mode at rate_hz (the
     /// correction changes by at most max_correction_rate / rate_hz per tick; a new
-    /// calibration blends in). external_targets: the loop follows the latest
-    /// receive_target (the home position until the first) instead of the built-in
-    /// trajectory. Throws InputError for an invalid robot or limits.
+    /// calibration blends in), max_correction_rate [rad/s revolute, m/s prismatic]
+    /// the firmware's default unless given (correction_config). external_targets: the
+    /// loop follows the latest receive_target (the home position until the first)
+    /// instead of the built-in trajectory. Throws InputError for an invalid robot,
+    /// limits, rate or rate limit.
     Controller(const Robot& robot, const std::vector<std::uint8_t>& key, const rcal_calibration_limits_t& limits,
-               bool external_targets, double rate_hz);
+               bool external_targets, double rate_hz, std::optional<double> max_correction_rate = std::nullopt);
     Controller(const Controller&) = delete;
     Controller& operator=(const Controller&) = delete;
     ~Controller();
