@@ -136,9 +136,92 @@ static void sweep(const char* what, const double* q0, const int j, const double 
            t.status[0], t.status[1], t.status[2], t.status[3], t.status[4]);
 }
 
+/* The exact position-only correction, solved independently of the firmware: Newton's
+ * method on the TRUE chain's tool point alone (the tests' own double 4 x 4 products,
+ * a central-difference Jacobian), minimum-norm steps dq = J^T (J J^T)^-1 e from q_d,
+ * so it ends at the solution nearest q_d it can reach. Returns 1 when it reaches the
+ * target within 1e-9 m and every joint stays within its bound max_correction[i] of
+ * q_d and within the joint limits: the targets at which a position-first correction
+ * can put the tool point on target at all. */
+static int position_correction_fits(const rcal_real_t* q_d)
+{
+    rcal_test_mat4_t promised;
+    rcal_test_mat4_t reached;
+    double qd[6];
+    double q[6];
+    for (int i = 0; i < 6; ++i) {
+        qd[i] = (double)q_d[i];
+        q[i] = qd[i];
+    }
+    rcal_test_chain_fk(&nominal, qd, &promised);
+    const double target[3] = {promised.m[3], promised.m[7], promised.m[11]};
+    for (int it = 0; it < 60; ++it) {
+        rcal_test_chain_fk(&truth, q, &reached);
+        const double e[3] = {target[0] - reached.m[3], target[1] - reached.m[7], target[2] - reached.m[11]};
+        if (sqrt(e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) <= 1e-9) {
+            for (int i = 0; i < 6; ++i) {
+                const double d = q[i] - qd[i];
+                if ((fabs(d) > (double)cal.max_correction[i]) || (q[i] < (double)cal.joint_min[i]) ||
+                    (q[i] > (double)cal.joint_max[i])) {
+                    return 0;
+                }
+            }
+            return 1;
+        }
+        double J[3][6];
+        for (int j = 0; j < 6; ++j) {
+            const double h = 1e-6;
+            double qp[6];
+            double qm[6];
+            memcpy(qp, q, sizeof(qp));
+            memcpy(qm, q, sizeof(qm));
+            qp[j] += h;
+            qm[j] -= h;
+            rcal_test_mat4_t fp;
+            rcal_test_mat4_t fm;
+            rcal_test_chain_fk(&truth, qp, &fp);
+            rcal_test_chain_fk(&truth, qm, &fm);
+            J[0][j] = (fp.m[3] - fm.m[3]) / (2.0 * h);
+            J[1][j] = (fp.m[7] - fm.m[7]) / (2.0 * h);
+            J[2][j] = (fp.m[11] - fm.m[11]) / (2.0 * h);
+        }
+        double A[3][3];
+        for (int a = 0; a < 3; ++a) {
+            for (int b = 0; b < 3; ++b) {
+                A[a][b] = 0.0;
+                for (int j = 0; j < 6; ++j) {
+                    A[a][b] += J[a][j] * J[b][j];
+                }
+            }
+        }
+        /* y = A^-1 e by the adjugate */
+        const double c00 = A[1][1] * A[2][2] - A[1][2] * A[2][1];
+        const double c01 = A[1][2] * A[2][0] - A[1][0] * A[2][2];
+        const double c02 = A[1][0] * A[2][1] - A[1][1] * A[2][0];
+        const double det = A[0][0] * c00 + A[0][1] * c01 + A[0][2] * c02;
+        if (!(fabs(det) > 1e-30)) {
+            return 0; /* singular: no minimum-norm step */
+        }
+        const double inv[3][3] = {
+            {c00 / det, (A[0][2] * A[2][1] - A[0][1] * A[2][2]) / det, (A[0][1] * A[1][2] - A[0][2] * A[1][1]) / det},
+            {c01 / det, (A[0][0] * A[2][2] - A[0][2] * A[2][0]) / det, (A[0][2] * A[1][0] - A[0][0] * A[1][2]) / det},
+            {c02 / det, (A[0][1] * A[2][0] - A[0][0] * A[2][1]) / det, (A[0][0] * A[1][1] - A[0][1] * A[1][0]) / det},
+        };
+        double y[3];
+        for (int a = 0; a < 3; ++a) {
+            y[a] = inv[a][0] * e[0] + inv[a][1] * e[1] + inv[a][2] * e[2];
+        }
+        for (int j = 0; j < 6; ++j) {
+            q[j] += J[0][j] * y[0] + J[1][j] * y[1] + J[2][j] * y[2];
+        }
+    }
+    return 0;
+}
+
 /* Random targets within 0.8 x the limits: how many put the true tool point within
- * 0.01 mm of target (2.5 x a 4 um noise floor), of those whose correction stays within
- * the bound at all. */
+ * 0.01 mm of target (2.5 x a 4 um noise floor), of all, and of those whose exact
+ * position-only correction fits within the bound (position_correction_fits: the
+ * issue's target, >= 95%). */
 static void random_targets(const arm_t* arm, const uint64_t seed)
 {
     load(arm, seed);
@@ -146,6 +229,10 @@ static void random_targets(const arm_t* arm, const uint64_t seed)
     tally_t t;
     memset(&t, 0, sizeof(t));
     int on_target = 0;
+    int fits = 0;
+    int fits_on_target = 0;
+    double fits_pos_sum = 0.0;
+    double fits_pos_max = 0.0;
     double pos_sum = 0.0;
     double before_sum = 0.0;
     const int targets = 1000;
@@ -162,6 +249,12 @@ static void random_targets(const arm_t* arm, const uint64_t seed)
         truth_error(q_d, q_c, &p, &r);
         pos_sum += p;
         on_target += (p <= 1e-5) ? 1 : 0;
+        if (position_correction_fits(q_d)) {
+            fits++;
+            fits_on_target += (p <= 1e-5) ? 1 : 0;
+            fits_pos_sum += p;
+            fits_pos_max = fmax(fits_pos_max, p);
+        }
         truth_error(q_d, q_d, &p, &r);
         before_sum += p;
     }
@@ -171,6 +264,12 @@ static void random_targets(const arm_t* arm, const uint64_t seed)
            RCAL_SINGLE_PRECISION ? "float" : "double", arm->name, targets, on_target, 100.0 * on_target / targets,
            1e3 * pos_sum / targets, 1e3 * before_sum / targets, t.status[0], t.status[1], t.status[2], t.status[3],
            t.status[4]);
+    printf("accuracy %s: %s, the %d targets whose exact position-only correction fits within the bound: true tool "
+           "point within 0.01 mm (2.5 x a 4 um noise floor) at %d (%.1f%%; target >= 95%%), mean %.4f mm, max %.3f "
+           "mm\n",
+           RCAL_SINGLE_PRECISION ? "float" : "double", arm->name, fits, fits_on_target,
+           fits > 0 ? 100.0 * fits_on_target / fits : 0.0, fits > 0 ? 1e3 * fits_pos_sum / fits : 0.0,
+           1e3 * fits_pos_max);
 }
 
 int main(void)
