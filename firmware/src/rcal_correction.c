@@ -201,6 +201,7 @@ typedef struct {
     rcal_real_t dinv[3];
     uint32_t k; /* rows that are the block's own, 1..3; the rest are padding */
     int ok;
+    rcal_real_t trace; /* trace of the inverse of the block's own k rows (ok only) */
 } factor3_t;
 
 /* Factorises A + shift I; ok = 0 when a pivot is not positive (or NaN). */
@@ -225,17 +226,25 @@ static void ldlt3(const rcal_real_t* const A, const uint32_t k, const rcal_real_
     if (!(d2 > RCAL_REAL_C(0.0))) {
         return;
     }
+    const rcal_real_t i2 = RCAL_REAL_C(1.0) / d2;
     f->L[3] = l10;
     f->L[6] = l20;
     f->L[7] = l21;
     f->dinv[0] = i0;
     f->dinv[1] = i1;
-    f->dinv[2] = RCAL_REAL_C(1.0) / d2;
+    f->dinv[2] = i2;
     f->ok = 1;
+    /* trace((L D L^T)^-1) of the block's own k rows = sum_i<k |row i of L^-1|^2 / D_i
+     * (the padding rows, which come last, add only their own 1 / D_i): every caller
+     * wants it, once per factorisation. */
+    const rcal_real_t y20 = l10 * l21 - l20;
+    const rcal_real_t t[3] = {i0, (RCAL_REAL_C(1.0) + l10 * l10) * i1,
+                              (RCAL_REAL_C(1.0) + y20 * y20 + l21 * l21) * i2};
+    f->trace = (f->k >= 3U) ? (t[0] + t[1] + t[2]) : ((f->k == 2U) ? (t[0] + t[1]) : t[0]);
 }
 
 /* b = (L D L^T)^-1 b in place; b = 0 when the factorisation failed. */
-static void ldlt3_solve(const factor3_t* const f, rcal_real_t* const b)
+static inline void ldlt3_solve(const factor3_t* const f, rcal_real_t* const b)
 {
     if (!f->ok) {
         b[0] = RCAL_REAL_C(0.0);
@@ -253,16 +262,10 @@ static void ldlt3_solve(const factor3_t* const f, rcal_real_t* const b)
     b[2] = x2;
 }
 
-/* trace((L D L^T)^-1) of the block's own k rows = sum_i<k |row i of L^-1|^2 / D_i
- * (the padding rows, which come last, add only their own 1 / D_i). */
+/* trace((L D L^T)^-1) of the block's own k rows (computed by ldlt3). */
 static rcal_real_t inverse_trace3(const factor3_t* const f)
 {
-    const rcal_real_t y10 = -f->L[3];
-    const rcal_real_t y21 = -f->L[7];
-    const rcal_real_t y20 = -(f->L[6] + f->L[7] * y10);
-    const rcal_real_t t[3] = {f->dinv[0], (RCAL_REAL_C(1.0) + y10 * y10) * f->dinv[1],
-                              (RCAL_REAL_C(1.0) + y20 * y20 + y21 * y21) * f->dinv[2]};
-    return (f->k >= 3U) ? (t[0] + t[1] + t[2]) : ((f->k == 2U) ? (t[0] + t[1]) : t[0]);
+    return f->trace;
 }
 
 /* The damping of one task block A = J_b J_b^T (k x k), a smooth function of its
@@ -305,12 +308,14 @@ typedef struct {
     rcal_real_t lambda2[2]; /* their damping */
     rcal_real_t sigma2_task; /* the whole system's, after the blocks' damping */
     rcal_real_t lambda2_task;
-    rcal_real_t secondary;  /* max_j |the rotation task's part of dx_j| (under-actuated: of dx_j) */
+    rcal_real_t secondary;  /* max_j |dx_j| (used where under-actuated: the stopping test) */
 } step_info_t;
 
 /* The task rows at the current pose, each column j times the saturation slope d[j]:
  * rows[0..3) J's position rows, rows[3..3+r) the weighted rotation rows (r = 3: J's
- * angular rows; r = 2: their components about the tool x and y axes). */
+ * angular rows; r = 2: their components about the tool x and y axes), rows from 3 + r
+ * on zero over the n joints, so that the kernels run over six rows; columns from n on
+ * are never read. */
 static void task_rows(const rcal_data_t* const kin, const uint32_t r, const uint32_t n, const rcal_real_t weight,
                       const rcal_real_t* const d, rcal_real_t rows[6][RCAL_MAX_JOINTS])
 {
@@ -318,11 +323,8 @@ static void task_rows(const rcal_data_t* const kin, const uint32_t r, const uint
     const rcal_real_t* const R = kin->world_T_tool.R;
     const rcal_real_t x[3] = {R[0], R[3], R[6]};
     const rcal_real_t y[3] = {R[1], R[4], R[7]};
-    /* Zero beyond n joints and 3 + r rows, so that the kernels run over constant bounds. */
-    RCAL_UNROLL
-    for (uint32_t a = 0U; a < 6U; ++a) {
-        RCAL_UNROLL
-        for (uint32_t j = 0U; j < (uint32_t)RCAL_MAX_JOINTS; ++j) {
+    for (uint32_t a = 3U + r; a < 6U; ++a) {
+        for (uint32_t j = 0U; (j < n) && (j < (uint32_t)RCAL_MAX_JOINTS); ++j) {
             rows[a][j] = RCAL_REAL_C(0.0);
         }
     }
@@ -371,12 +373,17 @@ static void factor_blocks(rcal_real_t A[6][6], const uint32_t r, const rcal_real
                           const rcal_real_t* const lambda1, const rcal_real_t* const lambda2,
                           const rcal_correction_config_t* const config, blocks_t* const b, step_info_t* const info)
 {
+    /* The lower triangle, all ldlt3 reads. */
     rcal_real_t A11[9];
-    for (uint32_t i = 0U; i < 3U; ++i) {
-        for (uint32_t j = 0U; j < 3U; ++j) {
-            A11[3U * i + j] = ((j <= i) ? A[i][j] : A[j][i]) + ((i == j) ? lambda0 : RCAL_REAL_C(0.0));
-        }
-    }
+    A11[0] = A[0][0] + lambda0;
+    A11[1] = RCAL_REAL_C(0.0);
+    A11[2] = RCAL_REAL_C(0.0);
+    A11[3] = A[1][0];
+    A11[4] = A[1][1] + lambda0;
+    A11[5] = RCAL_REAL_C(0.0);
+    A11[6] = A[2][0];
+    A11[7] = A[2][1];
+    A11[8] = A[2][2] + lambda0;
     if (lambda1 == NULL) {
         damped_factor(A11, 3U, config->damping_threshold, config->max_damping, &b->f1, &info->sigma2[0],
                       &info->lambda2[0]);
@@ -469,21 +476,39 @@ static void priority_damping(rcal_real_t A[6][6], const uint32_t r, const rcal_r
     }
 }
 
-static void priority_step(rcal_real_t rows[6][RCAL_MAX_JOINTS], const uint32_t r, const uint32_t n,
-                          const rcal_real_t* const et, const rcal_correction_config_t* const config,
+static void priority_step(rcal_real_t rows[6][RCAL_MAX_JOINTS], rcal_real_t A[6][6], const uint32_t r,
+                          const uint32_t n, const rcal_real_t* const et, const rcal_correction_config_t* const config,
                           rcal_real_t* const dx, step_info_t* const info)
 {
     const uint32_t m = 3U + ((r <= 3U) ? r : 3U);
-    rcal_real_t A[6][6];
-    /* The lower triangle of J J^T over the zero-padded rows (task_rows). */
-    for (uint32_t a = 0U; a < 6U; ++a) {
-        for (uint32_t b = 0U; b <= a; ++b) {
-            rcal_real_t s = rows[a][0] * rows[b][0];
+    /* The lower triangle of J J^T, one joint's column at a time, in local sums (rows
+     * from 3 + r on are zero, columns from n on never read: task_rows). */
+    rcal_real_t acc[21];
+    RCAL_UNROLL
+    for (uint32_t k = 0U; k < 21U; ++k) {
+        acc[k] = RCAL_REAL_C(0.0);
+    }
+    for (uint32_t j = 0U; (j < n) && (j < (uint32_t)RCAL_MAX_JOINTS); ++j) {
+        const rcal_real_t c[6] = {rows[0][j], rows[1][j], rows[2][j], rows[3][j], rows[4][j], rows[5][j]};
+        uint32_t k = 0U;
+        RCAL_UNROLL
+        for (uint32_t a = 0U; a < 6U; ++a) {
             RCAL_UNROLL
-            for (uint32_t j = 1U; j < (uint32_t)RCAL_MAX_JOINTS; ++j) {
-                s += rows[a][j] * rows[b][j];
+            for (uint32_t b = 0U; b <= a; ++b) {
+                acc[k] += c[a] * c[b];
+                ++k;
             }
-            A[a][b] = s;
+        }
+    }
+    {
+        uint32_t k = 0U;
+        RCAL_UNROLL
+        for (uint32_t a = 0U; a < 6U; ++a) {
+            RCAL_UNROLL
+            for (uint32_t b = 0U; b <= a; ++b) {
+                A[a][b] = acc[k];
+                ++k;
+            }
         }
     }
     info->sigma2[1] = RCAL_REAL_C(0.0);
@@ -525,14 +550,13 @@ static void priority_step(rcal_real_t rows[6][RCAL_MAX_JOINTS], const uint32_t r
             y[2] -= b.Z[2][a] * y2[a];
         }
     }
-    /* dx = J^T y; the secondary part is J^T (y - (u, 0)). */
+    /* dx = J^T y; under-actuated, the largest |dx_j| (the stopping test). */
     rcal_real_t secondary = RCAL_REAL_C(0.0);
     for (uint32_t j = 0U; (j < n) && (j < (uint32_t)RCAL_MAX_JOINTS); ++j) {
-        const rcal_real_t p = rows[0][j] * u[0] + rows[1][j] * u[1] + rows[2][j] * u[2];
         const rcal_real_t s = rows[0][j] * y[0] + rows[1][j] * y[1] + rows[2][j] * y[2] + rows[3][j] * y[3] +
                               rows[4][j] * y[4] + rows[5][j] * y[5]; /* y is 0 from m on */
         dx[j] = s;
-        const rcal_real_t part = (m > n) ? RCAL_FABS(s) : RCAL_FABS(s - p);
+        const rcal_real_t part = RCAL_FABS(s);
         secondary = (part > secondary) ? part : secondary;
     }
     info->secondary = secondary;
@@ -715,7 +739,7 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
         }
         rcal_compute_jacobian_from_fk(&cal->calibrated, kin);
         task_rows(kin, r, n, config->rotation_weight, slope, data->scratch_rows);
-        priority_step(data->scratch_rows, r, n, res.et, config, dx, &info);
+        priority_step(data->scratch_rows, data->scratch_normal, r, n, res.et, config, dx, &info);
         singular |= (info.lambda2[0] > RCAL_REAL_C(0.0)) || (!under_actuated && (info.lambda2_task > RCAL_REAL_C(0.0)));
         if (under_actuated && (info.secondary <= config->step_tolerance)) {
             least_squares = 1; /* at the least-squares optimum of the whole residual */

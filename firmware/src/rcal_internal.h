@@ -91,8 +91,7 @@ static inline int real_in_sincos_range(const rcal_real_t x) { return (RCAL_FABS(
 
 /* The Taylor series of sin and cos about 0, the one copy of their coefficients:
  * sin r = r + r z sin_series(z), cos r = 1 + z cos_series(z) for z = r^2, truncated
- * where the next term is below half an ulp at |r| = pi/4 (real_sincos's reduced range;
- * rcal_compute_fk_near uses them for its steps of at most 0.25 rad too). */
+ * where the next term is below half an ulp at |r| = pi/4 (real_sincos's reduced range). */
 static inline rcal_real_t sin_series(const rcal_real_t z)
 {
 #if RCAL_SINGLE_PRECISION
@@ -122,6 +121,30 @@ static inline rcal_real_t cos_series(const rcal_real_t z)
                           z * (RCAL_REAL_C(-1.0 / 3628800.0) +
                                z * (RCAL_REAL_C(1.0 / 479001600.0) +
                                     z * (RCAL_REAL_C(-1.0 / 87178291200.0) + z * RCAL_REAL_C(1.0 / 20922789888000.0)))))));
+#endif
+}
+
+/* The same series for |r| <= 1/16 (RCAL_FK_NEAR_STEP, a Newton step's change of a joint):
+ * the leading coefficients of sin_series and cos_series, truncated where the next term
+ * is below 1e-3 ulp there (double: r^11 / 11! and r^10 / 10!; float: r^7 / 7! and
+ * r^6 / 6!). */
+static inline rcal_real_t small_sin_series(const rcal_real_t z)
+{
+#if RCAL_SINGLE_PRECISION
+    return RCAL_REAL_C(-1.0 / 6.0) + z * RCAL_REAL_C(1.0 / 120.0);
+#else
+    return RCAL_REAL_C(-1.0 / 6.0) +
+           z * (RCAL_REAL_C(1.0 / 120.0) + z * (RCAL_REAL_C(-1.0 / 5040.0) + z * RCAL_REAL_C(1.0 / 362880.0)));
+#endif
+}
+
+static inline rcal_real_t small_cos_series(const rcal_real_t z)
+{
+#if RCAL_SINGLE_PRECISION
+    return RCAL_REAL_C(-0.5) + z * RCAL_REAL_C(1.0 / 24.0);
+#else
+    return RCAL_REAL_C(-0.5) +
+           z * (RCAL_REAL_C(1.0 / 24.0) + z * (RCAL_REAL_C(-1.0 / 720.0) + z * RCAL_REAL_C(1.0 / 40320.0)));
 #endif
 }
 
@@ -203,7 +226,7 @@ static inline int chain_within(const rcal_model_t* const nominal, const rcal_mod
 
 /* Largest |q[i] - last q[i]| [rad] for which rcal_compute_fk_near advances a joint's
  * sine and cosine instead of evaluating them afresh. */
-#define RCAL_FK_NEAR_STEP RCAL_REAL_C(0.25)
+#define RCAL_FK_NEAR_STEP RCAL_REAL_C(0.0625)
 
 /* Forward kinematics (as rcal_compute_fk) at a q near the one of the last forward
  * kinematics into data (of any chain with this joint count), e.g. the next iterate of

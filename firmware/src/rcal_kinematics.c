@@ -158,13 +158,13 @@ static void fk_unchecked(const rcal_model_t* const model, rcal_data_t* const dat
     fk_from_sincos(model, data, q, data->sin_q, data->cos_q);
 }
 
-/* sin and cos of a small angle |d| <= RCAL_FK_NEAR_STEP by their Taylor series
+/* sin and cos of a small angle |d| <= RCAL_FK_NEAR_STEP by their short Taylor series
  * (rcal_internal.h), which needs no argument reduction. */
 static inline void small_sincos(const rcal_real_t d, rcal_real_t* const s, rcal_real_t* const c)
 {
     const rcal_real_t z = d * d;
-    *s = d + d * z * sin_series(z);
-    *c = RCAL_REAL_C(1.0) + z * cos_series(z);
+    *s = d + d * z * small_sin_series(z);
+    *c = RCAL_REAL_C(1.0) + z * small_cos_series(z);
 }
 
 rcal_status_t rcal_compute_fk(const rcal_model_t* const model, rcal_data_t* const data, const rcal_real_t* const q)

@@ -382,7 +382,7 @@ static void test_fk_near_matches_fresh_fk(void** state)
     }
     assert_int_equal(rcal_compute_fk_near(&fixture.model, &fixture.data, q), RCAL_OK); /* from unset */
     for (int k = 0; k < 200; ++k) {
-        const double step = (k % 10 == 9) ? 1.0 : 0.25; /* now and then beyond RCAL_FK_NEAR_STEP */
+        const double step = (k % 10 == 9) ? 1.0 : 0.0625; /* now and then beyond RCAL_FK_NEAR_STEP */
         for (int i = 0; i < 8; ++i) {
             q[i] = (rcal_real_t)(q[i] + rcal_test_uniform(&rng, -step, step));
         }

@@ -164,6 +164,8 @@ typedef struct {
     /// Solver scratch, meaningless between calls: the task rows of a step. Here rather
     /// than on the stack, so that a correction needs little stack (firmware/README.md).
     rcal_real_t scratch_rows[6][RCAL_MAX_JOINTS];
+    /// ... and the lower triangle of their normal matrix J J^T (also here for the stack).
+    rcal_real_t scratch_normal[6][6];
     /// Forward kinematics / Jacobian scratch, used for both chains of the calibration.
     rcal_data_t kinematics;
     /// F_nom(q_d) of the last call, the pose the correction matched.
