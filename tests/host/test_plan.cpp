@@ -13,15 +13,20 @@
 //   - The selection's exchanges never lower the criterion; the tour is a permutation
 //     no longer than the order chosen.
 //   - The command: --box and --candidates are respected (checked with the tests' D&H
-//     FK), the output is whole or absent, bad options and candidate files exit 2 with
-//     file:line.
+//     FK), the candidates' ids reach the output, --min-joint-distance holds on the
+//     written poses (a distance the unconstrained plan breaks), the output is whole or
+//     absent, bad options and candidate files exit 2 with file:line.
+//   - --existing: planning the next K given the measured poses beats planning K alone
+//     on the combined log det (from the union's rows), and plans none of them again.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
 #include <set>
 #include <string>
 #include <vector>
 
+#include <Eigen/Cholesky>
 #include <nlohmann/json.hpp>
 
 #include "fit/identify.hpp"
@@ -247,13 +252,13 @@ void test_cmd_plan_candidates_file_is_respected(void**)
     const rcal::Robot robot = rcal::load_robot(robot_file("seed5"));
     const std::vector<Eigen::VectorXd> qs = rcal::sample_configurations(robot, 60, 4242);
     std::string text = "id,q1,q2,q3,q4,q5\n";
-    std::set<std::string> rows;
+    std::map<std::string, std::string> rows;  // joint values -> the candidate's id
     for (size_t k = 0; k < qs.size(); ++k) {
         std::string row;
         for (int i = 0; i < 5; ++i) {
             row += (i ? "," : "") + rcal::format_csv_number(qs[k][i] * 180.0 / M_PI, 12);
         }
-        rows.insert(row);
+        rows[row] = "c" + std::to_string(k);
         text += "c" + std::to_string(k) + "," + row + "\n";
     }
     const std::string cand = scratch("cand.csv");
@@ -273,7 +278,120 @@ void test_cmd_plan_candidates_file_is_respected(void**)
         if (rows.count(got) == 0) {
             fail_msg("planned row %zu (%s) is none of the candidates", row + 1, got.c_str());
         }
+        // The candidate's own id, carried to the output.
+        if (t.text(row, t.require("id")) != rows[got]) {
+            fail_msg("planned row %zu has id '%s', its candidate '%s'", row + 1, t.text(row, t.require("id")).c_str(),
+                     rows[got].c_str());
+        }
     }
+}
+
+// The planned poses of a CSV written by rcal plan, in its units.
+std::vector<Eigen::VectorXd> planned_rows(const std::string& path, const int joints)
+{
+    const rcal::CsvTable t = rcal::CsvTable::load(path);
+    std::vector<Eigen::VectorXd> out;
+    for (size_t row = 0; row < t.rows(); ++row) {
+        Eigen::VectorXd q(joints);
+        for (int i = 0; i < joints; ++i) {
+            q[i] = t.number(row, t.require("q" + std::to_string(i + 1)));
+        }
+        out.push_back(q);
+    }
+    return out;
+}
+
+// The smallest, over pairs, of the largest joint difference.
+double closest_pair(const std::vector<Eigen::VectorXd>& qs)
+{
+    double closest = INFINITY;
+    for (size_t a = 0; a < qs.size(); ++a) {
+        for (size_t b = a + 1; b < qs.size(); ++b) {
+            closest = std::min(closest, (qs[a] - qs[b]).cwiseAbs().maxCoeff());
+        }
+    }
+    return closest;
+}
+
+void test_cmd_plan_min_joint_distance_is_respected(void**)
+{
+    // The unconstrained plan's closest pair sets D = 1.25 x its distance (so the
+    // constraint binds); with --min-joint-distance D no two poses of the written file
+    // are closer than D in every joint.
+    const std::string free_out = scratch("spread_free.csv");
+    const std::string out = scratch("spread.csv");
+    const std::string base = "plan " + robot_file("seed5") + " -n 20 --candidates 1500 -o ";
+    Run r = rcal_test::run_rcal(base + free_out);
+    assert_int_equal(r.status, 0);
+    const double free_closest = closest_pair(planned_rows(free_out, 5));
+    const double D = std::ceil(1.25 * free_closest);
+    r = rcal_test::run_rcal(base + out + " --min-joint-distance " + std::to_string(static_cast<int>(D)));
+    if (r.status != 0) {
+        fail_msg("exit %d: %s", r.status, r.err.c_str());
+    }
+    const std::vector<Eigen::VectorXd> spread = planned_rows(out, 5);
+    assert_int_equal(spread.size(), 20);
+    const double closest = closest_pair(spread);
+    std::printf("  seed5, 20 poses: closest pair %.3f deg unconstrained, %.3f deg with --min-joint-distance %g\n",
+                free_closest, closest, D);
+    assert_true(closest >= D - 1e-6);
+}
+
+// log det of the information of the configurations (one factorisation).
+double log_det_of(const rcal::PlanModel& pm, const std::vector<Eigen::VectorXd>& qs)
+{
+    const Eigen::MatrixXd R = rcal::information_rows(pm, qs);
+    const Eigen::LLT<Eigen::MatrixXd> llt(R * R.transpose());
+    assert_true(llt.info() == Eigen::Success);
+    return 2.0 * llt.matrixLLT().diagonal().array().log().sum();
+}
+
+void test_plan_existing_poses_count_and_are_not_planned_again(void**)
+{
+    // The existing poses are the first 12 of a 24-pose D-optimal plan from the same
+    // candidates (among the best candidates). Planning the next 12 given them beats
+    // planning 12 alone on the combined campaign's log det (computed here from the
+    // union's rows), plans none of them again, and leaves exactly those 12 candidates
+    // out.
+    const rcal::Robot robot = rcal::load_robot(robot_file("puma560"));
+    rcal::PlanRequest req;
+    req.candidates = rcal::sample_configurations(robot, 1500, 777);
+    req.poses = 24;
+    const rcal::Plan first = rcal::plan_campaign(robot, req);
+    rcal::Dataset existing;
+    existing.G = robot.G();
+    existing.joint_count = robot.joint_count();
+    std::vector<Eigen::VectorXd> measured;
+    for (size_t k = 0; k < 12; ++k) {
+        rcal::Pose p;
+        p.q = first.poses[k];
+        existing.poses.push_back(p);
+        measured.push_back(p.q);
+    }
+    req.poses = 12;
+    const rcal::Plan alone = rcal::plan_campaign(robot, req);
+    req.existing = &existing;
+    const rcal::Plan next = rcal::plan_campaign(robot, req);
+    assert_int_equal(next.existing, 12);
+    assert_int_equal(next.already_measured, 12);
+    for (const Eigen::VectorXd& q : next.poses) {
+        for (const Eigen::VectorXd& e : measured) {
+            if ((q - e).cwiseAbs().maxCoeff() < 1e-9) {
+                fail_msg("an existing pose was planned again");
+            }
+        }
+    }
+    std::vector<Eigen::VectorXd> with_next = measured;
+    with_next.insert(with_next.end(), next.poses.begin(), next.poses.end());
+    std::vector<Eigen::VectorXd> with_alone = measured;
+    with_alone.insert(with_alone.end(), alone.poses.begin(), alone.poses.end());
+    const double d_next = log_det_of(next.model, with_next);
+    const double d_alone = log_det_of(next.model, with_alone);
+    std::printf("  puma560, 12 existing + 12: log det %.4f planned given them, %.4f planned alone\n", d_next,
+                d_alone);
+    assert_true(d_next > d_alone);
+    // The plan's own figure is the combined one.
+    assert_true(std::abs(next.figures.log_det - d_next) < 1e-6 * std::abs(d_next));
 }
 
 void test_cmd_plan_curve_json_and_report(void**)
@@ -333,6 +451,12 @@ void test_cmd_plan_bad_input_exits_2_with_file_and_line(void**)
     rcal::write_file_atomic(bad, "q1,q2,q3,q4,q5,x\n0,0,0,0,0,1\n");
     expect_usage_error("plan " + seed5 + " -n 3 -o " + out + " --candidates " + bad, bad + ":1: unknown column 'x'",
                        out);
+    rcal::write_file_atomic(bad, "id,q1,q2,q3,q4,q5\na,0,0,0,0,0\nb,1,0,0,0,0\na,2,0,0,0,0\n");
+    expect_usage_error("plan " + seed5 + " -n 3 -o " + out + " --candidates " + bad,
+                       bad + ":4: column 'id': 'a' again (first on line 2)", out);
+    rcal::write_file_atomic(bad, "id,q1,q2,q3,q4,q5\na,0,0,0,0,0\n,1,0,0,0,0\n");
+    expect_usage_error("plan " + seed5 + " -n 3 -o " + out + " --candidates " + bad, bad + ":3: column 'id': empty",
+                       out);
     expect_usage_error("plan " + seed5 + " -n 3 -o " + out + " --criterion E", "--criterion must be D or I", out);
     expect_usage_error("plan " + seed5 + " -n 3 -o " + out + " --box 1,2,3", "--box needs six numbers", out);
     expect_usage_error("plan " + seed5 + " -n 3 -o " + out + " --box 0,0,0,0,1,1", "--box: the minimum x", out);
@@ -356,6 +480,8 @@ int main()
         cmocka_unit_test(test_plan_exchanges_never_lower_the_criterion_and_tour_is_a_permutation),
         cmocka_unit_test(test_cmd_plan_box_is_respected),
         cmocka_unit_test(test_cmd_plan_candidates_file_is_respected),
+        cmocka_unit_test(test_cmd_plan_min_joint_distance_is_respected),
+        cmocka_unit_test(test_plan_existing_poses_count_and_are_not_planned_again),
         cmocka_unit_test(test_cmd_plan_curve_json_and_report),
         cmocka_unit_test(test_cmd_plan_bad_input_exits_2_with_file_and_line),
     };

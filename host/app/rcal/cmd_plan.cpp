@@ -130,7 +130,7 @@ int run(const std::vector<std::string>& argv)
             }
             request.random_candidates = static_cast<int>(count);
         } else {
-            request.candidates = load_candidates(*c, robot);
+            request.candidates = load_candidates(*c, robot, &request.candidate_ids);
         }
     }
     if (const auto b = args.value("box")) {

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <map>
+#include <optional>
 
 #include "model/identifiability.hpp"
 #include "util/csv.hpp"
@@ -18,6 +20,8 @@ constexpr std::uint64_t kCandidateStream = 0x9a7c1d2b3e4f5061ULL;
 constexpr std::uint64_t kWorkingStream = 0x1f2e3d4c5b6a7988ULL;
 /// Random configurations drawn per one wanted at most (a box few reach).
 constexpr size_t kMaxDrawsPerWanted = 1000;
+/// A candidate within this of an existing pose in every joint [rad or m] is that pose.
+constexpr double kSamePose = 1e-6;
 
 std::vector<Eigen::VectorXd> joints_of(const Dataset& data)
 {
@@ -110,7 +114,7 @@ std::vector<Eigen::VectorXd> random_configurations(const Robot& robot, const int
     return out;
 }
 
-std::vector<Eigen::VectorXd> load_candidates(const std::string& path, const Robot& robot)
+std::vector<Eigen::VectorXd> load_candidates(const std::string& path, const Robot& robot, std::vector<std::string>* ids)
 {
     const CsvTable t = CsvTable::load(path);
     const int n = robot.joint_count();
@@ -130,8 +134,23 @@ std::vector<Eigen::VectorXd> load_candidates(const std::string& path, const Robo
     if (t.rows() == 0) {
         throw InputError(t.file(), t.header_line(), "no candidate rows");
     }
+    const std::optional<size_t> idcol = t.find("id");
+    std::map<std::string, int> id_line;
+    std::vector<std::string> id_of;
     std::vector<Eigen::VectorXd> out;
     for (size_t r = 0; r < t.rows(); ++r) {
+        if (idcol) {
+            const std::string id = t.text(r, *idcol);
+            if (id.empty()) {
+                throw InputError(t.file(), t.line(r), "column 'id': empty (give every candidate an id, or none)");
+            }
+            const auto [at, fresh] = id_line.emplace(id, t.line(r));
+            if (!fresh) {
+                throw InputError(t.file(), t.line(r),
+                                 "column 'id': '" + id + "' again (first on line " + std::to_string(at->second) + ")");
+            }
+            id_of.push_back(id);
+        }
         Eigen::VectorXd q(n);
         for (int i = 0; i < n; ++i) {
             const JointDesc& j = robot.joints[static_cast<size_t>(i)];
@@ -146,6 +165,9 @@ std::vector<Eigen::VectorXd> load_candidates(const std::string& path, const Robo
             }
         }
         out.push_back(q);
+    }
+    if (ids != nullptr) {
+        *ids = id_of;
     }
     return out;
 }
@@ -187,17 +209,22 @@ Plan plan_campaign(const Robot& robot, const PlanRequest& request)
     const Eigen::Index p = pm.parameters();
 
     // Candidates and the working volume.
+    if (!request.candidate_ids.empty() && request.candidate_ids.size() != request.candidates.size()) {
+        throw ComputeError("plan: " + std::to_string(request.candidate_ids.size()) + " ids for " +
+                           std::to_string(request.candidates.size()) + " candidates");
+    }
     std::vector<Eigen::VectorXd> candidates;
+    std::vector<std::string> candidate_ids;  // of candidates, when the request has them
     if (!request.candidates.empty()) {
-        if (request.box) {
-            const std::vector<Eigen::Vector3d> points = tool_points(robot, request.candidates);
-            for (size_t k = 0; k < points.size(); ++k) {
-                if (request.box->contains(points[k])) {
-                    candidates.push_back(request.candidates[k]);
+        const std::vector<Eigen::Vector3d> points =
+            request.box ? tool_points(robot, request.candidates) : std::vector<Eigen::Vector3d>();
+        for (size_t k = 0; k < request.candidates.size(); ++k) {
+            if (!request.box || request.box->contains(points[k])) {
+                candidates.push_back(request.candidates[k]);
+                if (!request.candidate_ids.empty()) {
+                    candidate_ids.push_back(request.candidate_ids[k]);
                 }
             }
-        } else {
-            candidates = request.candidates;
         }
         plan.working = evenly(candidates, static_cast<size_t>(request.validation));
     } else {
@@ -208,6 +235,26 @@ Plan plan_campaign(const Robot& robot, const PlanRequest& request)
                                            request.box, &plan.draws);
         plan.working =
             random_configurations(robot, request.validation, request.seed ^ kWorkingStream, request.box, nullptr);
+    }
+    if (request.existing != nullptr) {
+        // A configuration already measured is not planned again.
+        std::vector<Eigen::VectorXd> kept;
+        std::vector<std::string> kept_ids;
+        for (size_t k = 0; k < candidates.size(); ++k) {
+            const bool measured = std::any_of(request.existing->poses.begin(), request.existing->poses.end(),
+                                              [&](const Pose& e) {
+                                                  return (e.q - candidates[k]).cwiseAbs().maxCoeff() <= kSamePose;
+                                              });
+            if (!measured) {
+                kept.push_back(candidates[k]);
+                if (!candidate_ids.empty()) {
+                    kept_ids.push_back(candidate_ids[k]);
+                }
+            }
+        }
+        plan.already_measured = candidates.size() - kept.size();
+        candidates = std::move(kept);
+        candidate_ids = std::move(kept_ids);
     }
     plan.candidates = candidates.size();
     if (candidates.size() < static_cast<size_t>(request.poses)) {
@@ -280,6 +327,8 @@ Plan plan_campaign(const Robot& robot, const PlanRequest& request)
     for (const size_t k : order) {
         plan.poses.push_back(chosen[k]);
         plan.candidate_index.push_back(plan.selection.chosen[k]);
+        plan.ids.push_back(candidate_ids.empty() ? std::to_string(plan.ids.size() + 1)
+                                                 : candidate_ids[plan.selection.chosen[k]]);
         ordered.push_back(normalised[k]);
     }
     plan.tour_length = path_length(ordered);

@@ -31,6 +31,9 @@ struct PlanRequest {
     /// The user's candidates [SI], with the line each came from (messages); empty =
     /// random ones.
     std::vector<Eigen::VectorXd> candidates;
+    /// Their ids (the candidates file's id column), written to the planned poses' id
+    /// column; empty: the planned poses are numbered 1..K.
+    std::vector<std::string> candidate_ids;
     std::optional<Box> box;             ///< measurement frame [m]; needs a known base
     /// No two planned poses closer than this in every joint (the largest joint
     /// difference in the robot's units, deg or mm); 0: no constraint.
@@ -50,7 +53,13 @@ struct Plan {
     PlanModel model;
     std::vector<Eigen::VectorXd> poses;     ///< the chosen configurations [SI], in tour order
     std::vector<size_t> candidate_index;    ///< of each, into the candidates
+    /// Of each, its id: the candidate's (request.candidate_ids) or its place in the tour
+    /// ("1".."K").
+    std::vector<std::string> ids;
     size_t candidates = 0;                  ///< candidates considered
+    /// Candidates left out as they are existing poses (within 1e-6 rad or m in every
+    /// joint): a configuration already measured is not planned again.
+    size_t already_measured = 0;
     size_t draws = 0;                       ///< random configurations drawn to find them (box)
     std::vector<Eigen::VectorXd> working;   ///< the working volume's configurations [SI]
     DesignFigures figures;                  ///< of the plan (with the existing poses)
@@ -97,8 +106,10 @@ struct CurvePoint {
 std::vector<CurvePoint> predicted_curve(const Robot& robot, const PlanRequest& request, const std::vector<int>& counts);
 
 /// Reads a candidates file: q1..qn (robot units), optional id, nothing else; each
-/// configuration within the joint limits. InputError "FILE:LINE: ..." otherwise.
-std::vector<Eigen::VectorXd> load_candidates(const std::string& path, const Robot& robot);
+/// configuration within the joint limits, each id non-empty and unique. InputError
+/// "FILE:LINE: ..." otherwise. *ids gets the ids (empty without an id column).
+std::vector<Eigen::VectorXd> load_candidates(const std::string& path, const Robot& robot,
+                                             std::vector<std::string>* ids = nullptr);
 
 /// The configurations [SI] with each joint's range scaled to 1 (short_tour's points).
 std::vector<Eigen::VectorXd> range_normalised(const Robot& robot, const std::vector<Eigen::VectorXd>& configurations);

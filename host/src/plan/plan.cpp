@@ -8,6 +8,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 
 #include "model/chain.hpp"
 #include "model/geometry.hpp"
@@ -26,6 +27,10 @@ constexpr double kRidge = 1e-9;
 /// Fedorov's exchange tries the swaps of every chosen pose with this many of the best
 /// additions (the full K x N pairs cost a scan per chosen pose).
 constexpr size_t kSwapCandidates = 64;
+/// The lazy greedy re-evaluates at most this fraction of the candidates one by one in
+/// a step before it rescans them all (a vectorised scan costs about as much as N / 2
+/// single evaluations).
+constexpr double kLazyBudget = 0.5;
 
 using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;
 
@@ -92,17 +97,29 @@ void score_blocks(const Eigen::MatrixXd& W, const Eigen::MatrixXd* BW, Eigen::Ve
     using Mat = Eigen::Matrix<double, Gt, Gt>;
     for (Eigen::Index k = 0; k < score.size(); ++k) {
         const auto Wk = W.middleCols<Gt>(Gt * k);
-        Mat S = Wk.transpose() * Wk;
+        // Coefficient-wise products: the general product's packing costs more than
+        // these G x G x p ones.
+        Mat S = Wk.transpose().lazyProduct(Wk);
         S.diagonal().array() += 1.0;
         const Eigen::LLT<Mat> llt(S);
         if (BW == nullptr) {
             score[k] = 2.0 * llt.matrixLLT().diagonal().array().log().sum();
         } else {
-            const Mat Q = Wk.transpose() * BW->middleCols<Gt>(Gt * k);
+            const Mat Q = Wk.transpose().lazyProduct(BW->middleCols<Gt>(Gt * k));
             score[k] = llt.solve(Q).trace();
         }
     }
 }
+
+// A bound of the lazy greedy: (gain, candidate), the larger gain on top, then the
+// smaller index.
+using Entry = std::pair<double, size_t>;
+struct Lower {
+    bool operator()(const Entry& a, const Entry& b) const
+    {
+        return a.first < b.first || (a.first == b.first && a.second > b.second);
+    }
+};
 
 double max_difference(const Eigen::VectorXd& a, const Eigen::VectorXd& b)
 {
@@ -121,12 +138,14 @@ public:
     void score_all(const Criterion c, const Eigen::MatrixXd& A, Eigen::VectorXd& score) const
     {
         const Eigen::Index N = rows_.cols() / G_;
-        W_ = rows_;
-        llt_.matrixL().solveInPlace(W_);
+        // L^-1 explicitly (p^3 / 3), then one matrix product: far faster than a
+        // triangular solve with N G right-hand sides.
+        const Eigen::MatrixXd Linv = llt_.matrixL().solve(Eigen::MatrixXd::Identity(M_.rows(), M_.cols()));
+        W_.noalias() = Linv.triangularView<Eigen::Lower>() * rows_;
         if (c == Criterion::I) {
             const Eigen::MatrixXd B = b_matrix(A);
             trace_ = B.trace();
-            BW_ = B * W_;
+            BW_.noalias() = B * W_;
         }
         score.resize(N);
         const Eigen::MatrixXd* BW = c == Criterion::I ? &BW_ : nullptr;
@@ -148,31 +167,29 @@ public:
         const Eigen::Index G = G_;
         const auto Wj = W_.middleCols(G * static_cast<Eigen::Index>(j), G);
         const auto Wi = W_.middleCols(G * static_cast<Eigen::Index>(i), G);
-        Pair X(2 * G, 2 * G);
-        X.topLeftCorner(G, G).noalias() = Wj.transpose() * Wj;
-        X.topRightCorner(G, G).noalias() = Wj.transpose() * Wi;
+        Pair X(2 * G, 2 * G);  // S + W^T W = S T with T = I + S W^T W, det S = (-1)^G
+        X.topLeftCorner(G, G).noalias() = Wj.transpose().lazyProduct(Wj);
+        X.topRightCorner(G, G).noalias() = Wj.transpose().lazyProduct(Wi);
         X.bottomLeftCorner(G, G) = X.topRightCorner(G, G).transpose();
-        X.bottomRightCorner(G, G).noalias() = Wi.transpose() * Wi;
-        Pair T = X;  // I + S W^T W
-        T.bottomRows(G) *= -1.0;
-        T.diagonal().array() += 1.0;
-        const double det = T.determinant();
+        X.bottomRightCorner(G, G).noalias() = Wi.transpose().lazyProduct(Wi);
+        X.topLeftCorner(G, G).diagonal().array() += 1.0;
+        X.bottomRightCorner(G, G).diagonal().array() -= 1.0;
+        const Eigen::PartialPivLU<Pair> lu(X);
+        const double det = (G % 2 == 0 ? 1.0 : -1.0) * lu.determinant();  // det T
         if (!(det > 0.0)) {
             return -kInf;
         }
         if (c == Criterion::D) {
             return std::log(det);
         }
-        X.topLeftCorner(G, G).diagonal().array() += 1.0;  // S + W^T W
-        X.bottomRightCorner(G, G).diagonal().array() -= 1.0;
         const auto Bj = BW_.middleCols(G * static_cast<Eigen::Index>(j), G);
         const auto Bi = BW_.middleCols(G * static_cast<Eigen::Index>(i), G);
         Pair Q(2 * G, 2 * G);
-        Q.topLeftCorner(G, G).noalias() = Wj.transpose() * Bj;
-        Q.topRightCorner(G, G).noalias() = Wj.transpose() * Bi;
-        Q.bottomLeftCorner(G, G).noalias() = Wi.transpose() * Bj;
-        Q.bottomRightCorner(G, G).noalias() = Wi.transpose() * Bi;
-        return X.partialPivLu().solve(Q).trace();
+        Q.topLeftCorner(G, G).noalias() = Wj.transpose().lazyProduct(Bj);
+        Q.topRightCorner(G, G).noalias() = Wj.transpose().lazyProduct(Bi);
+        Q.bottomLeftCorner(G, G).noalias() = Wi.transpose().lazyProduct(Bj);
+        Q.bottomRightCorner(G, G).noalias() = Wi.transpose().lazyProduct(Bi);
+        return lu.solve(Q).trace();
     }
 
     // trace(M^-1 A) at the last score_all with criterion I.
@@ -181,9 +198,9 @@ public:
     // log det(I + W_k^T W_k): the D gain of adding block k.
     double gain(const size_t k) const
     {
-        Eigen::MatrixXd Wk = rows_.middleCols(G_ * static_cast<Eigen::Index>(k), G_);
-        llt_.matrixL().solveInPlace(Wk);
-        const Small S = Wk.transpose() * Wk;
+        Wk_ = rows_.middleCols(G_ * static_cast<Eigen::Index>(k), G_);
+        llt_.matrixL().solveInPlace(Wk_);
+        const Small S = Wk_.transpose().lazyProduct(Wk_);
         return log_det_shift(S, 1.0);
     }
 
@@ -238,6 +255,7 @@ private:
     Eigen::LLT<Eigen::MatrixXd> llt_;
     mutable Eigen::MatrixXd W_;
     mutable Eigen::MatrixXd BW_;
+    mutable Eigen::MatrixXd Wk_;  // gain()'s
     mutable double trace_ = 0.0;
 };
 
@@ -403,19 +421,29 @@ Selection select_poses(const Eigen::MatrixXd& rows, const int G, const Eigen::Ma
     // anything). Lazy (Minoux): log det is submodular, so a candidate's gain only
     // shrinks as poses are added, and last step's gains bound this step's; the best
     // bound is re-evaluated (one G-column solve) until it stays on top. The same
-    // choices as a full scan per step, at the cost of one scan in all.
-    design.score_all(Criterion::D, A, score);
-    using Entry = std::pair<double, size_t>;
-    const auto lower = [](const Entry& a, const Entry& b) {
-        return a.first < b.first || (a.first == b.first && a.second > b.second);
-    };
-    std::priority_queue<Entry, std::vector<Entry>, decltype(lower)> bounds(lower);
-    for (size_t k = 0; k < N; ++k) {
-        bounds.push({score[static_cast<Eigen::Index>(k)], k});
-    }
+    // choices as a full scan per step. While M is still rank-deficient (the first
+    // p / G poses, from the ridge) each pose lowers most bounds a lot, and a step
+    // would re-evaluate thousands of them one by one: past kLazyBudget of N
+    // re-evaluations in a step, one vectorised scan refreshes them all instead.
+    std::priority_queue<Entry, std::vector<Entry>, Lower> bounds;
     std::vector<size_t> fresh(N, 0);  // the pose count at which each bound was computed
+    const auto rescan = [&]() {
+        design.score_all(Criterion::D, A, score);
+        std::vector<Entry> all;
+        all.reserve(N);
+        for (size_t k = 0; k < N; ++k) {
+            if (allowed(k)) {
+                all.emplace_back(score[static_cast<Eigen::Index>(k)], k);
+                fresh[k] = chosen.size();
+            }
+        }
+        bounds = std::priority_queue<Entry, std::vector<Entry>, Lower>(Lower(), std::move(all));
+    };
+    rescan();
+    const size_t budget = std::max<size_t>(64, static_cast<size_t>(kLazyBudget * static_cast<double>(N)));
     while (chosen.size() < K) {
         size_t best = N;
+        size_t evaluated = 0;
         while (!bounds.empty()) {
             const Entry top = bounds.top();
             bounds.pop();
@@ -425,6 +453,10 @@ Selection select_poses(const Eigen::MatrixXd& rows, const int G, const Eigen::Ma
             if (fresh[top.second] == chosen.size()) {
                 best = top.second;
                 break;
+            }
+            if (++evaluated > budget) {
+                rescan();
+                continue;
             }
             fresh[top.second] = chosen.size();
             bounds.push({design.gain(top.second), top.second});

@@ -79,7 +79,7 @@ std::string format_plan_csv(const Robot& robot, const PlanRequest& request, cons
         for (int i = 0; i < robot.joint_count(); ++i) {
             row.push_back(format_csv_number(plan.poses[k][i] / robot.joint_to_si(i), 12));
         }
-        row.push_back(std::to_string(k + 1));
+        row.push_back(plan.ids[k]);
         rows.push_back(row);
     }
     return format_csv_cells(columns, rows, plan_comments(robot, request, plan));
@@ -96,7 +96,11 @@ std::string format_plan(const Robot& robot, const PlanRequest& request, const Pl
                   plan.selection.exchanges, plan.selection.converged ? "" : " (stopped at the cap)", plan.seconds);
     out += buf;
     if (plan.existing > 0) {
-        out += "  on top of " + std::to_string(plan.existing) + " existing poses\n";
+        out += "  on top of " + std::to_string(plan.existing) + " existing poses" +
+               (plan.already_measured > 0
+                    ? " (" + std::to_string(plan.already_measured) + " candidates are existing poses: left out)"
+                    : "") +
+               "\n";
     }
     std::snprintf(buf, sizeof(buf),
                   "  log det M = %.6g   condition number %.4g   O1 = %.4g   mean position variance (I) = %.4g mm^2\n",
@@ -141,6 +145,7 @@ Json plan_json(const Robot& robot, const PlanRequest& request, const Plan& plan,
     j["i_mm2"] = finite_or_null(f.i_value * 1e6);
     j["candidates"] = plan.candidates;
     j["existing"] = plan.existing;
+    j["already_measured"] = plan.already_measured;
     j["exchanges"] = plan.selection.exchanges;
     j["seconds"] = plan.seconds;
     j["predicted"] = {{"position_mm", {{"mean", plan.predicted.mean * 1e3}, {"p95", plan.predicted.p95 * 1e3}}}};
@@ -174,7 +179,7 @@ Json plan_report_json(const Robot& robot, const PlanRequest& request, const Plan
         for (int i = 0; i < robot.joint_count(); ++i) {
             q.push_back(plan.poses[k][i] / robot.joint_to_si(i));
         }
-        poses.push_back({{"id", std::to_string(k + 1)},
+        poses.push_back({{"id", plan.ids[k]},
                          {"q", q},
                          {"xyz_mm", {xyz[k].x() * to_mm, xyz[k].y() * to_mm, xyz[k].z() * to_mm}}});
     }
