@@ -176,6 +176,60 @@ def fig_solvers(rep, directory):
     return True
 
 
+def fig_selection(rep, directory):
+    """The forward selection's curve: mean position error against the parameter count."""
+    sel = rep.get("selection")
+    if not sel or not sel.get("curve"):
+        return False
+    curve = sel["curve"]
+    k = [c["parameters"] for c in curve]
+    fig, ax = plt.subplots(figsize=(7, 4.2), layout="constrained")
+    ax.plot(k, [c["calibration_mm"] for c in curve], "o-", label="calibration poses (in-sample)")
+    if sel["mode"] == "cv":
+        ax.plot(k, [c["held_out_mm"] for c in curve], "s--", label=f"held out ({sel['folds']}-fold)")
+    kept = [c["parameters"] for c in curve if c["accepted"]]
+    ax.axvline(max(kept), color="#888", lw=0.8)
+    for c in curve[1:]:
+        ax.annotate(c["added"], (c["parameters"], c["calibration_mm"]), fontsize=7, rotation=45,
+                    xytext=(3, 3), textcoords="offset points")
+    ax.set_xlabel("parameters")
+    ax.set_ylabel("mean position error [mm]")
+    ax.set_yscale("log")
+    ax.grid(alpha=0.3)
+    ax.legend()
+    fig.savefig(os.path.join(directory, "selection.png"), dpi=DPI, bbox_inches="tight")
+    plt.close(fig)
+    return True
+
+
+def selection_section(sel):
+    """The forward selection's rule and curve as a table."""
+    if not sel:
+        return ""
+    e = html.escape
+    cv = sel["mode"] == "cv"
+    rule = (f"held-out mean position error, {sel['folds']}-fold cross-validation (seed {sel['seed']}); stop when "
+            "it does not fall by more than its standard error") if cv else (
+            f"mean position error over the calibration poses; stop when the best next parameter gains under "
+            f"{sel['min_gain'] * 100:g}%")
+
+    def mm(v):
+        return "" if v is None else f"{v:.4f}"
+
+    def change(g):
+        return "" if g is None else f"{-100 * g:+.1f}%"
+
+    rows = "".join(
+        f"<tr><td>{c['parameters']}</td><td>{e(c['added'] or '(start)')}</td><td>{mm(c['calibration_mm'])}</td>"
+        + (f"<td>{mm(c['held_out_mm'])}</td>" if cv else "")
+        + f"<td>{change(c['gain'])}</td><td>{'kept' if c['accepted'] else 'not kept'}</td></tr>"
+        for c in sel["curve"])
+    head = "<tr><th>parameters</th><th>added</th><th>calibration [mm]</th>" + (
+        "<th>held out [mm]</th>" if cv else "") + "<th>change</th><th></th></tr>"
+    return (f"<h2>Forward selection (Sec. 11.3)</h2><p>{e(rule)}; {e(sel['stop'])}.</p>"
+            f"<table>{head}{rows}</table>")
+
+
 def stats_rows(block):
     cells = []
     for s in ("calibration", "control", "complete"):
@@ -234,6 +288,7 @@ def page(rep, figures):
         predicted = ("<p>Position error predicted at the control poses (the parameter covariance propagated, "
                      "with the measurement's noise at the residuals' scale):</p><ul>" + predicted + "</ul>")
     outliers = outliers_section(rep.get("outlier_test"), rep.get("outliers", []))
+    selection = selection_section(rep.get("selection"))
     imgs = "".join(f'<h2>{e(title)}</h2><img src="{name}" alt="{e(title)}">' for name, title in figures)
     return f"""<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>rcal report: {e(rep['robot'])}</title>
@@ -248,6 +303,7 @@ def page(rep, figures):
 {''.join(rows)}</table>
 {predicted}
 {outliers}
+{selection}
 {imgs}
 <h2>Parameters</h2>
 <table><tr><th>name</th><th>kind</th><th>value</th><th>std</th><th>unit</th></tr>{params}</table>
@@ -350,6 +406,8 @@ def main():
     figures.append(("workspace.png", "Residual over the workspace"))
     if fig_solvers(rep, directory):
         figures.append(("solvers.png", "Solver comparison"))
+    if fig_selection(rep, directory):
+        figures.append(("selection.png", "Forward selection: mean position error against the parameter count"))
     write_page(directory, page(rep, figures))
     return 0
 

@@ -130,7 +130,7 @@ Row run_row(const Experiment& e, const rcal::Solver s, const int cal, const std:
     o.mode = rcal::Mode::Matching;
     o.solvers = {s};
     o.params = params;
-    o.select = select;
+    o.select.mode = select ? rcal::SelectMode::InSample : rcal::SelectMode::Off;
     if (cal < 81) {
         o.control = std::to_string(81 - cal);
     }

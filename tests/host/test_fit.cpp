@@ -467,14 +467,16 @@ void test_fit_forward_selection_adds_what_is_missing(void**)
     }
     rcal::IdentifyOptions o;
     o.params = start;
-    o.select = true;
+    o.select.mode = rcal::SelectMode::InSample;
     o.sigma.position = 0.02e-3;
     o.sigma.angle = 0.005 * kDeg;
     const rcal::Identification id = run_fit(c, o);
     const rcal::IdentifyRun& run = id.runs[0];
     assert_int_equal(run.added.size(), 1);
     assert_int_equal(run.added[0], da2);
-    assert_true(run.steps.size() == 2 && run.steps[0].accepted && !run.steps[1].accepted);
+    // The curve: the starting set, da2 (kept), the best next one (under 5%, not kept).
+    assert_true(run.steps.size() == 3 && run.steps[1].accepted && !run.steps[2].accepted);
+    assert_int_equal(run.steps[1].added, da2);
     expect_near_floor(c, id, 0.05, "selection");
 }
 

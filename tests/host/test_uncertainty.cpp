@@ -112,7 +112,7 @@ void test_uncertainty_parameters_at_their_bound_are_named(void** state)
     std::printf("  UR5 with bounds 0.25 mm / 0.025 deg: %zu of %zu parameters at their bound (%d of them true "
                 "errors beyond twice the bound)\n",
                 run.fit.at_bound.size(), run.selected.size(), far);
-    assert_true(rcal::format_fit(id, c.robot, c.data, false, warnings, nullptr).find("(at its bound: std unreliable)") !=
+    assert_true(rcal::format_fit(id, c.robot, c.data, warnings, nullptr).find("(at its bound: std unreliable)") !=
                 std::string::npos);
 }
 
@@ -131,7 +131,7 @@ void test_uncertainty_std_of_other_estimators_are_labelled_a_linearisation(void*
     rcal::IdentifyOptions k = options();
     k.solvers = {rcal::Solver::Kalman};
     const rcal::Identification idk = rcal::identify(c.robot, c.data, k);
-    const std::string text = rcal::format_fit(idk, c.robot, c.data, false, rcal::fit_warnings(idk), nullptr);
+    const std::string text = rcal::format_fit(idk, c.robot, c.data, rcal::fit_warnings(idk), nullptr);
     assert_true(text.find("a Gauss-Newton linearisation at kalman's answer") != std::string::npos);
 }
 

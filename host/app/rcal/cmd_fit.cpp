@@ -32,7 +32,7 @@ using Json = nlohmann::ordered_json;
 
 const char* const kUsage =
     "rcal fit ROBOT.yaml DATA.csv [--approach edh|inc|modinc] [--solver ipopt|linear|amoeba|kalman|LIST|all]\n"
-    "         [--mode measuring|matching] [--eiv|--no-eiv] [--params all|LIST] [--select]\n"
+    "         [--mode measuring|matching] [--eiv|--no-eiv] [--params all|LIST] [--select [cv]]\n"
     "         [--outliers auto|off|LIST] [--control N|FRACTION] [--seed S] [-o CALIB.yaml] [--report DIR]\n"
     "         [--json] [--verbose] [...]";
 
@@ -43,12 +43,16 @@ std::vector<OptionSpec> option_specs()
     const std::vector<OptionSpec> own = {
         {"solver", true, "ipopt (default) | linear | amoeba | kalman, a comma list, or all"},
         {"eiv-form", true, "auto (default: full up to 250 poses, reduced above) | full | reduced"},
-        {"select", false, "forward selection from --params (Sec. 11.3)"},
+        {"select", false, "forward selection from --params on the mean position error (Sec. 11.3): bare or "
+                          "in-sample, stop under a 5% gain; cv, stop when the held-out error stops falling",
+         {"in-sample", "cv"}},
+        {"folds", true, "k of --select cv's k-fold cross-validation, dealt by --seed " +
+                            by_default(d.select.folds, 1.0)},
         {"outliers", true, "auto (default): find gross errors and fit without them | off | a comma list of pose ids"},
         {"outlier-share", true, "the largest share of calibration poses --outliers auto removes " +
                                     by_default(d.outliers.max_share, 1.0) + "; more: exit 1"},
         {"control", true, "N | FRACTION of the poses for control (default 0; not with a set column)"},
-        {"seed", true, "seed of the --control split (default 1)"},
+        {"seed", true, "seed of the --control split and of --select cv's folds (default 1)"},
         {"instrument", true, "isotropic (default: --sigma-position for every point) | laser-tracker"},
         {"tracker-at", true, "X,Y,Z: the laser tracker in the data's frame, mm (default 0,0,0: the data are its own)"},
         {"sigma-radial", true, "A,B: the tracker's noise along the beam, A mm + B mm per m (default 0.01,0.001)"},
@@ -79,7 +83,15 @@ IdentifyOptions identify_options(const Args& args)
     if (const auto f = args.value("eiv-form")) {
         o.fit.eiv_form = parse_eiv_form(*f);
     }
-    o.select = args.flag("select");
+    if (args.flag("select")) {
+        o.select.mode = parse_select_mode(args.value_or("select", "").empty() ? "in-sample" : *args.value("select"));
+    }
+    if (const auto k = args.integer("folds")) {
+        if (o.select.mode != SelectMode::CrossValidated || *k < 2 || *k > INT_MAX) {
+            throw UsageError("--folds goes with --select cv and must be >= 2");
+        }
+        o.select.folds = static_cast<int>(*k);
+    }
     if (const auto text = args.value("outliers")) {
         const double share = o.outliers.max_share;
         o.outliers = parse_outlier_policy(*text);
@@ -181,8 +193,10 @@ int run(const std::vector<std::string>& argv)
             "The measurement frame is registered first (Horn/Kabsch on the tool points) with\n"
             "base: auto or when the nominal mean error exceeds 20 mm; the calibration file's\n"
             "chains stay in the robot's frame, and its registration carries the measured one.\n"
-            "--select: start from --params, add the parameter that lowers the weighted rms\n"
-            "residual most, stop when the gain is under 5%.\n"
+            "--select: start from --params, add the parameter whose fit lowers the mean\n"
+            "position error over the calibration poses most (Sec. 11.3), stop when that gains\n"
+            "under 5%; --select cv: the same path, stopped when the k-fold held-out error\n"
+            "(--folds, dealt by --seed) stops falling.\n"
             "\n"
             "Outliers (--outliers auto, the default): a least-squares fit of every\n"
             "calibration pose, then a robust fit from there (IRLS: Huber, then Cauchy weights\n"
@@ -234,7 +248,7 @@ int run(const std::vector<std::string>& argv)
     if (args.flag("json")) {
         std::cout << fit_json(id, robot, warnings, truth_ptr, times).dump(2) << "\n";
     } else {
-        std::cout << format_fit(id, robot, data, o.select, warnings, truth_ptr);
+        std::cout << format_fit(id, robot, data, warnings, truth_ptr);
     }
     if (o.fit.verbose) {
         const StageTimes& s = id.stages;

@@ -1,5 +1,5 @@
-// The estimators of Sec. 3.4 on a CalibrationProblem, the analysis of what the data
-// can resolve, and the forward selection of Sec. 11.3.
+// The estimators of Sec. 3.4 on a CalibrationProblem and the analysis of what the data
+// can resolve (the forward selection of Sec. 11.3 is selection.hpp).
 //
 //   ipopt   Ipopt on the sparse least-squares problem (default): exact gradient,
 //           Gauss-Newton Hessian, bounds; with errors in variables in the full space
@@ -111,7 +111,7 @@ struct FitResult {
     Eigen::VectorXd delta;        ///< every parameter's error [SI]
     Eigen::VectorXd z;            ///< scaled joint corrections, pose-major (EIV), else empty
     Resolution resolution;
-    /// sqrt(chi2 / rows): the weighted rms residual, in sigmas; the selection criterion.
+    /// sqrt(chi2 / rows): the weighted rms residual, in sigmas.
     double residual = 0.0;
     std::vector<std::string> warnings;
     /// Positions (into selected) of the parameters that end within kNearBound of their
@@ -142,33 +142,6 @@ FitResult fit(const CalibrationProblem& problem, const FitOptions& options);
 /// eigendecomposition and a QR of parameters() x parameters().
 Resolution analyze(const CalibrationProblem& problem, const Eigen::VectorXd& x, const Eigen::VectorXd& z,
                    int threads, Eigen::VectorXd* z_out = nullptr);
-
-/// One round of the forward selection.
-struct SelectionStep {
-    int added = -1;            ///< model parameter index of the best candidate (-1: none resolvable)
-    double before = 0.0;       ///< residual of the current set
-    double after = 0.0;        ///< residual with the candidate
-    double gain = 0.0;         ///< (before - after) / before
-    bool accepted = false;     ///< gain >= the threshold
-};
-
-struct SelectionResult {
-    FitResult fit;                    ///< the fit of the final set
-    std::vector<int> selected;        ///< the final set (model parameter indices, increasing)
-    std::vector<int> added;           ///< model parameter indices added, in order
-    std::vector<SelectionStep> steps;
-    int fits = 0;                     ///< fits run in all
-    double evaluation_seconds = 0.0;  ///< summed over every fit
-    double analysis_seconds = 0.0;    ///< summed over every fit
-};
-
-/// The forward selection of Sec. 11.3 from problem.selected: fits the set, then each
-/// set plus one of candidates (model parameter indices not selected), adds the one
-/// with the lowest residual if it lowers the residual by at least min_gain
-/// (relatively) and repeats; candidates the data cannot resolve are skipped. Throws
-/// ComputeError if the starting set's fit is not meaningful (naming the reason).
-SelectionResult forward_select(const CalibrationProblem& problem, const std::vector<int>& candidates,
-                               const FitOptions& options, double min_gain = 0.05);
 
 /// A parameter whose |value| is at or beyond this share of its bound is at its bound.
 constexpr double kNearBound = 0.98;

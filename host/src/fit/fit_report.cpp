@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <iomanip>
 #include <memory>
 #include <sstream>
 
@@ -298,9 +299,69 @@ std::vector<std::string> fit_warnings(const Identification& id)
     return w;
 }
 
-std::string format_fit(const Identification& id, const Robot& robot, const Dataset& data, const bool select,
+namespace {
+
+// The forward selection's curve of run r as a table.
+std::string format_selection(const Identification& id, const size_t r)
+{
+    const IdentifyRun& run = id.runs[r];
+    const bool cv = id.select.mode == SelectMode::CrossValidated;
+    std::ostringstream out;
+    out << "forward selection (" << solver_name(run.fit.solver) << ", Sec. 11.3): criterion the mean position error";
+    if (cv) {
+        out << " held out, " << id.select.folds << "-fold cross-validation (seed " << id.select.seed
+            << "); stop when it does not fall\n";
+    } else {
+        out << " over the calibration poses; stop when the best next parameter gains under "
+            << fmt("%.3g", 100.0 * id.select.min_gain) << "%\n";
+    }
+    out << "  params  added          calibration mm" << (cv ? "   held-out mm" : "") << "    change\n";
+    for (const SelectionStep& s : run.steps) {
+        const std::string name = s.added < 0 ? "(start)" : id.model.params[static_cast<size_t>(s.added)].name;
+        out << "  " << std::setw(6) << s.parameters << "  " << std::left << std::setw(14) << name << std::right
+            << fmt(" %14.4f", s.calibration * 1e3);
+        if (cv) {
+            out << fmt(" %13.4f", s.held_out * 1e3);
+        }
+        out << (s.added < 0 ? std::string(10, ' ') : fmt("  %+7.1f%%", -100.0 * s.gain))
+            << (s.added < 0 ? "" : s.accepted ? "  added" : "  not added") << "\n";
+    }
+    out << "  " << run.added.size() << " added; " << run.stop << "\n";
+    return out.str();
+}
+
+}  // namespace
+
+Json selection_json(const Identification& id, const size_t r)
+{
+    if (id.select.mode == SelectMode::Off) {
+        return nullptr;
+    }
+    const IdentifyRun& run = id.runs[r];
+    const bool cv = id.select.mode == SelectMode::CrossValidated;
+    Json curve = Json::array();
+    for (const SelectionStep& s : run.steps) {
+        curve.push_back({{"parameters", s.parameters},
+                         {"added", s.added < 0 ? Json(nullptr) : Json(id.model.params[static_cast<size_t>(s.added)].name)},
+                         {"calibration_mm", number(s.calibration * 1e3)},
+                         {"held_out_mm", cv ? number(s.held_out * 1e3) : Json(nullptr)},
+                         {"gain", number(s.gain)},
+                         {"accepted", s.accepted}});
+    }
+    return {{"mode", select_mode_name(id.select.mode)},
+            {"criterion", "mean_position_error"},
+            {"min_gain", cv ? Json(nullptr) : Json(id.select.min_gain)},
+            {"folds", cv ? Json(id.select.folds) : Json(nullptr)},
+            {"seed", cv ? Json(id.select.seed) : Json(nullptr)},
+            {"added", names_of(id, run.added)},
+            {"stop", run.stop},
+            {"curve", curve}};
+}
+
+std::string format_fit(const Identification& id, const Robot& robot, const Dataset& data,
                        const std::vector<std::string>& warnings, const Truth* truth)
 {
+    const bool select = id.select.mode != SelectMode::Off;
     std::ostringstream out;
     const IdentifyRun& primary = id.runs[0];
     const FitResult& f = primary.fit;
@@ -391,21 +452,7 @@ std::string format_fit(const Identification& id, const Robot& robot, const Datas
     }
     if (select) {
         for (size_t r = 0; r < id.runs.size(); ++r) {
-            const IdentifyRun& run = id.runs[r];
-            out << "\nforward selection (" << solver_name(run.fit.solver) << ", Sec. 11.3; residual = weighted rms, "
-                << "stop below a 5% gain):\n";
-            for (const SelectionStep& s : run.steps) {
-                if (s.added < 0) {
-                    out << "  no further candidate can be resolved by the data\n";
-                    continue;
-                }
-                out << "  " << (s.accepted ? "added   " : "stopped ") << id.model.params[static_cast<size_t>(s.added)].name
-                    << ": residual " << fmt("%.4f", s.before) << " -> " << fmt("%.4f", s.after) << " ("
-                    << fmt("%.1f", -100.0 * s.gain) << "%)\n";
-            }
-            if (run.added.empty()) {
-                out << "  nothing added\n";
-            }
+            out << "\n" << format_selection(id, r);
         }
     }
     if (!warnings.empty()) {
@@ -455,6 +502,7 @@ Json report_json(const Identification& id, const Dataset& data, const Robot& rob
             {"parameters", parameters_json(id, robot, 0, truth)},
             {"outliers", outliers_json(id)},
             {"outlier_test", outlier_test_json(id)},
+            {"selection", selection_json(id, 0)},
             {"warnings", warnings}};
 }
 
@@ -478,7 +526,8 @@ Json fit_json(const Identification& id, const Robot& robot, const std::vector<st
                         {"predicted", predicted_json(run)},
                         {"std_from", std_from(run.fit)},
                         {"at_bound", selected_names(id, r, run.fit.at_bound)},
-                        {"selected", names_of(id, run.added)}});
+                        {"selected", names_of(id, run.added)},
+                        {"selection", selection_json(id, r)}});
     }
     Json j = {
         {"solver", solver_name(f.solver)},
@@ -491,6 +540,7 @@ Json fit_json(const Identification& id, const Robot& robot, const std::vector<st
         {"after", sets_json(primary.after)},
         {"predicted", predicted_json(primary)},
         {"selected", names_of(id, primary.added)},
+        {"selection", selection_json(id, 0)},
         {"robot", robot.name},
         {"G", id.model.G},
         {"eiv", id.eiv},

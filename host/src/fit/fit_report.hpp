@@ -42,8 +42,12 @@ std::function<bool(const Progress&)> progress_on_stderr(bool verbose);
 std::vector<std::string> fit_warnings(const Identification& id);
 
 /// The text `rcal fit` prints. truth may be null.
-std::string format_fit(const Identification& id, const Robot& robot, const Dataset& data, bool select,
+std::string format_fit(const Identification& id, const Robot& robot, const Dataset& data,
                        const std::vector<std::string>& warnings, const Truth* truth);
+
+/// The forward selection of run r (INTERFACE §4 "selection"): the rule and the curve
+/// (criterion against the number of parameters); null when no selection ran.
+nlohmann::ordered_json selection_json(const Identification& id, size_t r);
 
 /// The --json object of INTERFACE §4. truth may be null.
 nlohmann::ordered_json fit_json(const Identification& id, const Robot& robot,

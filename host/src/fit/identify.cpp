@@ -287,6 +287,8 @@ Identification identify(const Robot& robot, const Dataset& data, const IdentifyO
     Identification id;
     id.mode = options.mode;
     id.eiv = options.errors_in_variables();
+    id.select = options.select;
+    id.select.seed = options.seed;
     id.split = make_split(data, options.control, options.seed);
     id.instrument = options.instrument;
     id.tracker = options.tracker;
@@ -376,7 +378,7 @@ Identification identify(const Robot& robot, const Dataset& data, const IdentifyO
         if (!removed.empty()) {
             remove_from_calibration(id.split, removed);
             prepare(id, robot, data, options);
-        } else if (options.solvers[0] == Solver::Ipopt && !options.select) {
+        } else if (options.solvers[0] == Solver::Ipopt && options.select.mode == SelectMode::Off) {
             ls.seconds = ls_seconds;
             reuse = std::move(ls);
         }
@@ -402,12 +404,13 @@ Identification identify(const Robot& robot, const Dataset& data, const IdentifyO
             run.selected = p.selected;
             evaluation = run.fit.evaluation_seconds;
             analysis = run.fit.analysis_seconds;
-        } else if (options.select) {
-            SelectionResult sel = forward_select(p, candidates, fo, options.min_gain);
+        } else if (options.select.mode != SelectMode::Off) {
+            SelectionResult sel = forward_select(p, candidates, fo, id.select);
             run.fit = std::move(sel.fit);
             run.selected = sel.selected;
             run.added = sel.added;
             run.steps = sel.steps;
+            run.stop = sel.stop;
             run.fits = sel.fits;
             evaluation = sel.evaluation_seconds;
             analysis = sel.analysis_seconds;

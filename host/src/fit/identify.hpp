@@ -20,6 +20,7 @@
 #include "fit/instrument.hpp"
 #include "fit/outliers.hpp"
 #include "fit/prediction.hpp"
+#include "fit/selection.hpp"
 #include "fit/statistics.hpp"
 #include "model/error_model.hpp"
 #include "model/robot.hpp"
@@ -92,10 +93,11 @@ struct IdentifyOptions {
     bool joint_noise_known = false;
     /// Names of the parameters to estimate; empty = every parameter of the model.
     std::vector<std::string> params;
-    bool select = false;                             ///< forward selection from params (Sec. 11.3)
-    double min_gain = 0.05;                          ///< its stopping threshold
+    /// Forward selection from params (Sec. 11.3, selection.hpp); its folds are dealt by
+    /// `seed` (select.seed is not read: one seed for the split and the folds).
+    SelectionOptions select;
     std::optional<std::string> control;              ///< --control N|FRACTION
-    std::uint64_t seed = 1;                          ///< of the split
+    std::uint64_t seed = 1;                          ///< of the split and of the selection's folds
     Sigmas sigma;
     /// The instrument's noise model (instrument.hpp): Isotropic uses sigma.position for
     /// every point; LaserTracker weighs each point by its own covariance from tracker.
@@ -124,7 +126,8 @@ struct IdentifyRun {
     FitResult fit;
     std::vector<int> selected;           ///< estimated parameters (model indices, increasing)
     std::vector<int> added;              ///< by the forward selection, in order
-    std::vector<SelectionStep> steps;    ///< of the forward selection
+    std::vector<SelectionStep> steps;    ///< the forward selection's curve (selection.hpp)
+    std::string stop;                    ///< why the selection ended ("" without one)
     int fits = 1;                        ///< fits run (more with the selection)
     double seconds = 0.0;                ///< wall time of the run (selection included)
     PoseErrors after_errors;             ///< the calibrated chain on every pose
@@ -162,6 +165,7 @@ struct Identification {
     Instrument instrument = Instrument::Isotropic;
     TrackerNoise tracker;            ///< with Instrument::LaserTracker
     std::vector<int> initial;        ///< the parameters asked for (model indices)
+    SelectionOptions select;         ///< the forward selection asked for (seed: the split's)
     PoseErrors before_errors;        ///< the nominal chain on every pose (registered with base: auto)
     SetStatistics before;
     std::vector<IdentifyRun> runs;   ///< one per solver, the primary first
@@ -180,7 +184,8 @@ struct Identification {
 /// Runs the identification (see the file comment). Throws UsageError for an unknown
 /// parameter name (listing the valid ones) or a split that does not fit the data;
 /// ComputeError when the calibration poses have fewer residual rows than the
-/// parameters, when a registration or the model fails, or when --select cannot start.
+/// parameters, when a registration or the model fails, or when --select cannot start
+/// (UsageError for folds that do not fit the calibration poses).
 /// Outliers (options.outliers): Auto fits every calibration pose by least squares with
 /// Ipopt, tests them (detect_outliers), removes the flagged ones and then runs the
 /// solvers on the rest; ComputeError naming them when more than max_share are flagged.

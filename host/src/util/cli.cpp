@@ -9,6 +9,20 @@
 
 namespace rcal {
 
+namespace {
+
+// "a|b|c"
+std::string join_words(const std::vector<std::string>& words)
+{
+    std::string s;
+    for (const std::string& w : words) {
+        s += (s.empty() ? "" : "|") + w;
+    }
+    return s;
+}
+
+}  // namespace
+
 Args::Args(const std::string& command, const std::vector<OptionSpec>& specs, const std::vector<std::string>& argv)
     : command_(command)
 {
@@ -53,10 +67,18 @@ Args::Args(const std::string& command, const std::vector<OptionSpec>& specs, con
             throw UsageError("option '--" + name + "' given twice");
         }
         if (!spec->takes_value) {
-            if (inline_value) {
-                throw UsageError("option '--" + name + "' takes no value");
+            const std::vector<std::string>& words = spec->optional_values;
+            const auto listed = [&words](const std::string& w) {
+                return std::find(words.begin(), words.end(), w) != words.end();
+            };
+            if (inline_value && !listed(*inline_value)) {
+                throw UsageError("option '--" + name + "' takes no value" +
+                                 (words.empty() ? std::string() : ", or one of " + join_words(words)));
             }
-            values_[name] = "";
+            if (!inline_value && i + 1 < argv.size() && listed(argv[i + 1])) {
+                inline_value = argv[++i];
+            }
+            values_[name] = inline_value.value_or("");
             continue;
         }
         if (inline_value) {
@@ -125,7 +147,8 @@ std::string format_help(const std::string& usage, const std::string& summary, co
     if (!specs.empty()) {
         out << "\noptions:\n";
         for (const auto& s : specs) {
-            std::string left = (s.name.size() == 1 ? "-" : "--") + s.name + (s.takes_value ? " VALUE" : "");
+            std::string left = (s.name.size() == 1 ? "-" : "--") + s.name + (s.takes_value ? " VALUE" : "") +
+                               (s.optional_values.empty() ? "" : " [" + join_words(s.optional_values) + "]");
             out << "  " << left;
             for (size_t k = left.size(); k < 24; ++k) {
                 out << ' ';

@@ -13,6 +13,10 @@ struct OptionSpec {
     std::string name;   ///< without the leading dashes, e.g. "approach"; "o" for -o
     bool takes_value;   ///< --name VALUE (also --name=VALUE) versus a flag
     std::string help;   ///< one line for --help
+    /// A flag (takes_value false) that may also be given one of these words: as
+    /// --name WORD (only a listed word is taken) or --name=WORD; value() is then the
+    /// word, "" for the bare flag.
+    std::vector<std::string> optional_values = {};
 };
 
 /// Parsed command line of one command.
