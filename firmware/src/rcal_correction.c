@@ -769,7 +769,7 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
     /* Never worse than q_d in the weighted norm, without a jump: above BLEND_START times
      * q_d's squared residual the last iterate is blended back towards q_d, linearly in
      * the ratio, fully at 1. The blend is checked too; only if it is still worse than
-     * q_d (never seen in the tests) is q_d itself returned. */
+     * q_d is q_d itself returned (counted: counters.fallbacks). */
     const rcal_real_t e0 = norm2(&res0);
     const rcal_real_t ek = norm2(&res);
     rcal_real_t blend = RCAL_REAL_C(1.0);
@@ -786,6 +786,7 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
         }
         residual(&target, &kin->world_T_tool, r, config->rotation_weight, &res);
         if (!(norm2(&res) <= e0)) {
+            data->counters.fallbacks++;
             blend = RCAL_REAL_C(0.0);
             for (uint32_t i = 0U; i < n; ++i) {
                 q[i] = q_d[i];

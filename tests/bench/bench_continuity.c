@@ -260,10 +260,10 @@ static void random_targets(const arm_t* arm, const uint64_t seed)
     }
     printf("accuracy %s: %s, %d random targets within 0.8 x limits: true tool point within 0.01 mm at %d (%.1f%%), "
            "mean %.4f mm (uncorrected %.3f mm); %d ok, %d orientation limited, %d singular, %d clamped, %d not "
-           "converged\n",
+           "converged; the never-worse safeguard fell back to q_d at %u\n",
            RCAL_SINGLE_PRECISION ? "float" : "double", arm->name, targets, on_target, 100.0 * on_target / targets,
            1e3 * pos_sum / targets, 1e3 * before_sum / targets, t.status[0], t.status[1], t.status[2], t.status[3],
-           t.status[4]);
+           t.status[4], (unsigned)data.counters.fallbacks);
     printf("accuracy %s: %s, the %d targets whose exact position-only correction fits within the bound: true tool "
            "point within 0.01 mm (2.5 x a 4 um noise floor) at %d (%.1f%%; target >= 95%%), mean %.4f mm, max %.3f "
            "mm\n",

@@ -921,6 +921,82 @@ static void test_correct_counters_count_every_outcome(void** state)
     }
 }
 
+/* The never-worse safeguard's one jump, its fallback to q_d (a blend towards q_d still
+ * worse than q_d), met honestly: the default configuration at one of bench_continuity's
+ * random targets (PUMA 560 with its joint limits, a true robot off by up to 2 mm / 2 mrad
+ * per link axis, seed 21; target 268 of the 1 000 within 0.8 x the limits, one of the 3
+ * there at which counters.fallbacks counts it), near the wrist singularity (q5 = -0.004
+ * rad), where position first gives up rotation worth about as much as the position it
+ * gains: the last iterate's combined residual is close to q_d's and the blend is still
+ * worse. There q_c is q_d bit for bit and the true robot exactly as far from the target
+ * as uncorrected. Along +-0.01 rad through it, joint by joint (0.5 mrad apart), the
+ * fallback fires again and again, and the correction beside it is q_d's or close: no
+ * step of q_c - q_d larger than the 50 x the step the blend's slope is bounded by in
+ * test_correct_is_continuous_through_singularities; every row no worse than q_d on the
+ * true robot. */
+static void test_correct_never_worse_fallback_returns_q_d(void** state)
+{
+    (void)state;
+    load_arm(&puma6, 6U, 21, 2e-3, 2e-3);
+    const double limit[6] = {160, 225, 250, 270, 100, 266}; /* deg, as bench_continuity */
+    for (int i = 0; i < 6; ++i) {
+        fixture.cal.joint_min[i] = (rcal_real_t)(-limit[i] * PI / 180.0);
+        fixture.cal.joint_max[i] = (rcal_real_t)(limit[i] * PI / 180.0);
+    }
+    const double q0[6] = {1.0803159242466212,  1.2516349395968733,     0.38553896224910678,
+                          0.12000489023107903, -0.0038352174590386315, 1.4555694863689468};
+    rcal_real_t q_d[6];
+    out_t out;
+    guard_out(&out, 6U);
+    for (int i = 0; i < 6; ++i) {
+        q_d[i] = (rcal_real_t)q0[i];
+    }
+    const rcal_status_t s = rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q_d, out.q);
+    assert_true((s != RCAL_OK) && (s != RCAL_E_ORIENTATION_LIMITED));
+    assert_int_equal(fixture.data.counters.fallbacks, 1);
+    assert_true(fixture.data.blend == RCAL_REAL_C(0.0));
+    assert_memory_equal(out.q, q_d, sizeof(q_d));
+    check_out_guards(&out, 6U);
+    double p_c = 0.0;
+    double r_c = 0.0;
+    double p_d = 0.0;
+    double r_d = 0.0;
+    truth_error(q_d, out.q, 6U, &p_c, &r_c);
+    truth_error(q_d, q_d, 6U, &p_d, &r_d);
+    assert_true((p_c == p_d) && (r_c == r_d));
+    const int steps = 40;
+    const double h = 0.02 / steps;
+    double worst = 0.0;
+    const uint32_t before = fixture.data.counters.fallbacks;
+    for (int j = 0; j < 6; ++j) {
+        double prev[6];
+        for (int k = 0; k <= steps; ++k) {
+            rcal_real_t q[6];
+            rcal_real_t q_c[6];
+            for (int i = 0; i < 6; ++i) {
+                q[i] = (rcal_real_t)q0[i];
+            }
+            q[j] = (rcal_real_t)(q0[j] - 0.01 + h * k);
+            (void)rcal_correct_joints(&fixture.cal, &fixture.config, &fixture.data, q, q_c);
+            assert_true(truth_norm2(q, q_c, 6U) <= truth_norm2(q, q, 6U) + RCAL_TOL(1e-24, 1e-13));
+            for (int i = 0; i < 6; ++i) {
+                const double d = (double)q_c[i] - (double)q[i];
+                if (k > 0) {
+                    worst = fmax(worst, fabs(d - prev[i]));
+                }
+                prev[i] = d;
+            }
+        }
+    }
+    const uint32_t fired = fixture.data.counters.fallbacks - before;
+    print_message("    fallback to q_d at PUMA 560 target 268: q_c = q_d, true error %.3f mm as uncorrected; "
+                  "along +-0.01 rad lines through it it fires at %u of %d rows, largest step of q_c - q_d %.2g rad "
+                  "(%.2g x the step)\n",
+                  1e3 * p_c, fired, 6 * (steps + 1), worst, worst / h);
+    assert_true(fired > 0U);
+    assert_true(worst <= 50.0 * h);
+}
+
 static void test_correction_config_defaults_and_validation(void** state)
 {
     (void)state;
@@ -1656,6 +1732,7 @@ int main(void)
         cmocka_unit_test(test_correct_singularity_estimate_brackets_sigma_min),
         cmocka_unit_test(test_correct_clamps_each_joint_to_its_bound),
         cmocka_unit_test(test_correct_one_step_is_not_converged_but_closer),
+        cmocka_unit_test(test_correct_never_worse_fallback_returns_q_d),
         cmocka_unit_test(test_correct_identity_calibration_returns_target_unchanged),
         cmocka_unit_test(test_correct_in_place_equals_separate_output),
         cmocka_unit_test(test_correct_invalid_input_leaves_output_untouched),

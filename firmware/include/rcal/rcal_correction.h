@@ -126,6 +126,11 @@ typedef struct {
     uint32_t not_converged;        ///< returned RCAL_E_NOT_CONVERGED
     uint32_t joint_limit;          ///< returned RCAL_E_JOINT_LIMIT
     uint32_t invalid;              ///< returned RCAL_E_NONFINITE or RCAL_E_ARG
+    /// Not a status, a subset of the written outcomes: the never-worse safeguard's
+    /// blend was still worse than q_d, so q_c is q_d itself (the one branch with a
+    /// jump, see rcal_correct_joints; blend is then 0, as where the last iterate is
+    /// no better than q_d at all).
+    uint32_t fallbacks;
 } rcal_correction_counters_t;
 
 /// Tracking state (rcal_correct_joints_tracking): the correction of the previous tick,
@@ -251,7 +256,9 @@ void rcal_correction_data_init(rcal_correction_data_t* data, const rcal_model_t*
 /// (the angle of the secondary task; 0 for G = 3 on n < 6): where the last iterate's
 /// squared norm is above 0.81 times q_d's, q_c is blended back towards q_d, linearly,
 /// all the way at 1 (rcal_correction_data_t.blend); a blend that is still worse than
-/// q_d gives q_d itself (the one branch with a jump, never met in the tests). q_c is
+/// q_d gives q_d itself (the one branch with a jump, counted in counters.fallbacks;
+/// met where the last iterate's residual is close to q_d's, so the blend and the jump
+/// there are small: firmware/README.md). q_c is
 /// always finite, within cal->max_correction of q_d and within the joint limits.
 ///
 /// Returns, with q_c written in the first five cases:
