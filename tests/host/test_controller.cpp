@@ -6,6 +6,7 @@
 // runtime, three threads, over LCM's in-process memq:// (no packet anywhere).
 #include <time.h>
 
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <mutex>
@@ -324,18 +325,23 @@ void test_runtime_over_memq(void**)
     {
         rcal::ControllerRuntime rt(ctrl, bus, options,
                                    std::make_unique<rcal::ToolError>(ctrl.nominal(), truth.calibrated), nullptr);
+        const auto started = std::chrono::steady_clock::now();
         rt.start();
         sleep_ms(350);
         const int64_t seq = rcal::default_sequence();
         bus.publish("RCAL_CALIBRATION", message(truth, seq, kKey));
         sleep_ms(450);
         rt.stop();
+        const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
         assert_false(rt.failed());
         const rcal::ControllerTotals t = rt.totals();
-        print_message("    %llu ticks, %llu missed, %llu commands, %zu statuses\n",
+        print_message("    %llu ticks, %llu missed, %llu commands, %zu statuses in %.0f ms\n",
                       static_cast<unsigned long long>(t.ticks), static_cast<unsigned long long>(t.missed),
-                      static_cast<unsigned long long>(rt.commands_published()), statuses.size());
-        assert_true(t.ticks > 600 && t.ticks + t.missed < 900);
+                      static_cast<unsigned long long>(rt.commands_published()), statuses.size(), ms);
+        // Every 1 ms period of the run is a tick or a missed deadline, however busy the
+        // machine (a loaded one misses many: what is checked is the count, not the speed).
+        const double periods = static_cast<double>(t.ticks + t.missed);
+        assert_true(t.ticks >= 100 && periods >= 0.75 * ms && periods <= ms + 2.0);
         assert_true(t.active_sequence == static_cast<uint64_t>(seq));
         assert_true(rt.commands_published() == t.ticks);
         assert_int_equal(rt.dropped(), 0);
