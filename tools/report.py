@@ -9,7 +9,9 @@ Figures:
   errors_per_pose.png   position error of every pose before and after, by set
   histograms.png        error histograms before/after, calibration and control sets
   parameters.png        identified parameter errors with +-3 sigma bars
-  workspace.png         measured tool points in three projections, coloured by error after
+  workspace.png         measured tool points in three projections, coloured by error after;
+                        with `fit --plan` also the planned poses (measured ones ringed,
+                        missing ones crossed)
   solvers.png           solver comparison (only when several solvers ran)
 
 usage: tools/report.py DIR
@@ -145,6 +147,18 @@ def fig_workspace(rep, directory):
         ax.set_title(f"{name} projection")
         ax.set_aspect("equal", adjustable="datalim")
         ax.grid(alpha=0.3)
+    plan = rep.get("plan")
+    if plan and plan.get("poses"):
+        xyz_p = np.array([p["xyz_mm"] for p in plan["poses"]])
+        got = np.array([p["measured_as"] is not None for p in plan["poses"]])
+        for ax, (i, j) in zip(axes, ((0, 1), (0, 2), (1, 2))):
+            if got.any():
+                ax.scatter(xyz_p[got, i], xyz_p[got, j], s=70, facecolors="none", edgecolors="#d62728",
+                           linewidths=0.9, label="planned, measured")
+            if (~got).any():
+                ax.scatter(xyz_p[~got, i], xyz_p[~got, j], s=60, c="#d62728", marker="x", linewidths=1.4,
+                           label="planned, missing")
+        axes[0].legend(loc="best", fontsize=8)
     fig.colorbar(sc, ax=axes, label="position error after [mm]  (o calibration, ^ control)")
     fig.savefig(os.path.join(directory, "workspace.png"), dpi=DPI, bbox_inches="tight")
     plt.close(fig)
@@ -288,6 +302,7 @@ def page(rep, figures):
         predicted = ("<p>Position error predicted at the control poses (the parameter covariance propagated, "
                      "with the measurement's noise at the residuals' scale):</p><ul>" + predicted + "</ul>")
     outliers = outliers_section(rep.get("outlier_test"), rep.get("outliers", []))
+    plan = plan_section(rep.get("plan"))
     selection = selection_section(rep.get("selection"))
     imgs = "".join(f'<h2>{e(title)}</h2><img src="{name}" alt="{e(title)}">' for name, title in figures)
     return f"""<!DOCTYPE html>
@@ -302,6 +317,7 @@ def page(rep, figures):
 <tr><th></th><th>model</th>{'<th>poses</th><th>average</th><th>s.dev.</th><th>max</th>' * 3}</tr>
 {''.join(rows)}</table>
 {predicted}
+{plan}
 {outliers}
 {selection}
 {imgs}
@@ -310,6 +326,35 @@ def page(rep, figures):
 <p>Written by rcal. Figures: matplotlib {matplotlib.__version__}.</p>
 </body></html>
 """
+
+
+def plan_section(plan):
+    """`rcal fit --plan`: the planned poses measured and missing, the plan's prediction beside the fit's."""
+    if not plan:
+        return ""
+    e = html.escape
+    text = (f"<h2>Plan</h2><p>{e(plan['file'])}: {plan['planned']} planned poses, {plan['measured']} measured, "
+            f"{plan['calibrating']} of them in the calibration set; {plan['unplanned']} data poses at no planned "
+            f"pose.")
+    if plan["missing"]:
+        text += " Missing: " + ", ".join(e(str(m)) for m in plan["missing"]) + "."
+    if plan.get("made_for"):
+        text += f" Planned for {e(plan['made_for'])}."
+    names = (("planned", "plan: predicted, the parameters' share (its working volume)"),
+             ("fit_parameters", "fit: predicted, the parameters' share (control poses)"),
+             ("fit_total", "fit: predicted, with the measurement noise (control poses)"),
+             ("measured", "fit: measured control error"))
+    rows = ""
+    for key, label in names:
+        v = plan["position_mm"].get(key)
+        cells = f"<td>{v['mean']:.4f}</td><td>{v['p95']:.4f}</td>" if v else "<td>-</td><td>-</td>"
+        rows += f"<tr><td>{e(label)}</td>{cells}</tr>"
+    table = ("<table><tr><th>position error after calibration [mm]</th><th>mean</th><th>p95</th></tr>" + rows +
+             "</table>")
+    poses = "".join(f"<tr><td>{e(str(p['id']))}</td><td>{e(str(p['measured_as'])) if p['measured_as'] else 'missing'}"
+                    f"</td><td>{e(str(p['set'] or ''))}</td></tr>" for p in plan["poses"])
+    return (text + "</p>" + table + "<table><tr><th>planned pose</th><th>measured as</th><th>set</th></tr>" + poses +
+            "</table>")
 
 
 def fig_plan_workspace(rep, directory):
@@ -403,7 +448,8 @@ def main():
     if fig_parameters(rep, directory):
         figures.append(("parameters.png", "Parameter estimates (+-3 sigma)"))
     fig_workspace(rep, directory)
-    figures.append(("workspace.png", "Residual over the workspace"))
+    title = "Residual over the workspace" + (" and the planned poses" if rep.get("plan") else "")
+    figures.append(("workspace.png", title))
     if fig_solvers(rep, directory):
         figures.append(("solvers.png", "Solver comparison"))
     if fig_selection(rep, directory):

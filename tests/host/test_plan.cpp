@@ -95,26 +95,6 @@ void test_plan_beats_the_best_of_100_random_sets(void**)
     check_beats_random("seed5", 20, rcal::Criterion::I);
 }
 
-// A measured pose of the true chain at joints q (exact joints): the tests' FK plus
-// noise of the sigmas (position per coordinate; orientation about each world axis).
-rcal::Pose measured(const rcal_model_t& truth, const Eigen::VectorXd& q, const rcal::Sigmas& s, rcal::Rng& rng)
-{
-    const rcal_test::Mat4 T = rcal_test::chain_fk(truth, q);
-    rcal::Pose p;
-    p.q = q;
-    Eigen::Matrix3d R;
-    for (int i = 0; i < 3; ++i) {
-        p.position[i] = T.m[i][3] + s.position * rng.normal();
-        for (int j = 0; j < 3; ++j) {
-            R(i, j) = T.m[i][j];
-        }
-    }
-    const Eigen::Vector3d w(s.angle * rng.normal(), s.angle * rng.normal(), s.angle * rng.normal());
-    p.rotation = rcal_test::ref_rotation_exp(w) * R;
-    p.axis = p.rotation.col(2);
-    return p;
-}
-
 void check_std_against_campaigns(const std::string& name, const int K, const int campaigns)
 {
     const rcal::Robot robot = rcal::load_robot(robot_file(name));
@@ -143,7 +123,7 @@ void check_std_against_campaigns(const std::string& name, const int K, const int
         data.G = robot.G();
         data.joint_count = robot.joint_count();
         for (const Eigen::VectorXd& q : plan.poses) {
-            data.poses.push_back(measured(truth, q, o.sigma, rng));
+            data.poses.push_back(rcal_test::measured_pose(truth, q, o.sigma.position, o.sigma.angle, rng));
         }
         const rcal::Identification id = rcal::identify(robot, data, o);
         assert_true(id.runs[0].fit.report.success());

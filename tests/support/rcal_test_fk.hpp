@@ -274,6 +274,25 @@ inline rcal::Dataset reference_poses(const rcal::Robot& robot, const std::functi
     return d;
 }
 
+/// One measurement of the true chain at joints q (exact joints): this FK plus noise,
+/// sigma_position [m] per coordinate of the point, the orientation turned by
+/// sigma_angle [rad] about each world axis (its z column the tool axis).
+inline rcal::Pose measured_pose(const rcal_model_t& truth, const Eigen::VectorXd& q, const double sigma_position,
+                                const double sigma_angle, rcal::Rng& rng)
+{
+    const Mat4 T = chain_fk(truth, q);
+    rcal::Pose p;
+    p.q = q;
+    p.position = T.position();
+    for (int i = 0; i < 3; ++i) {
+        p.position[i] += sigma_position * rng.normal();
+    }
+    const Eigen::Vector3d w(sigma_angle * rng.normal(), sigma_angle * rng.normal(), sigma_angle * rng.normal());
+    p.rotation = ref_rotation_exp(w) * T.rotation();
+    p.axis = p.rotation.col(2);
+    return p;
+}
+
 /// reference_poses of a compiled true chain.
 inline rcal::Dataset reference_poses(const rcal::Robot& robot, const rcal_model_t& truth,
                                      const rcal::SimulationOptions& options)

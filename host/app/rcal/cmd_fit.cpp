@@ -5,6 +5,7 @@
 #include <climits>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -19,6 +20,7 @@
 #include "fit/identify.hpp"
 #include "model/geometry.hpp"
 #include "model/robot.hpp"
+#include "plan/plan_file.hpp"
 #include "util/cli.hpp"
 #include "util/errors.hpp"
 #include "util/format.hpp"
@@ -64,6 +66,7 @@ std::vector<OptionSpec> option_specs()
                                   "at least 200000: 1250000 for 25)"},
         {"threads", true, "threads for the Jacobian assembly (default: every core)"},
         {"truth", true, "a calibration file with the true errors (simulated data): compared, and in the report"},
+        {"plan", true, "POSES.csv of rcal plan: the planned poses measured, the plan's prediction beside the fit's"},
         {"o", true, "write the calibration file (only for a meaningful fit)"},
         {"report", true, "create DIR with report.json and render it (tools/report.py: index.html + PNGs)"},
         {"json", false, "print one JSON object (INTERFACE §4) instead of the tables"},
@@ -214,6 +217,8 @@ int run(const std::vector<std::string>& argv)
     const auto truth_file = args.value("truth");
     const Truth truth = truth_file ? load_truth(*truth_file, robot, o.approach) : Truth{};
     const Truth* truth_ptr = truth_file ? &truth : nullptr;
+    const auto plan_file = args.value("plan");  // read before the fit: a bad file exits 2, nothing done
+    const auto plan = plan_file ? std::optional<PlanFile>(load_plan_file(*plan_file, robot)) : std::nullopt;
     OutputTimes times;
     times.load = since(t_start);
 
@@ -235,20 +240,29 @@ int run(const std::vector<std::string>& argv)
     }
     const Clock::time_point t_out = Clock::now();
     const std::vector<std::string> warnings = fit_warnings(id);
+    const auto vs_plan = plan ? std::optional<PlanComparison>(compare_with_plan(robot, *plan, id, data)) : std::nullopt;
+    const auto with_plan = [&](Json j) {  // report.json and --json carry "plan"
+        if (vs_plan) {
+            j["plan"] = plan_comparison_json(*vs_plan);
+        }
+        return j;
+    };
     if (const auto file = args.value("o")) {
         save_calibration(*file, calibration_of(id, robot, 0));
     }
     if (const auto dir = args.value("report")) {
         make_report_directory(*dir);
-        write_file_atomic(*dir + "/report.json", report_json(id, data, robot, truth_ptr, warnings).dump(1) + "\n");
+        const Json report = with_plan(report_json(id, data, robot, truth_ptr, warnings));
+        write_file_atomic(*dir + "/report.json", report.dump(1) + "\n");
         render_report(*dir);  // before the output: a failure must not follow a JSON object
         std::fprintf(stderr, "rcal: report written to %s/index.html\n", dir->c_str());
     }
     times.output = since(t_out);
     if (args.flag("json")) {
-        std::cout << fit_json(id, robot, warnings, truth_ptr, times).dump(2) << "\n";
+        std::cout << with_plan(fit_json(id, robot, warnings, truth_ptr, times)).dump(2) << "\n";
     } else {
-        std::cout << format_fit(id, robot, data, warnings, truth_ptr);
+        std::cout << format_fit(id, robot, data, warnings, truth_ptr)
+                  << (vs_plan ? format_plan_comparison(*vs_plan) : "");
     }
     if (o.fit.verbose) {
         const StageTimes& s = id.stages;

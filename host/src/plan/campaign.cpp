@@ -114,7 +114,8 @@ std::vector<Eigen::VectorXd> random_configurations(const Robot& robot, const int
     return out;
 }
 
-std::vector<Eigen::VectorXd> load_candidates(const std::string& path, const Robot& robot, std::vector<std::string>* ids)
+std::vector<Eigen::VectorXd> load_candidates(const std::string& path, const Robot& robot, std::vector<std::string>* ids,
+                                             const std::string& kind)
 {
     const CsvTable t = CsvTable::load(path);
     const int n = robot.joint_count();
@@ -127,12 +128,12 @@ std::vector<Eigen::VectorXd> load_candidates(const std::string& path, const Robo
             c == "id" || std::any_of(qcol.begin(), qcol.end(), [&](const size_t k) { return t.columns()[k] == c; });
         if (!known) {
             throw InputError(t.file(), t.header_line(),
-                             "unknown column '" + c + "' (a candidates file has q1..q" + std::to_string(n) + " of " +
+                             "unknown column '" + c + "' (a " + kind + " file has q1..q" + std::to_string(n) + " of " +
                                  robot.name + " and an optional id)");
         }
     }
     if (t.rows() == 0) {
-        throw InputError(t.file(), t.header_line(), "no candidate rows");
+        throw InputError(t.file(), t.header_line(), "no rows (a " + kind + " file has one configuration a row)");
     }
     const std::optional<size_t> idcol = t.find("id");
     std::map<std::string, int> id_line;

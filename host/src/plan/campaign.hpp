@@ -107,9 +107,11 @@ std::vector<CurvePoint> predicted_curve(const Robot& robot, const PlanRequest& r
 
 /// Reads a candidates file: q1..qn (robot units), optional id, nothing else; each
 /// configuration within the joint limits, each id non-empty and unique. InputError
-/// "FILE:LINE: ..." otherwise. *ids gets the ids (empty without an id column).
+/// "FILE:LINE: ..." otherwise. *ids gets the ids (empty without an id column). kind
+/// names the file in the messages ("a candidates file has q1..qn ...").
 std::vector<Eigen::VectorXd> load_candidates(const std::string& path, const Robot& robot,
-                                             std::vector<std::string>* ids = nullptr);
+                                             std::vector<std::string>* ids = nullptr,
+                                             const std::string& kind = "candidates");
 
 /// The configurations [SI] with each joint's range scaled to 1 (short_tour's points).
 std::vector<Eigen::VectorXd> range_normalised(const Robot& robot, const std::vector<Eigen::VectorXd>& configurations);
