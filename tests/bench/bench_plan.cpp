@@ -7,10 +7,13 @@
 //   linearisation; PUMA 560 with pose data (G = 6) and with position data (G = 3),
 //   over the whole joint range and with --box a 0.5 m cube; target <= 0.85 x;
 //   speed: 50 poses from 10 000 random candidates, 6-DOF, G = 6 (30 parameters), D
-//   and I, best of 3; target <= 2 s.
+//   and I, best of 3 (the process's CPU time and the wall time); target <= 2 s.
+// usage: bench_plan [accuracy|speed]   (default both)
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
+#include <ctime>
 #include <string>
 #include <vector>
 
@@ -127,14 +130,25 @@ void accuracy(const std::string& measure_name, const std::optional<rcal::Box>& b
 
 }  // namespace
 
-int main()
+int main(int argc, char** argv)
 {
+    const char* part = argc > 1 ? argv[1] : "";
+    if (argc > 2 || (argc == 2 && std::strcmp(part, "accuracy") != 0 && std::strcmp(part, "speed") != 0)) {
+        std::fprintf(stderr, "usage: bench_plan [accuracy|speed]\n");
+        return 2;
+    }
     rcal::Box box;  // a 0.5 m cube in front of the PUMA (its base at z = 672 mm)
     box.lo = Eigen::Vector3d(0.2, -0.25, 0.4);
     box.hi = Eigen::Vector3d(0.7, 0.25, 0.9);
     for (const char* m : {"pose", "position"}) {
+        if (std::strcmp(part, "speed") == 0) {
+            break;
+        }
         accuracy(m, std::nullopt, "whole range");
         accuracy(m, box, "0.5 m box");
+    }
+    if (std::strcmp(part, "accuracy") == 0) {
+        return 0;
     }
     const rcal::Robot robot = puma("pose");
     for (const rcal::Criterion c : {rcal::Criterion::D, rcal::Criterion::I}) {
@@ -143,16 +157,19 @@ int main()
         req.random_candidates = 10000;
         req.criterion = c;
         double best = 1e9;
+        double best_cpu = 1e9;
         int exchanges = 0;
         for (int r = 0; r < 3; ++r) {
             const rcal::Clock::time_point t = rcal::Clock::now();
+            const std::clock_t c0 = std::clock();
             const rcal::Plan plan = rcal::plan_campaign(robot, req);
+            best_cpu = std::min(best_cpu, static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC);
             best = std::min(best, rcal::since(t));
             exchanges = plan.selection.exchanges;
         }
         std::printf("plan speed: 50 poses from 10000 candidates, puma560 G = 6 (30 parameters), %s-optimal, "
-                    "%d exchanges: %.3f s (target <= 2 s)\n",
-                    rcal::criterion_name(c), exchanges, best);
+                    "%d exchanges: %.3f s CPU, %.3f s wall (target <= 2 s)\n",
+                    rcal::criterion_name(c), exchanges, best_cpu, best);
     }
     return 0;
 }
