@@ -12,6 +12,8 @@ Figures:
   workspace.png         measured tool points in three projections, coloured by error after;
                         with `fit --plan` also the planned poses (measured ones ringed,
                         missing ones crossed)
+  plan_curve.png        with `fit --plan` of a plan made with --curve: the plan's predicted
+                        error against the pose count, and what this fit reached
   solvers.png           solver comparison (only when several solvers ran)
 
 usage: tools/report.py DIR
@@ -357,6 +359,40 @@ def plan_section(plan):
             "</table>")
 
 
+def fig_fit_plan_curve(rep, directory):
+    """`fit --plan`: the plan's curve, its prediction for the poses planned, and this fit."""
+    plan = rep.get("plan")
+    if not plan or not plan.get("curve"):
+        return False
+    pos = plan["position_mm"]
+    fig, ax = curve_figure(plan["curve"], "plan: predicted ")
+    if pos.get("planned"):
+        ax.plot([plan["planned"]], [pos["planned"]["mean"]], "D", color="#2ca02c", label="plan: the poses planned")
+    if pos.get("fit_parameters"):
+        ax.plot([plan["calibrating"]], [pos["fit_parameters"]["mean"]], "^", color="#9467bd", ms=8,
+                label="fit: predicted (parameters' share)")
+    if pos.get("measured"):
+        ax.plot([plan["calibrating"]], [pos["measured"]["mean"]], "*", color="#d62728", ms=12,
+                label="fit: measured control error")
+    ax.set_xlabel("poses (the fit's: planned poses in the calibration set)")
+    ax.set_ylabel("position error after calibration [mm]")
+    ax.legend(fontsize=8)
+    fig.savefig(os.path.join(directory, "plan_curve.png"), dpi=DPI, bbox_inches="tight")
+    plt.close(fig)
+    return True
+
+
+def curve_figure(curve, prefix):
+    """A plan's predicted error against the pose count, mean and 95th percentile."""
+    k = [c["poses"] for c in curve]
+    fig, ax = plt.subplots(figsize=(7, 4.2), layout="constrained")
+    ax.plot(k, [c["position_mm"]["mean"] for c in curve], "o-", label=prefix + "mean")
+    ax.plot(k, [c["position_mm"]["p95"] for c in curve], "s--", label=prefix + "95th percentile")
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    return fig, ax
+
+
 def fig_plan_workspace(rep, directory):
     planned = np.array([p["xyz_mm"] for p in rep["poses"]])
     working = np.array(rep.get("working_xyz_mm", []) or np.zeros((0, 3)))
@@ -380,15 +416,10 @@ def fig_plan_curve(rep, directory):
     curve = rep["plan"].get("curve", [])
     if not curve:
         return False
-    k = [c["poses"] for c in curve]
-    fig, ax = plt.subplots(figsize=(7, 4.2), layout="constrained")
-    ax.plot(k, [c["position_mm"]["mean"] for c in curve], "o-", label="mean")
-    ax.plot(k, [c["position_mm"]["p95"] for c in curve], "s--", label="95th percentile")
+    fig, ax = curve_figure(curve, "")
     ax.axvline(rep["plan"]["poses"], color="#888", lw=0.8)
     ax.set_xlabel("planned poses")
     ax.set_ylabel("predicted position error after calibration [mm]")
-    ax.set_ylim(bottom=0)
-    ax.grid(alpha=0.3)
     ax.legend()
     fig.savefig(os.path.join(directory, "plan_curve.png"), dpi=DPI, bbox_inches="tight")
     plt.close(fig)
@@ -450,6 +481,8 @@ def main():
     fig_workspace(rep, directory)
     title = "Residual over the workspace" + (" and the planned poses" if rep.get("plan") else "")
     figures.append(("workspace.png", title))
+    if fig_fit_plan_curve(rep, directory):
+        figures.append(("plan_curve.png", "The plan's predicted error against the pose count, and this fit"))
     if fig_solvers(rep, directory):
         figures.append(("solvers.png", "Solver comparison"))
     if fig_selection(rep, directory):

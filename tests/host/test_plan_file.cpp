@@ -12,8 +12,9 @@
 //     planned poses where the tests' own FK of the nominal chain puts them (and within
 //     a few mm of the measured points), and carry the same in the table, --json and
 //     report.json / index.html / workspace.png.
-//   - Bad plan files (a non-number, an unknown column, a broken prediction comment, a
-//     plan for another robot) exit 2 naming file:line and the field, with no output
+//   - The plan's curve (--curve) read back from the file as `plan --json` printed it.
+//   - Bad plan files (a non-number, an unknown column, a broken prediction or curve
+//     comment, a plan for another robot, no rows, a joint out of its limits) exit 2 naming file:line and the field, with no output
 //     on stdout, no calibration file and no report directory.
 #include <algorithm>
 #include <cmath>
@@ -110,6 +111,7 @@ struct Campaign {
     std::string data_file;
     double planned_mean_mm = 0.0;  ///< `plan --json`'s predicted mean
     double planned_p95_mm = 0.0;
+    nlohmann::json curve;  ///< `plan --json`'s curve
     std::vector<std::string> plan_ids;          ///< in file order
     std::vector<Eigen::VectorXd> planned;       ///< [rad], file order
     std::map<std::string, std::string> truth;   ///< plan id -> data id ("" = missing)
@@ -121,14 +123,15 @@ Campaign make_campaign()
 {
     Campaign c;
     c.poses_file = scratch("poses.csv");
-    Run r = rcal_test::run_rcal("plan " + robot_file("seed5") + " -n 24 --candidates 800 -o " + c.poses_file +
-                                " --json");
+    Run r = rcal_test::run_rcal("plan " + robot_file("seed5") + " -n 24 --candidates 800 --curve 12,24,48 -o " +
+                                c.poses_file + " --json");
     if (r.status != 0) {
         fail_msg("plan: exit %d: %s", r.status, r.err.c_str());
     }
     const nlohmann::json pj = nlohmann::json::parse(r.out);
     c.planned_mean_mm = pj["predicted"]["position_mm"]["mean"].get<double>();
     c.planned_p95_mm = pj["predicted"]["position_mm"]["p95"].get<double>();
+    c.curve = pj["curve"];
     const rcal::CsvTable t = rcal::CsvTable::load(c.poses_file);
     for (size_t row = 0; row < t.rows(); ++row) {
         Eigen::VectorXd q(5);
@@ -269,6 +272,16 @@ void test_cmd_fit_plan_matches_the_measured_poses_and_reads_the_prediction(void*
     const nlohmann::json& pos = j["position_mm"];
     assert_true(std::abs(pos["planned"]["mean"].get<double>() - c.planned_mean_mm) <= 0.5e-4 + 1e-12);
     assert_true(std::abs(pos["planned"]["p95"].get<double>() - c.planned_p95_mm) <= 0.5e-4 + 1e-12);
+    assert_int_equal(j["curve"].size(), 3);
+    for (size_t k = 0; k < 3; ++k) {
+        const nlohmann::json& got = j["curve"][k];
+        const nlohmann::json& want = c.curve[k];
+        assert_int_equal(got["poses"].get<int>(), want["poses"].get<int>());
+        for (const char* key : {"mean", "p95"}) {
+            assert_true(std::abs(got["position_mm"][key].get<double>() - want["position_mm"][key].get<double>()) <=
+                        0.5e-4 + 1e-12);
+        }
+    }
     // The fit's figures beside it are the fit's own (its "predicted" and control error).
     const nlohmann::json& run = all;  // the primary run is the object itself
     assert_true(std::abs(pos["fit_total"]["mean"].get<double>() -
@@ -300,7 +313,7 @@ void test_cmd_fit_plan_matches_the_measured_poses_and_reads_the_prediction(void*
         page.find("and the planned poses") == std::string::npos) {
         fail_msg("the report's page has no plan section");
     }
-    assert_true(exists(dir + "/workspace.png"));
+    assert_true(exists(dir + "/workspace.png") && exists(dir + "/plan_curve.png"));
 }
 
 void expect_bad_plan(const std::string& name, const std::string& text, const std::string& message)
@@ -339,6 +352,10 @@ void test_cmd_fit_bad_plan_files_exit_2_with_file_and_line(void**)
                     "comment.csv:2: comment 'predicted position error after calibration:'");
     expect_bad_plan("robot.csv", "# rcal plan: 2 poses for puma560 (RRRRRR): edh model\n" + rows,
                     "robot.csv:1: comment 'rcal plan': the poses were planned for robot 'puma560', not 'seed5'");
+    expect_bad_plan("curve.csv",
+                    good_head + "# predicted position error against the pose count (poses mean p95, mm): 10 0.06; "
+                                "20 0.04 0.05\n" + rows,
+                    "curve.csv:3: comment 'predicted position error against the pose count'");
     expect_bad_plan("empty.csv", good_head + "q1,q2,q3,q4,q5,id\n", "empty.csv:3: no rows");
     expect_bad_plan("limits.csv", good_head + "q1,q2,q3,q4,q5,id\n10,200,30,40,50,a\n", "limits.csv:4: column 'q2'");
 }

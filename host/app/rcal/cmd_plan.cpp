@@ -159,7 +159,7 @@ int run(const std::vector<std::string>& argv)
     }
     const Plan plan = plan_campaign(robot, request);
     const std::vector<CurvePoint> curve = predicted_curve(robot, request, counts);
-    write_file_atomic(*out_file, format_plan_csv(robot, request, plan));
+    write_file_atomic(*out_file, format_plan_csv(robot, request, plan, curve));
     if (const auto dir = args.value("report")) {
         make_report_directory(*dir);
         write_file_atomic(*dir + "/report.json", plan_report_json(robot, request, plan, curve).dump(1) + "\n");

@@ -21,6 +21,26 @@ using Json = nlohmann::ordered_json;
 const std::string kPlanPrefix = "rcal plan: ";
 const std::string kForWord = " poses for ";
 const std::string kPredictedPrefix = "predicted position error after calibration:";
+const std::string kCurvePrefix = "predicted position error against the pose count (poses mean p95, mm):";
+
+// "K mean p95; K mean p95; ..." [mm] -> the curve [m]; false when it does not read.
+bool parse_curve(const std::string& text, std::vector<CurvePoint>& curve)
+{
+    std::istringstream items(text);
+    std::string item;
+    while (std::getline(items, item, ';')) {
+        CurvePoint p;
+        char extra = 0;
+        if (std::sscanf(item.c_str(), " %d %lf %lf %c", &p.poses, &p.mean, &p.p95, &extra) != 3 || p.poses < 1 ||
+            !std::isfinite(p.mean) || !std::isfinite(p.p95) || p.mean < 0.0 || p.p95 < 0.0) {
+            return false;
+        }
+        p.mean *= 1e-3;
+        p.p95 *= 1e-3;
+        curve.push_back(p);
+    }
+    return !curve.empty();
+}
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -86,6 +106,14 @@ PlanFile load_plan_file(const std::string& path, const Robot& robot)
             }
             p.predicted_mean = mean * 1e-3;
             p.predicted_p95 = p95 * 1e-3;
+        } else if (c.compare(0, kCurvePrefix.size(), kCurvePrefix) == 0) {
+            const std::string figures = c.substr(kCurvePrefix.size());
+            p.curve.clear();
+            if (!parse_curve(figures, p.curve)) {
+                throw InputError(path, number,
+                                 "comment 'predicted position error against the pose count': '" + figures +
+                                     "' is not 'K mean p95; K mean p95; ...' with K >= 1, mean, p95 >= 0 (mm)");
+            }
         }
     }
     return p;
@@ -242,6 +270,11 @@ Json plan_comparison_json(const PlanComparison& c)
         {"fit_parameters", mean_p95(c.fit_parameters_mean, c.fit_parameters_p95)},
         {"fit_total", mean_p95(c.fit_total_mean, c.fit_total_p95)},
         {"measured", mean_p95(c.measured_mean, c.measured_p95)}};
+    Json curve = Json::array();
+    for (const CurvePoint& cp : plan.curve) {
+        curve.push_back({{"poses", cp.poses}, {"position_mm", {{"mean", cp.mean * 1e3}, {"p95", cp.p95 * 1e3}}}});
+    }
+    j["curve"] = curve;
     j["poses"] = poses;
     return j;
 }

@@ -16,6 +16,7 @@
 #include "data/dataset.hpp"
 #include "fit/identify.hpp"
 #include "model/robot.hpp"
+#include "plan/campaign.hpp"
 
 namespace rcal {
 
@@ -31,12 +32,17 @@ struct PlanFile {
     /// calibration: mean X mm, p95 Y mm"); absent when the file has no such comment.
     std::optional<double> predicted_mean;
     std::optional<double> predicted_p95;
+    /// The predicted error against the pose count (its comment "predicted position
+    /// error against the pose count (poses mean p95, mm): K mean p95; ..." of
+    /// `plan --curve`) [m]; empty without one.
+    std::vector<CurvePoint> curve;
 };
 
 /// Reads a planned-poses file: q1..qn (robot units), an optional id, nothing else, the
 /// rules of a candidates file (load_candidates), and its comment header. InputError
 /// "FILE:LINE: ..." for a bad row or column, for a "predicted position error after
-/// calibration" comment whose figures do not read, and for a plan made for another
+/// calibration" or "... against the pose count" comment whose figures do not read,
+/// and for a plan made for another
 /// robot (its "rcal plan: K poses for NAME (...)" comment).
 PlanFile load_plan_file(const std::string& path, const Robot& robot);
 
@@ -95,7 +101,8 @@ std::string format_plan_comparison(const PlanComparison& c);
 /// The same as JSON (INTERFACE §4 "plan"): {"file", "made_for", "planned", "measured",
 /// "calibrating", "unplanned", "missing": [ids], "position_mm": {"planned":
 /// {"mean", "p95"} or null, "fit_parameters", "fit_total", "measured": {"mean", "p95"}
-/// or null}, "poses": [{"id", "measured_as": id or null, "set": "cal"|"ctl"|"out"|null,
+/// or null}, "curve": [{"poses", "position_mm": {"mean", "p95"}}] (the plan's; empty
+/// without), "poses": [{"id", "measured_as": id or null, "set": "cal"|"ctl"|"out"|null,
 /// "xyz_mm": [x, y, z]}]}.
 nlohmann::ordered_json plan_comparison_json(const PlanComparison& c);
 

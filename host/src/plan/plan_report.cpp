@@ -46,7 +46,8 @@ std::string model_text(const Robot& robot, const Plan& plan)
 
 }  // namespace
 
-std::vector<std::string> plan_comments(const Robot& robot, const PlanRequest& request, const Plan& plan)
+std::vector<std::string> plan_comments(const Robot& robot, const PlanRequest& request, const Plan& plan,
+                                       const std::vector<CurvePoint>& curve)
 {
     const DesignFigures& f = plan.figures;
     std::vector<std::string> c;
@@ -61,12 +62,22 @@ std::vector<std::string> plan_comments(const Robot& robot, const PlanRequest& re
     std::snprintf(buf, sizeof(buf), "predicted position error after calibration: mean %.4f mm, p95 %.4f mm",
                   plan.predicted.mean * 1e3, plan.predicted.p95 * 1e3);
     c.push_back(buf);
+    if (!curve.empty()) {
+        std::string line = "predicted position error against the pose count (poses mean p95, mm):";
+        for (size_t k = 0; k < curve.size(); ++k) {
+            std::snprintf(buf, sizeof(buf), "%s %d %.4f %.4f", k == 0 ? "" : ";", curve[k].poses, curve[k].mean * 1e3,
+                          curve[k].p95 * 1e3);
+            line += buf;
+        }
+        c.push_back(line);
+    }
     c.push_back("joint values in " + robot.units.angle + " / " + robot.units.length +
                 ", in the order of a short tour (nearest neighbour + 2-opt)");
     return c;
 }
 
-std::string format_plan_csv(const Robot& robot, const PlanRequest& request, const Plan& plan)
+std::string format_plan_csv(const Robot& robot, const PlanRequest& request, const Plan& plan,
+                            const std::vector<CurvePoint>& curve)
 {
     std::vector<std::string> columns;
     for (int i = 0; i < robot.joint_count(); ++i) {
@@ -82,7 +93,7 @@ std::string format_plan_csv(const Robot& robot, const PlanRequest& request, cons
         row.push_back(plan.ids[k]);
         rows.push_back(row);
     }
-    return format_csv_cells(columns, rows, plan_comments(robot, request, plan));
+    return format_csv_cells(columns, rows, plan_comments(robot, request, plan, curve));
 }
 
 std::string format_plan(const Robot& robot, const PlanRequest& request, const Plan& plan,

@@ -12,12 +12,16 @@
 
 namespace rcal {
 
-/// The comment lines of the poses file: what was planned and the figures.
-std::vector<std::string> plan_comments(const Robot& robot, const PlanRequest& request, const Plan& plan);
+/// The comment lines of the poses file: what was planned and the figures, with the
+/// predicted-error curve when there is one (plan_file.hpp reads the prediction and
+/// the curve back).
+std::vector<std::string> plan_comments(const Robot& robot, const PlanRequest& request, const Plan& plan,
+                                       const std::vector<CurvePoint>& curve = {});
 
 /// The poses file: q1..qn in the robot's units and id ("1".."K" in tour order),
 /// with plan_comments as "# " lines.
-std::string format_plan_csv(const Robot& robot, const PlanRequest& request, const Plan& plan);
+std::string format_plan_csv(const Robot& robot, const PlanRequest& request, const Plan& plan,
+                            const std::vector<CurvePoint>& curve = {});
 
 /// The table `rcal plan` prints.
 std::string format_plan(const Robot& robot, const PlanRequest& request, const Plan& plan,
