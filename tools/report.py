@@ -9,7 +9,11 @@ Figures:
   errors_per_pose.png   position error of every pose before and after, by set
   histograms.png        error histograms before/after, calibration and control sets
   parameters.png        identified parameter errors with +-3 sigma bars
-  workspace.png         measured tool points in three projections, coloured by error after
+  workspace.png         measured tool points in three projections, coloured by error after;
+                        with `fit --plan` also the planned poses (measured ones ringed,
+                        missing ones crossed)
+  plan_curve.png        with `fit --plan` of a plan made with --curve: the plan's predicted
+                        error against the pose count, and what this fit reached
   solvers.png           solver comparison (only when several solvers ran)
 
 usage: tools/report.py DIR
@@ -145,6 +149,18 @@ def fig_workspace(rep, directory):
         ax.set_title(f"{name} projection")
         ax.set_aspect("equal", adjustable="datalim")
         ax.grid(alpha=0.3)
+    plan = rep.get("plan")
+    if plan and plan.get("poses"):
+        xyz_p = np.array([p["xyz_mm"] for p in plan["poses"]])
+        got = np.array([p["measured_as"] is not None for p in plan["poses"]])
+        for ax, (i, j) in zip(axes, ((0, 1), (0, 2), (1, 2))):
+            if got.any():
+                ax.scatter(xyz_p[got, i], xyz_p[got, j], s=70, facecolors="none", edgecolors="#d62728",
+                           linewidths=0.9, label="planned, measured")
+            if (~got).any():
+                ax.scatter(xyz_p[~got, i], xyz_p[~got, j], s=60, c="#d62728", marker="x", linewidths=1.4,
+                           label="planned, missing")
+        axes[0].legend(loc="best", fontsize=8)
     fig.colorbar(sc, ax=axes, label="position error after [mm]  (o calibration, ^ control)")
     fig.savefig(os.path.join(directory, "workspace.png"), dpi=DPI, bbox_inches="tight")
     plt.close(fig)
@@ -288,6 +304,7 @@ def page(rep, figures):
         predicted = ("<p>Position error predicted at the control poses (the parameter covariance propagated, "
                      "with the measurement's noise at the residuals' scale):</p><ul>" + predicted + "</ul>")
     outliers = outliers_section(rep.get("outlier_test"), rep.get("outliers", []))
+    plan = plan_section(rep.get("plan"))
     selection = selection_section(rep.get("selection"))
     imgs = "".join(f'<h2>{e(title)}</h2><img src="{name}" alt="{e(title)}">' for name, title in figures)
     return f"""<!DOCTYPE html>
@@ -302,6 +319,7 @@ def page(rep, figures):
 <tr><th></th><th>model</th>{'<th>poses</th><th>average</th><th>s.dev.</th><th>max</th>' * 3}</tr>
 {''.join(rows)}</table>
 {predicted}
+{plan}
 {outliers}
 {selection}
 {imgs}
@@ -310,6 +328,69 @@ def page(rep, figures):
 <p>Written by rcal. Figures: matplotlib {matplotlib.__version__}.</p>
 </body></html>
 """
+
+
+def plan_section(plan):
+    """`rcal fit --plan`: the planned poses measured and missing, the plan's prediction beside the fit's."""
+    if not plan:
+        return ""
+    e = html.escape
+    text = (f"<h2>Plan</h2><p>{e(plan['file'])}: {plan['planned']} planned poses, {plan['measured']} measured, "
+            f"{plan['calibrating']} of them in the calibration set; {plan['unplanned']} data poses at no planned "
+            f"pose.")
+    if plan["missing"]:
+        text += " Missing: " + ", ".join(e(str(m)) for m in plan["missing"]) + "."
+    if plan.get("made_for"):
+        text += f" Planned for {e(plan['made_for'])}."
+    names = (("planned", "plan: predicted, the parameters' share (its working volume)"),
+             ("fit_parameters", "fit: predicted, the parameters' share (control poses)"),
+             ("fit_total", "fit: predicted, with the measurement noise (control poses)"),
+             ("measured", "fit: measured control error"))
+    rows = ""
+    for key, label in names:
+        v = plan["position_mm"].get(key)
+        cells = f"<td>{v['mean']:.4f}</td><td>{v['p95']:.4f}</td>" if v else "<td>-</td><td>-</td>"
+        rows += f"<tr><td>{e(label)}</td>{cells}</tr>"
+    table = ("<table><tr><th>position error after calibration [mm]</th><th>mean</th><th>p95</th></tr>" + rows +
+             "</table>")
+    poses = "".join(f"<tr><td>{e(str(p['id']))}</td><td>{e(str(p['measured_as'])) if p['measured_as'] else 'missing'}"
+                    f"</td><td>{e(str(p['set'] or ''))}</td></tr>" for p in plan["poses"])
+    return (text + "</p>" + table + "<table><tr><th>planned pose</th><th>measured as</th><th>set</th></tr>" + poses +
+            "</table>")
+
+
+def fig_fit_plan_curve(rep, directory):
+    """`fit --plan`: the plan's curve, its prediction for the poses planned, and this fit."""
+    plan = rep.get("plan")
+    if not plan or not plan.get("curve"):
+        return False
+    pos = plan["position_mm"]
+    fig, ax = curve_figure(plan["curve"], "plan: predicted ")
+    if pos.get("planned"):
+        ax.plot([plan["planned"]], [pos["planned"]["mean"]], "D", color="#2ca02c", label="plan: the poses planned")
+    if pos.get("fit_parameters"):
+        ax.plot([plan["calibrating"]], [pos["fit_parameters"]["mean"]], "^", color="#9467bd", ms=8,
+                label="fit: predicted (parameters' share)")
+    if pos.get("measured"):
+        ax.plot([plan["calibrating"]], [pos["measured"]["mean"]], "*", color="#d62728", ms=12,
+                label="fit: measured control error")
+    ax.set_xlabel("poses (the fit's: planned poses in the calibration set)")
+    ax.set_ylabel("position error after calibration [mm]")
+    ax.legend(fontsize=8)
+    fig.savefig(os.path.join(directory, "plan_curve.png"), dpi=DPI, bbox_inches="tight")
+    plt.close(fig)
+    return True
+
+
+def curve_figure(curve, prefix):
+    """A plan's predicted error against the pose count, mean and 95th percentile."""
+    k = [c["poses"] for c in curve]
+    fig, ax = plt.subplots(figsize=(7, 4.2), layout="constrained")
+    ax.plot(k, [c["position_mm"]["mean"] for c in curve], "o-", label=prefix + "mean")
+    ax.plot(k, [c["position_mm"]["p95"] for c in curve], "s--", label=prefix + "95th percentile")
+    ax.set_ylim(bottom=0)
+    ax.grid(alpha=0.3)
+    return fig, ax
 
 
 def fig_plan_workspace(rep, directory):
@@ -335,15 +416,10 @@ def fig_plan_curve(rep, directory):
     curve = rep["plan"].get("curve", [])
     if not curve:
         return False
-    k = [c["poses"] for c in curve]
-    fig, ax = plt.subplots(figsize=(7, 4.2), layout="constrained")
-    ax.plot(k, [c["position_mm"]["mean"] for c in curve], "o-", label="mean")
-    ax.plot(k, [c["position_mm"]["p95"] for c in curve], "s--", label="95th percentile")
+    fig, ax = curve_figure(curve, "")
     ax.axvline(rep["plan"]["poses"], color="#888", lw=0.8)
     ax.set_xlabel("planned poses")
     ax.set_ylabel("predicted position error after calibration [mm]")
-    ax.set_ylim(bottom=0)
-    ax.grid(alpha=0.3)
     ax.legend()
     fig.savefig(os.path.join(directory, "plan_curve.png"), dpi=DPI, bbox_inches="tight")
     plt.close(fig)
@@ -403,7 +479,10 @@ def main():
     if fig_parameters(rep, directory):
         figures.append(("parameters.png", "Parameter estimates (+-3 sigma)"))
     fig_workspace(rep, directory)
-    figures.append(("workspace.png", "Residual over the workspace"))
+    title = "Residual over the workspace" + (" and the planned poses" if rep.get("plan") else "")
+    figures.append(("workspace.png", title))
+    if fig_fit_plan_curve(rep, directory):
+        figures.append(("plan_curve.png", "The plan's predicted error against the pose count, and this fit"))
     if fig_solvers(rep, directory):
         figures.append(("solvers.png", "Solver comparison"))
     if fig_selection(rep, directory):
