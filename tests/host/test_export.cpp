@@ -326,6 +326,21 @@ void test_export_dh_of_the_real_ur10(void**)
     }
 }
 
+// The robot's encoder noise goes over to the exported table (the same sensors).
+void test_export_dh_keeps_the_encoder_noise(void**)
+{
+    const std::string robot_file = dir + "/stanford-noise.yaml";
+    rcal::write_file_atomic(robot_file, rcal::read_file(kRobots + "stanford.yaml") +
+                                            "encoder_noise: {revolute: 0.004, prismatic: 0.002}\n");
+    const rcal::Robot robot = rcal::load_robot(robot_file);
+    const std::string out = dir + "/stanford-noise-dh.yaml";
+    run_ok("export " + robot_file + " " + truth_of(robot_file, "dh-noise") + " --dh " + out);
+    const rcal::Robot table = rcal::load_robot(out);
+    RCAL_ASSERT_NEAR(table.encoder_noise.revolute, 0.004 * M_PI / 180.0, 1e-18, 0);
+    RCAL_ASSERT_NEAR(table.encoder_noise.prismatic, robot.encoder_noise.prismatic, 1e-18, 0);
+    assert_true(robot.encoder_noise.prismatic > 0.0);
+}
+
 void test_export_bad_usage_exits_2_and_writes_nothing(void**)
 {
     const std::string robot = kRobots + "ur10_urdf.yaml";
@@ -349,6 +364,7 @@ int main()
         cmocka_unit_test(test_export_tip_without_fixed_joint_adds_one),
         cmocka_unit_test(test_export_dh_table_of_every_chain),
         cmocka_unit_test(test_export_dh_of_the_real_ur10),
+        cmocka_unit_test(test_export_dh_keeps_the_encoder_noise),
         cmocka_unit_test(test_export_bad_usage_exits_2_and_writes_nothing),
     };
     return cmocka_run_group_tests_name("export", tests, setup, teardown);

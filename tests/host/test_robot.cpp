@@ -148,6 +148,36 @@ void test_robot_hayati_beta(void**)
     expect_error(edit("a: 320, alpha: 0,", "a: 320, alpha: 0, beta: 1, beta: 2,"), 7, "key 'beta' repeated");
 }
 
+void test_robot_encoder_noise(void**)
+{
+    // seed5 is all revolute: one key, in the file's angle unit; not part of the hash.
+    const std::string with = edit("measure: axis\n", "measure: axis\nencoder_noise: {revolute: 0.005}\n");
+    const rcal::Robot r = rcal::parse_robot(with, "noise.yaml");
+    RCAL_ASSERT_NEAR(r.encoder_noise.revolute, 0.005 * M_PI / 180.0, 1e-18, 0);
+    assert_true(r.encoder_noise.prismatic == 0.0 && r.encoder_noise.given());
+    assert_false(rcal::parse_robot(kSeed5, "plain.yaml").encoder_noise.given());
+    assert_true(rcal::model_hash(r) == rcal::model_hash(rcal::parse_robot(kSeed5, "plain.yaml")));
+    // A prismatic joint: both keys, the prismatic one in the length unit (mm -> m).
+    std::string rp = edit("measure: axis\n", "measure: axis\nencoder_noise: {revolute: 0.01, prismatic: 0.02}\n");
+    const std::string joint3 = "type: R, theta: 0,  d: 0,   a: 0,   alpha: 90,  limits: [-120, 120]";
+    rp.replace(rp.find(joint3), joint3.size(), "type: P, theta: 0, d: 0, a: 0, alpha: 90, limits: [0, 300]");
+    const rcal::Robot p = rcal::parse_robot(rp, "rp.yaml");
+    RCAL_ASSERT_NEAR(p.encoder_noise.prismatic, 0.02e-3, 1e-18, 0);
+    RCAL_ASSERT_NEAR(p.encoder_noise.revolute, 0.01 * M_PI / 180.0, 1e-18, 0);
+    const auto noise = [](const std::string& value) {
+        return edit("measure: axis\n", "measure: axis\nencoder_noise: " + value + "\n");
+    };
+    expect_error(noise("{revolute: 0}"), 13, "encoder_noise.revolute must be > 0");
+    expect_error(noise("{revolute: -0.01}"), 13, "encoder_noise.revolute must be > 0");
+    expect_error(noise("{revolute: fine}"), 13, "encoder_noise.revolute must be a number");
+    expect_error(noise("{revolute: 0.01, prismatic: 0.01}"), 13, "unknown key 'prismatic'");
+    expect_error(noise("{}"), 13, "missing key 'revolute'");
+    expect_error(noise("0.01"), 13, "encoder_noise (one key per joint type of this robot) must be a mapping");
+    std::string rp_missing = rp;
+    rp_missing.replace(rp_missing.find(", prismatic: 0.02"), 17, "");
+    expect_error(rp_missing, 13, "missing key 'prismatic'");
+}
+
 void test_robot_model_hash_is_stable_and_sensitive(void**)
 {
     const rcal::Robot a = rcal::parse_robot(kSeed5, "a.yaml");
@@ -168,6 +198,7 @@ int main()
         cmocka_unit_test(test_robot_base_auto_is_accepted),
         cmocka_unit_test(test_robot_bad_descriptions_name_line_and_field),
         cmocka_unit_test(test_robot_hayati_beta),
+        cmocka_unit_test(test_robot_encoder_noise),
         cmocka_unit_test(test_robot_model_hash_is_stable_and_sensitive),
     };
     return cmocka_run_group_tests_name("robot", tests, nullptr, nullptr);

@@ -159,11 +159,63 @@ void test_uncertainty_known_encoder_noise_turns_on_errors_in_variables(void** st
     const Campaign c = campaign("puma560", rcal::Measure::Pose, 10);
     rcal::IdentifyOptions o = options();
     assert_false(rcal::identify(c.robot, c.data, o).eiv);
-    o.joint_noise_known = true;
+    o.sigma_joint_stated = true;
     assert_true(rcal::identify(c.robot, c.data, o).eiv);
     o.eiv = false;  // --no-eiv still wins
     assert_false(rcal::identify(c.robot, c.data, o).eiv);
 }
+
+void test_uncertainty_robot_encoder_noise_is_the_default(void** state)
+{
+    (void)state;
+    // A PUMA 560 campaign whose joint readings carry 0.02 deg of encoder noise (at the
+    // tool about 0.2 mm, against 0.01 mm / 0.002 deg of the instrument): the robot's
+    // encoder_noise (ROBOT.yaml) is the fit's sigma_joint and turns errors in variables
+    // on, as --sigma-joint does; a stated sigma wins; the chi-square is then honest.
+    const double sj = 0.02 * rcal::kRadPerDeg;
+    Campaign c = campaign("puma560", rcal::Measure::Pose, 11);
+    rcal::SimulationOptions so;
+    so.poses = 250;
+    so.seed = 11;
+    so.noise_joint = sj;
+    so.noise_position = 0.01e-3;
+    so.noise_angle = 0.002 * rcal::kRadPerDeg;
+    c.data = rcal::simulate_poses(c.robot, c.model.chain.compile(c.truth), so);
+    c.data.has_set = true;
+    for (size_t k = 0; k < c.data.poses.size(); ++k) {
+        c.data.poses[k].set = k < 200 ? rcal::PoseSet::Calibration : rcal::PoseSet::Control;
+    }
+    rcal::IdentifyOptions o = options();
+    o.sigma.position = so.noise_position;
+    o.sigma.angle = so.noise_angle;
+
+    const rcal::Identification plain = rcal::identify(c.robot, c.data, o);
+    rcal::Robot known = c.robot;
+    known.encoder_noise.revolute = sj;
+    const rcal::Identification from_robot = rcal::identify(known, c.data, o);
+    rcal::IdentifyOptions stated = o;
+    stated.sigma.joint = sj;
+    stated.sigma_joint_stated = true;
+    const rcal::Identification from_option = rcal::identify(c.robot, c.data, stated);
+
+    const auto chi2 = [](const rcal::Identification& id) { return id.runs[0].fit.resolution.chi2_reduced; };
+    std::printf("  PUMA 560, encoder noise 0.02 deg: reduced chi2 %.2f without it, %.3f with the robot's\n", chi2(plain),
+                chi2(from_robot));
+    assert_false(plain.eiv);
+    assert_true(from_robot.eiv && from_option.eiv);
+    RCAL_ASSERT_NEAR(from_robot.problem.sigma.joint, sj, 0.0, 0.0);
+    assert_true(from_robot.runs[0].fit.x == from_option.runs[0].fit.x);  // the same fit, bit for bit
+    assert_true(chi2(plain) > 10.0);                                    // the encoders unweighted
+    assert_true(chi2(from_robot) > 0.8 && chi2(from_robot) < 1.25);     // honest with them
+
+    rcal::IdentifyOptions louder = o;  // a stated sigma wins over the robot's
+    louder.sigma.joint = 2.0 * sj;
+    louder.sigma_joint_stated = true;
+    RCAL_ASSERT_NEAR(rcal::with_encoder_noise(known, louder).sigma.joint, 2.0 * sj, 0.0, 0.0);
+    o.eiv = false;  // --no-eiv still wins
+    assert_false(rcal::identify(known, c.data, o).eiv);
+}
+
 
 }  // namespace
 
@@ -174,6 +226,7 @@ int main()
         cmocka_unit_test(test_uncertainty_std_of_other_estimators_are_labelled_a_linearisation),
         cmocka_unit_test(test_uncertainty_dof_count_only_resolved_parameters),
         cmocka_unit_test(test_uncertainty_known_encoder_noise_turns_on_errors_in_variables),
+        cmocka_unit_test(test_uncertainty_robot_encoder_noise_is_the_default),
     };
     return cmocka_run_group_tests_name("uncertainty", tests, nullptr, nullptr);
 }

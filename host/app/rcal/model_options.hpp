@@ -43,14 +43,16 @@ inline std::vector<OptionSpec> model_option_specs()
         {"approach", true, std::string("edh | inc | modinc (default ") + approach_name(d.approach) + ")"},
         {"mode", true, std::string("measuring | matching (default ") + mode_name(d.mode) + ")"},
         {"eiv", false, "errors in variables: also estimate each pose's joint corrections (default with --mode "
-                        "matching, or --sigma-joint / --sigma-joint-length given)"},
-        {"no-eiv", false, "no errors in variables (the default in measuring mode without a stated encoder noise)"},
+                        "matching, --sigma-joint / --sigma-joint-length given, or the robot's encoder_noise)"},
+        {"no-eiv", false, "no errors in variables (the default in measuring mode without a known encoder noise)"},
         {"params", true, "all (default) | a comma list of parameter names of the approach"},
         {"sigma-position", true, "noise of a measured coordinate, mm " + by_default(d.sigma.position, 1e-3)},
         {"sigma-angle", true, "noise of a measured axis / orientation component, deg " +
                                   by_default(d.sigma.angle, kRadPerDeg)},
-        {"sigma-joint", true, "noise of a revolute joint reading, deg " + by_default(d.sigma.joint, kRadPerDeg)},
-        {"sigma-joint-length", true, "noise of a prismatic joint reading, mm " + by_default(d.sigma.joint_length, 1e-3)},
+        {"sigma-joint", true, "noise of a revolute joint reading, deg " + by_default(d.sigma.joint, kRadPerDeg) +
+                                  ", or the robot's encoder_noise.revolute"},
+        {"sigma-joint-length", true, "noise of a prismatic joint reading, mm " +
+                                         by_default(d.sigma.joint_length, 1e-3) + ", or the robot's encoder_noise.prismatic"},
     };
 }
 
@@ -75,7 +77,8 @@ inline void parse_model_options(const Args& args, IdentifyOptions& o)
     o.sigma.angle = positive(args, "sigma-angle", o.sigma.angle, kRadPerDeg);
     o.sigma.joint = positive(args, "sigma-joint", o.sigma.joint, kRadPerDeg);
     o.sigma.joint_length = positive(args, "sigma-joint-length", o.sigma.joint_length, 1e-3);
-    o.joint_noise_known = args.value("sigma-joint") || args.value("sigma-joint-length");
+    o.sigma_joint_stated = o.sigma_joint_stated || args.value("sigma-joint");
+    o.sigma_joint_length_stated = o.sigma_joint_length_stated || args.value("sigma-joint-length");
 }
 
 }  // namespace rcal

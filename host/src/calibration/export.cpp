@@ -431,6 +431,17 @@ ExportedFile export_dh(const Robot& robot, const Calibration& cal, const std::st
     out << "tool: " << yaml_frame(Fn.inverse() * tool0, u) << "\nmeasure: "
         << (robot.measure == Measure::Position ? "position" : robot.measure == Measure::Axis ? "axis" : "pose")
         << "\n";
+    if (robot.encoder_noise.given()) {  // the same sensors on the calibrated table
+        std::string keys;
+        if (robot.encoder_noise.revolute > 0.0) {
+            keys += "revolute: " + yaml_number(robot.encoder_noise.revolute / u.angle_to_si);
+        }
+        if (robot.encoder_noise.prismatic > 0.0) {
+            keys += (keys.empty() ? "" : ", ") + std::string("prismatic: ") +
+                    yaml_number(robot.encoder_noise.prismatic / u.length_to_si);
+        }
+        out << "encoder_noise: {" << keys << "}\n";
+    }
     // The table must be the calibrated chain: each joint axis on the calibrated line,
     // then the poses. A joint that is not names itself (exit 1, nothing written).
     const Robot table = parse_robot(out.str(), "export --dh");

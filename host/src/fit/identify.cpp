@@ -279,8 +279,22 @@ OutlierPolicy parse_outlier_policy(const std::string& text)
 
 const char* outlier_mode_name(const OutlierMode m) { return enum_name(kOutlierModes, m); }
 
-Identification identify(const Robot& robot, const Dataset& data, const IdentifyOptions& options)
+IdentifyOptions with_encoder_noise(const Robot& robot, IdentifyOptions options)
 {
+    if (robot.encoder_noise.revolute > 0.0 && !options.sigma_joint_stated) {
+        options.sigma.joint = robot.encoder_noise.revolute;
+        options.sigma_joint_stated = true;
+    }
+    if (robot.encoder_noise.prismatic > 0.0 && !options.sigma_joint_length_stated) {
+        options.sigma.joint_length = robot.encoder_noise.prismatic;
+        options.sigma_joint_length_stated = true;
+    }
+    return options;
+}
+
+Identification identify(const Robot& robot, const Dataset& data, const IdentifyOptions& given)
+{
+    const IdentifyOptions options = with_encoder_noise(robot, given);
     if (options.solvers.empty()) {
         throw UsageError("no solver given");
     }

@@ -86,11 +86,13 @@ struct IdentifyOptions {
     std::vector<Solver> solvers = {Solver::Ipopt};  ///< the first is the primary
     Mode mode = Mode::Measuring;
     /// Errors in variables; default: on with Mode::Matching, and in either mode when the
-    /// encoder noise is known (joint_noise_known).
+    /// encoder noise is known (joint_noise_known()).
     std::optional<bool> eiv;
     /// sigma.joint / sigma.joint_length were stated (--sigma-joint, --sigma-joint-length),
-    /// not the defaults: then the encoder noise enters the weights by default.
-    bool joint_noise_known = false;
+    /// not the defaults. Where not stated, identify() and plan_model() take the robot's
+    /// own (Robot::encoder_noise, with_encoder_noise).
+    bool sigma_joint_stated = false;
+    bool sigma_joint_length_stated = false;
     /// Names of the parameters to estimate; empty = every parameter of the model.
     std::vector<std::string> params;
     /// Forward selection from params (Sec. 11.3, selection.hpp); its folds are dealt by
@@ -109,9 +111,18 @@ struct IdentifyOptions {
     FitOptions fit;                                  ///< solver is set per run
     OutlierPolicy outliers;
 
-    /// Whether the joint corrections are estimated: eiv, else on with Mode::Matching.
-    bool errors_in_variables() const { return eiv.value_or(mode == Mode::Matching || joint_noise_known); }
+    /// The encoder noise is known: stated in the options or (after with_encoder_noise)
+    /// by the robot; then it enters the weights by default.
+    bool joint_noise_known() const { return sigma_joint_stated || sigma_joint_length_stated; }
+    /// Whether the joint corrections are estimated: eiv, else on with Mode::Matching or
+    /// a known encoder noise.
+    bool errors_in_variables() const { return eiv.value_or(mode == Mode::Matching || joint_noise_known()); }
 };
+
+/// options with the robot's encoder noise (Robot::encoder_noise) in sigma.joint /
+/// sigma.joint_length where the options do not state their own (a stated sigma wins);
+/// what the robot gives counts as stated, so errors in variables come on by default.
+IdentifyOptions with_encoder_noise(const Robot& robot, IdentifyOptions options);
 
 /// The statistics of one chain on the three sets.
 struct SetStatistics {

@@ -174,6 +174,40 @@ void read_urdf(const Reader& rd, const YAML::Node& root, const std::string& file
 
 }  // namespace
 
+namespace {
+
+// encoder_noise: {revolute: A, prismatic: B}: one key per joint type the robot has,
+// none for a type it lacks, each > 0 in the file's angle / length unit.
+void read_encoder_noise(const Reader& rd, const YAML::Node& node, Robot* robot)
+{
+    const bool has_r = robot->revolute_count() > 0;
+    const bool has_p = robot->prismatic_count() > 0;
+    std::vector<std::string> required;
+    if (has_r) {
+        required.emplace_back("revolute");
+    }
+    if (has_p) {
+        required.emplace_back("prismatic");
+    }
+    rd.keys(node, "encoder_noise (one key per joint type of this robot)", required, {});
+    const auto positive = [&](const char* key, const double to_si) {
+        const double v = rd.number(node[key], std::string("encoder_noise.") + key);
+        if (!(v > 0.0)) {
+            rd.fail(node[key], std::string("encoder_noise.") + key + " must be > 0 (one joint reading's standard "
+                                                                    "deviation)");
+        }
+        return v * to_si;
+    };
+    if (has_r) {
+        robot->encoder_noise.revolute = positive("revolute", robot->units.angle_to_si);
+    }
+    if (has_p) {
+        robot->encoder_noise.prismatic = positive("prismatic", robot->units.length_to_si);
+    }
+}
+
+}  // namespace
+
 Robot parse_robot(const std::string& text, const std::string& file)
 {
     YAML::Node root;
@@ -188,10 +222,11 @@ Robot parse_robot(const std::string& text, const std::string& file)
     }
     const bool urdf = root.IsMap() && root["urdf"];
     if (urdf) {
-        rd.keys(root, "the robot description", {"name", "units", "urdf", "base", "tool", "measure"}, {"limits"});
+        rd.keys(root, "the robot description", {"name", "units", "urdf", "base", "tool", "measure"},
+                {"limits", "encoder_noise"});
     } else {
         rd.keys(root, "the robot description", {"name", "units", "convention", "base", "joints", "tool", "measure"},
-                {});
+                {"encoder_noise"});
     }
 
     Robot robot;
@@ -302,6 +337,9 @@ Robot parse_robot(const std::string& text, const std::string& file)
         robot.measure = Measure::Pose;
     } else {
         rd.fail(root["measure"], "measure must be position, axis or pose, not '" + measure + "'");
+    }
+    if (root["encoder_noise"]) {
+        read_encoder_noise(rd, root["encoder_noise"], &robot);
     }
     return robot;
 }

@@ -58,6 +58,16 @@ struct UrdfSource {
     std::string tip_link;
 };
 
+/// The encoder noise known for the robot (`encoder_noise: {revolute, prismatic}`, in the
+/// file's angle / length unit, INTERFACE §1): the standard deviation of one joint
+/// reading [rad | m]; 0 where not given. Not part of the model hash (it describes the
+/// robot's sensors, not its geometry).
+struct EncoderNoise {
+    double revolute = 0.0;
+    double prismatic = 0.0;
+    bool given() const { return revolute > 0.0 || prismatic > 0.0; }
+};
+
 struct Robot {
     std::string name;
     std::string source;  ///< file it came from ("" if built in code)
@@ -72,6 +82,7 @@ struct Robot {
     Eigen::Isometry3d last_T_tip = Eigen::Isometry3d::Identity();
     Eigen::Isometry3d flange_T_tool = Eigen::Isometry3d::Identity();  ///< tool in last link (URDF: tip_link) frame
     Measure measure = Measure::Pose;
+    EncoderNoise encoder_noise;
 
     int joint_count() const { return static_cast<int>(joints.size()); }
     int G() const { return static_cast<int>(measure); }
@@ -85,7 +96,8 @@ struct Robot {
 
 /// Loads and validates a robot description. Throws InputError "FILE:LINE: what" for
 /// unknown, missing or repeated keys, wrong types, non-finite numbers, bad units,
-/// joint counts outside 1..8, or bad limits; for a description with `urdf:`, also
+/// joint counts outside 1..8, bad limits, or an encoder_noise that is not > 0 or
+/// does not match the joint types; for a description with `urdf:`, also
 /// every error of its URDF's chain (read_urdf_chain: the URDF's file and line).
 Robot load_robot(const std::string& path);
 

@@ -57,8 +57,9 @@ Eigen::VectorXd in_robot_units(const Robot& robot, const Eigen::VectorXd& q)
 
 }  // namespace
 
-PlanModel plan_model(const Robot& robot, const IdentifyOptions& options)
+PlanModel plan_model(const Robot& robot, const IdentifyOptions& given)
 {
+    const IdentifyOptions options = with_encoder_noise(robot, given);  // the fit's rule
     PlanModel m;
     m.model = build_error_model(robot, options.approach, ModelDetail::Parameters);
     if (m.model.params.empty()) {
