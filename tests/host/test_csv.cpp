@@ -4,6 +4,7 @@
 #include <cstdlib>
 #include <cstring>
 #include <string>
+#include <vector>
 
 #include "util/csv.hpp"
 #include "util/errors.hpp"
@@ -86,6 +87,50 @@ void test_csv_cells_and_extreme_values(void**)
     assert_int_equal(t.line(2), 4);
 }
 
+// The splitter's sixteen-byte steps: cells shorter and longer than 16 bytes, blanks
+// and tabs around them, a comma at every offset of a block, and a file whose later rows
+// are far longer than its first (more rows than the first row's length promised room
+// for). Each cell against a split written here with std::string::find.
+void test_csv_splits_long_and_short_cells(void**)
+{
+    std::uint64_t state = 99;
+    const auto next = [&state](const unsigned n) {
+        state = state * 6364136223846793005ULL + 1442695040888963407ULL;
+        return static_cast<unsigned>((state >> 33) % n);
+    };
+    const int columns = 5;
+    std::string text = "a,b,c,d,e\n1,2,3,4,5\n";
+    std::vector<std::vector<std::string>> want = {{"1", "2", "3", "4", "5"}};
+    for (int r = 0; r < 3000; ++r) {
+        std::vector<std::string> row;
+        for (int c = 0; c < columns; ++c) {
+            std::string cell;
+            const unsigned len = 1 + next(r < 100 ? 40 : 3);
+            for (unsigned k = 0; k < len; ++k) {
+                cell += static_cast<char>('0' + next(10));
+            }
+            const char* pad[] = {"", " ", "\t", "  \t "};
+            text += std::string(pad[next(4)]) + cell + pad[next(4)] + (c + 1 < columns ? "," : "");
+            row.push_back(cell);
+        }
+        text += next(2) == 0 ? "\n" : "\r\n";
+        want.push_back(row);
+    }
+    const rcal::CsvTable t = rcal::CsvTable::parse(text, "d.csv");
+    assert_int_equal(t.rows(), want.size());
+    for (size_t r = 0; r < want.size(); ++r) {
+        for (size_t c = 0; c < static_cast<size_t>(columns); ++c) {
+            if (t.cell(r, c) != want[r][c]) {
+                fail_msg("row %zu column %zu: '%s', want '%s'", r, c, t.text(r, c).c_str(), want[r][c].c_str());
+            }
+        }
+        assert_int_equal(t.line(r), static_cast<int>(r) + 2);
+    }
+    // A row too wide, the extra field past a sixteen-byte block: line and counts named.
+    expect_error("x,y\n1,2\n12345678901234567,12345678901234567,3\n", "d.csv:3: row has 3 fields, the header has 2", "x");
+    expect_error("x,y\n1,2,,\n", "d.csv:2: row has 4 fields, the header has 2", "x");
+}
+
 void test_csv_plain_decimals_in_every_spelling(void**)
 {
     const rcal::CsvTable t =
@@ -147,6 +192,7 @@ int main()
         cmocka_unit_test(test_csv_reads_named_columns_in_any_order),
         cmocka_unit_test(test_csv_bad_files_name_line_and_column),
         cmocka_unit_test(test_csv_plain_decimals_in_every_spelling),
+        cmocka_unit_test(test_csv_splits_long_and_short_cells),
         cmocka_unit_test(test_csv_cells_and_extreme_values),
         cmocka_unit_test(test_parse_decimal_matches_strtod),
     };

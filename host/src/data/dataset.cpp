@@ -163,12 +163,16 @@ Dataset dataset_from_table(const CsvTable& t, const Robot& robot)
     d.has_set = setcol.has_value();
     d.poses.resize(t.rows());
     const double length = robot.units.length_to_si;
+    JointVector joint_scale(n);
+    for (int i = 0; i < n; ++i) {
+        joint_scale[i] = robot.joint_to_si(i);
+    }
     for (size_t r = 0; r < t.rows(); ++r) {
         Pose& p = d.poses[r];
         p.line = t.line(r);
         p.q.resize(n);
         for (int i = 0; i < n; ++i) {
-            p.q[i] = t.number(r, qcol[static_cast<size_t>(i)]) * robot.joint_to_si(i);
+            p.q[i] = t.number(r, qcol[static_cast<size_t>(i)]) * joint_scale[i];
         }
         for (int i = 0; i < 3; ++i) {
             p.position[i] = t.number(r, xcol[i]) * length;

@@ -6,6 +6,10 @@
 #include <cstring>
 #include <sstream>
 
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
+
 #include "util/errors.hpp"
 #include "util/io.hpp"
 
@@ -15,15 +19,38 @@ namespace {
 
 bool blank(const char c) { return c == ' ' || c == '\t' || c == '\r'; }
 
-// [a, b) without the blanks at either end.
-void trim(const std::string& s, size_t* a, size_t* b)
+// [*a, *b) without the blanks at either end.
+inline void trim(const char** a, const char** b)
 {
-    while (*a < *b && blank(s[*a])) {
+    if (*a < *b && !blank(**a) && !blank((*b)[-1])) {
+        return;  // the usual cell
+    }
+    while (*a < *b && blank(**a)) {
         ++*a;
     }
-    while (*b > *a && blank(s[*b - 1])) {
+    while (*b > *a && blank((*b)[-1])) {
         --*b;
     }
+}
+
+// The first ',' in [p, b), or b. Sixteen bytes a step where SSE2 is there (x86-64
+// always); it reads nothing outside [p, b).
+const char* next_comma(const char* p, const char* const b)
+{
+#if defined(__SSE2__)
+    const __m128i comma = _mm_set1_epi8(',');
+    for (; b - p >= 16; p += 16) {
+        const __m128i block = _mm_loadu_si128(reinterpret_cast<const __m128i*>(p));
+        const int mask = _mm_movemask_epi8(_mm_cmpeq_epi8(block, comma));
+        if (mask != 0) {
+            return p + __builtin_ctz(static_cast<unsigned>(mask));
+        }
+    }
+#endif
+    while (p < b && *p != ',') {
+        ++p;
+    }
+    return p;
 }
 
 }  // namespace
@@ -37,39 +64,32 @@ CsvTable CsvTable::parse(std::string text, const std::string& file)
     if (s.size() > UINT32_MAX) {
         throw InputError(file, 1, "the file is larger than 4 GiB");
     }
-    std::vector<Span> fields;
+    const char* const base = s.data();
+    const char* const stop = base + s.size();
+    const auto span = [base](const char* a, const char* b) {
+        return Span{static_cast<std::uint32_t>(a - base), static_cast<std::uint32_t>(b - a)};
+    };
     int line_no = 0;
-    size_t pos = 0;
-    while (pos < s.size()) {
+    const char* pos = base;
+    while (pos < stop) {
         ++line_no;
-        size_t end = s.find('\n', pos);
-        if (end == std::string::npos) {
-            end = s.size();
-        }
-        size_t a = pos;
-        size_t b = end;
-        pos = end + 1;
-        trim(s, &a, &b);
-        if (a == b || s[a] == '#') {
+        const void* nl = std::memchr(pos, '\n', static_cast<size_t>(stop - pos));
+        const char* a = pos;
+        const char* b = nl != nullptr ? static_cast<const char*>(nl) : stop;
+        pos = nl != nullptr ? b + 1 : stop;
+        trim(&a, &b);
+        if (a == b || *a == '#') {
             continue;
-        }
-        fields.clear();
-        for (size_t f = a;;) {
-            const void* comma = std::memchr(s.data() + f, ',', b - f);
-            const size_t fe = comma != nullptr ? static_cast<size_t>(static_cast<const char*>(comma) - s.data()) : b;
-            size_t ca = f;
-            size_t cb = fe;
-            trim(s, &ca, &cb);
-            fields.push_back(Span{static_cast<std::uint32_t>(ca), static_cast<std::uint32_t>(cb - ca)});
-            if (comma == nullptr) {
-                break;
-            }
-            f = fe + 1;
         }
         if (t.columns_.empty()) {
             t.header_line_ = line_no;
-            for (size_t i = 0; i < fields.size(); ++i) {
-                std::string name = s.substr(fields[i].offset, fields[i].length);
+            for (const char* f = a;;) {
+                const char* fe = next_comma(f, b);
+                const char* ca = f;
+                const char* cb = fe;
+                trim(&ca, &cb);
+                std::string name(ca, cb);
+                const size_t i = t.columns_.size();
                 if (name.empty()) {
                     throw InputError(file, line_no, "header: column " + std::to_string(i + 1) + " has no name");
                 }
@@ -77,15 +97,41 @@ CsvTable CsvTable::parse(std::string text, const std::string& file)
                     throw InputError(file, line_no, "header: column '" + name + "' repeated");
                 }
                 t.columns_.push_back(std::move(name));
+                if (fe == b) {
+                    break;
+                }
+                f = fe + 1;
             }
             continue;
         }
-        if (fields.size() != t.columns_.size()) {
-            throw InputError(file, line_no,
-                             "row has " + std::to_string(fields.size()) + " fields, the header has " +
-                                 std::to_string(t.columns_.size()));
+        const size_t width = t.columns_.size();
+        if (t.lines_.empty()) {
+            // Room for the rest of the file at this row's length, plus a tenth, so
+            // that the cells are not copied on the way.
+            const size_t estimate = static_cast<size_t>(stop - a) / static_cast<size_t>(pos - a) + 1;
+            t.cells_.reserve((estimate + estimate / 10 + 16) * width);
+            t.lines_.reserve(estimate + estimate / 10 + 16);
         }
-        t.cells_.insert(t.cells_.end(), fields.begin(), fields.end());
+        // The row's cells go straight to cells_; a row of the wrong width throws.
+        size_t fields = 0;
+        for (const char* f = a;;) {
+            const char* fe = next_comma(f, b);
+            const char* ca = f;
+            const char* cb = fe;
+            trim(&ca, &cb);
+            if (fields < width) {
+                t.cells_.push_back(span(ca, cb));
+            }
+            ++fields;
+            if (fe == b) {
+                break;
+            }
+            f = fe + 1;
+        }
+        if (fields != width) {
+            throw InputError(file, line_no,
+                             "row has " + std::to_string(fields) + " fields, the header has " + std::to_string(width));
+        }
         t.lines_.push_back(line_no);
     }
     if (t.columns_.empty()) {
@@ -114,13 +160,9 @@ size_t CsvTable::require(const std::string& column) const
     return *i;
 }
 
-double CsvTable::number(const size_t row, const size_t col) const
+double CsvTable::not_a_number(const size_t row, const size_t col) const
 {
     const std::string_view s = cell(row, col);
-    double v = 0.0;
-    if (parse_decimal(s, &v)) {
-        return v;
-    }
     const std::string where = "column '" + columns_[col] + "'";
     if (s.empty()) {
         throw InputError(file_, lines_[row], where + " is empty");

@@ -2,7 +2,7 @@
 // the columns, their order is free, '#' starts a comment line, blank lines are
 // skipped. Every error names file, line and column. The table keeps the file's text
 // and, per cell, where it stands in it: reading allocates per row of the file at most
-// amortised, never per cell (a 10 000-pose file in well under 0.5 us a pose).
+// amortised, never per cell; the fields are found sixteen bytes a step (SSE2).
 #pragma once
 
 #include <cstdint>
@@ -11,6 +11,8 @@
 #include <string>
 #include <string_view>
 #include <vector>
+
+#include "util/io.hpp"
 
 namespace rcal {
 
@@ -42,9 +44,15 @@ public:
     int line(size_t row) const { return lines_[row]; }
     /// The cell as a finite number; throws InputError "FILE:LINE: column 'x': ..." for
     /// anything else (empty, not a number, NaN, Inf).
-    double number(size_t row, size_t col) const;
+    double number(size_t row, size_t col) const
+    {
+        double v = 0.0;
+        return parse_decimal(cell(row, col), &v) ? v : not_a_number(row, col);
+    }
 
 private:
+    /// Throws the InputError for a cell that is not a finite number.
+    [[noreturn]] double not_a_number(size_t row, size_t col) const;
     struct Span {
         std::uint32_t offset;
         std::uint32_t length;

@@ -9,6 +9,7 @@
 #include <cerrno>
 #include <charconv>
 #include <cmath>
+#include <cstddef>
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
@@ -131,10 +132,9 @@ bool spells_non_finite(const std::string_view text)
 
 namespace {
 
-// Exact powers of ten in double (10^22 is the largest).
 // Eight ASCII digits at p, if they are eight digits: their value (the classic SWAR
 // conversion, three multiplications); -1 otherwise. Little-endian loads only.
-std::int64_t eight_digits(const char* const p)
+inline std::int64_t eight_digits(const char* const p)
 {
 #if defined(__BYTE_ORDER__) && __BYTE_ORDER__ == __ORDER_LITTLE_ENDIAN__
     std::uint64_t v = 0;
@@ -156,6 +156,7 @@ std::int64_t eight_digits(const char* const p)
 #endif
 }
 
+// Exact powers of ten in double (10^22 is the largest).
 constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11,
                              1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
 
@@ -164,71 +165,55 @@ constexpr double kPow10[] = {1e0,  1e1,  1e2,  1e3,  1e4,  1e5,  1e6,  1e7,  1e8
 bool parse_decimal(const std::string_view text, double* const value)
 {
     // One pass checks the spelling of is_decimal_number and gathers the digits. With at
-    // most 19 significant digits, a mantissa m <= 2^53 and |exponent| <= 22, m and 10^e
-    // are exact doubles and one multiplication or division rounds correctly (Clinger's
-    // fast path): the value strtod gives. Anything else goes to std::from_chars.
-    const size_t n = text.size();
-    size_t k = 0;
-    const bool negative = n > 0 && text[0] == '-';
-    k += (n > 0 && (text[0] == '+' || text[0] == '-')) ? 1U : 0U;
-    // m gathers digits while below 10^18 (then 10 m + d still fits in 64 bits); a
-    // nonzero digit beyond that truncates.
-    constexpr std::uint64_t kFull = 1000000000000000000ULL;
+    // most 19 digits, a mantissa m <= 2^53 and |exponent| <= 22, m and 10^e are exact
+    // doubles and one multiplication or division rounds correctly (Clinger's fast
+    // path): the value strtod gives. Anything else goes to std::from_chars. 19 digits
+    // always fit in 64 bits, so the loops gather without a check per digit; with more,
+    // m wraps (unsigned, defined) and is not used.
+    const char* p = text.data();
+    const char* const end = p + text.size();
+    const bool negative = p < end && *p == '-';
+    p += (p < end && (*p == '+' || *p == '-')) ? 1 : 0;
+    const auto digit = [](const char c) { return static_cast<unsigned>(c - '0') < 10U; };
     std::uint64_t m = 0;
+    const char* const first = p;
+    for (; p < end && digit(*p); ++p) {
+        m = 10 * m + static_cast<unsigned>(*p - '0');
+    }
+    std::ptrdiff_t digits = p - first;
     long exponent = 0;
-    bool truncated = false;
-    const size_t first = k;
-    for (std::int64_t d8 = 0; k + 8 <= n && m < 10000000000ULL && (d8 = eight_digits(&text[k])) >= 0; k += 8) {
-        m = 100000000 * m + static_cast<std::uint64_t>(d8);
-    }
-    for (; k < n && static_cast<unsigned>(text[k] - '0') < 10U; ++k) {
-        const unsigned d = static_cast<unsigned>(text[k] - '0');
-        if (m < kFull) {
-            m = 10 * m + d;
-        } else {
-            truncated = truncated || d != 0;
-            ++exponent;
-        }
-    }
-    size_t digits = k - first;
-    if (k < n && text[k] == '.') {
-        const size_t after = ++k;
-        for (std::int64_t d8 = 0; k + 8 <= n && m < 10000000000ULL && (d8 = eight_digits(&text[k])) >= 0; k += 8) {
+    if (p < end && *p == '.') {
+        const char* const after = ++p;
+        for (std::int64_t d8 = 0; end - p >= 8 && (d8 = eight_digits(p)) >= 0; p += 8) {
             m = 100000000 * m + static_cast<std::uint64_t>(d8);
-            exponent -= 8;
         }
-        for (; k < n && static_cast<unsigned>(text[k] - '0') < 10U; ++k) {
-            const unsigned d = static_cast<unsigned>(text[k] - '0');
-            if (m < kFull) {
-                m = 10 * m + d;
-                --exponent;
-            } else {
-                truncated = truncated || d != 0;
-            }
+        for (; p < end && digit(*p); ++p) {
+            m = 10 * m + static_cast<unsigned>(*p - '0');
         }
-        digits += k - after;
+        exponent = -static_cast<long>(p - after);
+        digits += p - after;
     }
     if (digits == 0) {
         return false;
     }
-    if (k < n && (text[k] == 'e' || text[k] == 'E')) {
-        ++k;
-        const bool minus = k < n && text[k] == '-';
-        k += (k < n && (text[k] == '+' || text[k] == '-')) ? 1U : 0U;
-        if (k == n || static_cast<unsigned>(text[k] - '0') >= 10U) {
+    if (p < end && (*p == 'e' || *p == 'E')) {
+        ++p;
+        const bool minus = p < end && *p == '-';
+        p += (p < end && (*p == '+' || *p == '-')) ? 1 : 0;
+        if (p == end || !digit(*p)) {
             return false;
         }
         long e = 0;
-        for (; k < n && static_cast<unsigned>(text[k] - '0') < 10U; ++k) {
-            e = std::min(10 * e + (text[k] - '0'), 100000L);  // far beyond any double
+        for (; p < end && digit(*p); ++p) {
+            e = std::min(10 * e + (*p - '0'), 100000L);  // far beyond any double
         }
         exponent += minus ? -e : e;
     }
-    if (k != n) {
+    if (p != end) {
         return false;
     }
     double v = 0.0;
-    if (!truncated && m <= (std::uint64_t{1} << 53) && exponent >= -22 && exponent <= 22) {
+    if (digits <= 19 && m <= (std::uint64_t{1} << 53) && exponent >= -22 && exponent <= 22) {
         v = static_cast<double>(m);
         v = exponent >= 0 ? v * kPow10[exponent] : v / kPow10[-exponent];
         v = negative ? -v : v;
