@@ -1,10 +1,8 @@
 // rcal compensate: corrected joint commands for a table of nominal joint targets,
 // computed by the firmware library a controller runs (INTERFACE §3).
 #include <cmath>
-#include <cstdio>
 #include <iostream>
 #include <optional>
-#include <sstream>
 
 #include "calibration/calibration_file.hpp"
 #include "calibration/compensation.hpp"
@@ -20,13 +18,6 @@ namespace rcal {
 namespace {
 
 const char* const kUsage = "rcal compensate ROBOT.yaml CALIB.yaml TARGETS.csv -o CORRECTED.csv [--trajectory [--rate HZ] [--max-correction-rate RAD_PER_S]]";
-
-std::string num17(const double v)
-{
-    char buf[40];
-    std::snprintf(buf, sizeof(buf), "%.17g", v);
-    return buf;
-}
 
 int run(const std::vector<std::string>& argv)
 {
@@ -89,76 +80,10 @@ int run(const std::vector<std::string>& argv)
     const Calibration cal = load_calibration(cal_file);
     const rcal_calibration_t record = calibration_record(cal, robot, cal_file);
     const CsvTable targets = CsvTable::load(targets_file);
-    const int n = robot.joint_count();
-    std::vector<size_t> cols;
-    for (int i = 0; i < n; ++i) {
-        cols.push_back(targets.require("q" + std::to_string(i + 1)));
-    }
-    const auto id_col = targets.find("id");
-
-    static rcal_correction_data_t data;  // large; one per process is plenty
-    rcal_correction_data_init(&data, &record.nominal);
-    std::ostringstream out;
-    out << "# rcal compensate: corrected joint commands for " << robot.name << " (" << robot.joint_string()
-        << "), calibration " << cal_file << ", G = " << cal.task_dim << "; units " << robot.units.length << ", "
-        << robot.units.angle;
-    if (trajectory) {
-        out << "; a trajectory of ticks at " << rate_hz << " Hz, rate-limited tracking mode (at most "
-            << static_cast<double>(config.max_correction_rate) << " rad/s)";
-    }
-    out << "\n";
-    out << (id_col ? "id," : "");
-    for (int i = 0; i < n; ++i) {
-        out << "q" << (i + 1) << ",";
-    }
-    out << "status\n";
-    CompensationSummary summary;
-    if (trajectory) {
-        summary.previous = Eigen::VectorXd::Zero(n);  // the loop starts from no correction
-    }
-    for (size_t row = 0; row < targets.rows(); ++row) {
-        Eigen::VectorXd q_d(n);
-        for (int i = 0; i < n; ++i) {
-            q_d[i] = targets.number(row, cols[static_cast<size_t>(i)]);
-        }
-        Compensated c;
-        try {
-            c = compensate(record, robot, q_d, config, trajectory, data);
-        } catch (const ComputeError& e) {
-            throw InputError(targets.file(), targets.line(row), e.what());
-        }
-        tally(summary, robot, q_d, c);
-        if (id_col) {
-            out << targets.text(row, *id_col) << ",";
-        }
-        for (int i = 0; i < n; ++i) {
-            out << num17(c.q[i]) << ",";
-        }
-        out << status_word(c.status) << "\n";
-    }
-    write_file_atomic(*out_path, out.str());
-    char line[320];
-    std::snprintf(line, sizeof(line),
-                  "rcal compensate: %zu rows: %zu converged, %zu orientation limited, %zu clamped, %zu singular, "
-                  "%zu not converged; max |q_c - q_d| %.6g %s (revolute), %.6g %s (prismatic)\n",
-                  summary.rows, summary.converged, summary.orientation_limited, summary.clamped, summary.singular,
-                  summary.not_converged,
-                  summary.max_revolute, robot.units.angle.c_str(), summary.max_prismatic, robot.units.length.c_str());
-    std::cerr << line;
-    std::snprintf(line, sizeof(line), "rcal compensate: largest change of q_c - q_d from one row to the next %.6g %s "
-                                      "(revolute), %.6g %s (prismatic)",
-                  summary.max_step_revolute, robot.units.angle.c_str(), summary.max_step_prismatic,
-                  robot.units.length.c_str());
-    std::cerr << line;
-    if (trajectory) {
-        const double limit = static_cast<double>(config.max_correction_rate) * static_cast<double>(config.period);
-        std::snprintf(line, sizeof(line), "; tracking at %g Hz: limit %.6g %s per row, %zu rows rate limited, %zu "
-                                          "held by a joint limit",
-                      rate_hz, limit / robot.units.angle_to_si, robot.units.angle.c_str(), summary.rate_limited,
-                      summary.forced);
-        std::cerr << line;
-    }
-    std::cerr << "\n";
+    const CompensationTable table =
+        compensate_table(record, robot, targets, config, trajectory, rate_hz, cal_file, cal.task_dim);
+    write_file_atomic(*out_path, table.csv);
+    std::cerr << format_compensation_summary(table.summary, robot, trajectory, rate_hz, config);
     return 0;
 }
 

@@ -28,8 +28,6 @@
 namespace rcal {
 namespace {
 
-using Json = nlohmann::ordered_json;
-
 const char* const kUsage =
     "rcal fit ROBOT.yaml DATA.csv [--approach edh|inc|modinc] [--solver ipopt|linear|amoeba|kalman|LIST|all]\n"
     "         [--mode measuring|matching] [--eiv|--no-eiv] [--params all|LIST] [--select [cv]]\n"
@@ -130,22 +128,6 @@ IdentifyOptions identify_options(const Args& args)
     return o;
 }
 
-Truth load_truth(const std::string& file, const Robot& robot, const Approach approach)
-{
-    const Calibration t = load_calibration(file);
-    check_calibration_matches(t, robot, file);
-    if (t.approach != approach_name(approach)) {
-        throw UsageError("--truth " + file + " holds " + t.approach + " parameters; fit with --approach " + t.approach +
-                         " to compare them");
-    }
-    Truth truth;
-    for (const CalibrationParameter& p : t.parameters) {
-        truth.names.push_back(p.name);
-        truth.values.push_back(p.value);
-    }
-    return truth;
-}
-
 int run(const std::vector<std::string>& argv)
 {
     const Clock::time_point t_start = Clock::now();
@@ -218,30 +200,15 @@ int run(const std::vector<std::string>& argv)
     times.load = since(t_start);
 
     // With --json a failure still prints one object (main() adds "error"): what is known.
-    const Identification id = [&]() {
-        try {
-            return identify(robot, data, o);
-        } catch (const ComputeError& e) {
-            Json failure = failure_json(o, robot);
-            if (!e.context().empty()) {
-                failure.update(Json::parse(e.context()));
-            }
-            throw ComputeError(e.what(), failure.dump());
-        }
-    }();
-    const std::string why = meaningless(id, 0);
-    if (!why.empty()) {
-        throw ComputeError(why, failure_json(o, robot, id).dump());
-    }
+    const Identification id = identify_or_explain(robot, data, o);
     const Clock::time_point t_out = Clock::now();
     const std::vector<std::string> warnings = fit_warnings(id);
     if (const auto file = args.value("o")) {
         save_calibration(*file, calibration_of(id, robot, 0));
     }
     if (const auto dir = args.value("report")) {
-        make_report_directory(*dir);
-        write_file_atomic(*dir + "/report.json", report_json(id, data, robot, truth_ptr, warnings).dump(1) + "\n");
-        render_report(*dir);  // before the output: a failure must not follow a JSON object
+        // Before the output: a failure must not follow a JSON object.
+        write_fit_report(*dir, id, data, robot, truth_ptr, warnings);
         std::fprintf(stderr, "rcal: report written to %s/index.html\n", dir->c_str());
     }
     times.output = since(t_out);
@@ -251,12 +218,7 @@ int run(const std::vector<std::string>& argv)
         std::cout << format_fit(id, robot, data, warnings, truth_ptr);
     }
     if (o.fit.verbose) {
-        const StageTimes& s = id.stages;
-        std::fprintf(stderr,
-                     "rcal fit: stages [ms]: load %.2f, registration %.2f, model %.2f, outliers %.2f, assembly %.2f, "
-                     "solve %.2f, analysis %.2f, statistics %.2f, output %.2f; total %.2f\n",
-                     times.load * 1e3, s.registration * 1e3, s.model * 1e3, s.outliers * 1e3, s.assembly * 1e3,
-                     s.solve * 1e3, s.analysis * 1e3, s.statistics * 1e3, times.output * 1e3, since(t_start) * 1e3);
+        std::cerr << format_stage_times(id.stages, times, since(t_start));
     }
     return 0;
 }

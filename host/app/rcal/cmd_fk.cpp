@@ -1,13 +1,12 @@
 // rcal fk: nominal forward kinematics of a robot description, through the same
 // compiled chain and firmware FK the controller runs.
-#include <cstdio>
+#include <cmath>
+#include <cstdlib>
 #include <iostream>
 
 #include "command.hpp"
-#include "model/chain.hpp"
-#include "model/geometry.hpp"
+#include "model/model_report.hpp"
 #include "model/robot.hpp"
-#include "rcal/rcal.h"
 #include "util/cli.hpp"
 #include "util/errors.hpp"
 
@@ -44,43 +43,7 @@ int run(const std::vector<std::string>& argv)
             throw UsageError("q" + std::to_string(i + 1) + " must be a finite number, not '" + s + "'");
         }
     }
-    const rcal_model_t model = nominal_chain(robot).compile();
-    if (rcal_model_validate(&model) != RCAL_OK) {
-        throw ComputeError("the compiled chain of " + robot.name + " is invalid");
-    }
-    rcal_data_t data;
-    rcal_data_init(&data, &model);
-    const Eigen::VectorXd q = joints_to_si(robot, q_file);
-    rcal_real_t qr[RCAL_MAX_JOINTS];
-    for (size_t i = 0; i < n; ++i) {
-        qr[i] = static_cast<rcal_real_t>(q[static_cast<Eigen::Index>(i)]);
-    }
-    if (rcal_compute_fk(&model, &data, qr) != RCAL_OK) {
-        throw UsageError("joint values must be finite");
-    }
-    const Eigen::Isometry3d T = from_firmware(*rcal_get_tool_pose(&data));
-    const Eigen::Vector3d p = T.translation() / robot.units.length_to_si;
-    const Eigen::Vector3d rpy = matrix_to_rpy(T.linear()) / robot.units.angle_to_si;
-    const Eigen::Vector3d z = T.linear().col(2);
-    char buf[512];
-    if (args.flag("json")) {
-        std::snprintf(buf, sizeof(buf),
-                      "{\"robot\": \"%s\", \"xyz\": [%.9g, %.9g, %.9g], \"rpy\": [%.9g, %.9g, %.9g], "
-                      "\"axis\": [%.9g, %.9g, %.9g], \"length_unit\": \"%s\", \"angle_unit\": \"%s\"}\n",
-                      robot.name.c_str(), p.x(), p.y(), p.z(), rpy.x(), rpy.y(), rpy.z(), z.x(), z.y(), z.z(),
-                      robot.units.length.c_str(), robot.units.angle.c_str());
-        std::cout << buf;
-        return 0;
-    }
-    std::cout << "robot " << robot.name << " (" << robot.joint_string() << "), nominal tool pose in G\n";
-    std::snprintf(buf, sizeof(buf), "  xyz  [%s]  %12.4f %12.4f %12.4f\n", robot.units.length.c_str(), p.x(),
-                  p.y(), p.z());
-    std::cout << buf;
-    std::snprintf(buf, sizeof(buf), "  rpy  [%s] %12.4f %12.4f %12.4f\n", robot.units.angle.c_str(), rpy.x(),
-                  rpy.y(), rpy.z());
-    std::cout << buf;
-    std::snprintf(buf, sizeof(buf), "  axis        %12.6f %12.6f %12.6f\n", z.x(), z.y(), z.z());
-    std::cout << buf;
+    std::cout << format_tool_pose(robot, nominal_tool_pose(robot, q_file), args.flag("json"));
     return 0;
 }
 

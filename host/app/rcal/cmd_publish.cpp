@@ -19,24 +19,6 @@ namespace {
 const char* const kUsage =
     "rcal publish CALIB.yaml [--lcm-url URL] [--channel RCAL_CALIBRATION] [--key KEYFILE] [--sequence N]";
 
-double length_to_si(const Calibration& cal)
-{
-    const double s = length_unit_to_si(cal.length_unit);
-    if (s == 0.0) {
-        throw InputError("unknown length unit '" + cal.length_unit + "' in the calibration file");
-    }
-    return s;
-}
-
-double angle_to_si(const Calibration& cal)
-{
-    const double s = angle_unit_to_si(cal.angle_unit);
-    if (s == 0.0) {
-        throw InputError("unknown angle unit '" + cal.angle_unit + "' in the calibration file");
-    }
-    return s;
-}
-
 std::int64_t sequence_option(const Args& args)
 {
     const auto v = args.value("sequence");
@@ -54,16 +36,19 @@ std::int64_t sequence_option(const Args& args)
 
 int run(const std::vector<std::string>& argv)
 {
+    const CorrectionBounds d;
     const std::vector<OptionSpec> specs = {
         {"lcm-url", true, "LCM URL (default: $LCM_DEFAULT_URL, else LCM's default udpm://239.255.76.67:7667?ttl=0)"},
         {"channel", true, "channel to publish on (default RCAL_CALIBRATION)"},
         {"key", true, "pre-shared key file, hex digits (default: $RCAL_KEY_FILE)"},
         {"sequence", true, "sequence number, > the controller's (default: now in us since 1970)"},
-        {"max-link-translation", true, "bound on |p_cal - p_nom| per link, file length units (default 50 mm)"},
+        {"max-link-translation", true, "bound on |p_cal - p_nom| per link, file length units (default " +
+                                           fmt("%g", d.max_link_translation_m * 1e3) + " mm)"},
         {"max-link-rotation", true, "bound on the rotation between calibrated and nominal link, file angle units "
-                                    "(default 5 deg)"},
+                                    "(default " + fmt("%g", d.max_link_rotation_rad / kRadPerDeg) + " deg)"},
         {"max-joint-step", true, "bound on |q_corrected - q_target| per joint, file units: angle for R, length "
-                                 "for P (default 5 deg / 50 mm)"},
+                                 "for P (default " + fmt("%g", d.max_correction_rad / kRadPerDeg) + " deg / " +
+                                 fmt("%g", d.max_correction_m * 1e3) + " mm)"},
     };
     const Args args("publish", specs, argv);
     if (args.help()) {
@@ -92,27 +77,14 @@ int run(const std::vector<std::string>& argv)
     if (key.exposed) {
         std::cerr << "rcal: warning: key file " << key.file << " is readable by others (chmod 600 it)\n";
     }
-    CorrectionBounds bounds;
-    const double length = length_to_si(cal);
-    const double angle = angle_to_si(cal);
-    if (const auto v = args.number("max-link-translation")) {
-        bounds.max_link_translation_m = *v * length;
-    }
-    if (const auto v = args.number("max-link-rotation")) {
-        bounds.max_link_rotation_rad = *v * angle;
-    }
-    if (const auto v = args.number("max-joint-step")) {
-        bounds.max_correction_rad = *v * angle;
-        bounds.max_correction_m = *v * length;
-    }
+    const CorrectionBounds bounds = correction_bounds(cal, args.number("max-link-translation"),
+                                                      args.number("max-link-rotation"), args.number("max-joint-step"));
     const rcal_params_t msg = calibration_message(cal, sequence, bounds, cal_file);
     const std::vector<std::uint8_t> bytes = signed_calibration(msg, key.bytes);
 
     LcmBus bus(args.value_or("lcm-url", ""));
     bus.publish(channel, bytes);
-    std::cout << "published " << cal_file << " (" << cal.robot << ", model hash " << model_hash_text(cal.model_hash)
-              << ") as sequence " << sequence << " on " << channel << ": " << bytes.size()
-              << " bytes, HMAC-SHA256 tagged\n";
+    std::cout << format_published(cal_file, cal, sequence, channel, bytes.size());
     return 0;
 }
 

@@ -8,17 +8,14 @@
 #include <vector>
 
 #include "calibration/calibration_file.hpp"
-#include "calibration/robot_frame.hpp"
+#include "calibration/simulated_truth.hpp"
 #include "command.hpp"
 #include "data/dataset.hpp"
 #include "data/simulate.hpp"
-#include "model/chain.hpp"
-#include "model/error_model.hpp"
 #include "model/robot.hpp"
 #include "util/cli.hpp"
 #include "util/errors.hpp"
 #include "util/format.hpp"
-#include "util/random.hpp"
 
 namespace rcal {
 namespace {
@@ -93,8 +90,6 @@ int run(const std::vector<std::string>& argv)
     const auto seed = static_cast<std::uint64_t>(seed_in);
     const Robot robot = load_robot(args.positional()[0]);
     const Approach approach = parse_approach(args.value_or("approach", "modinc"));
-    const double to_len = robot.units.length_to_si;
-    const double to_ang = robot.units.angle_to_si;
 
     SimulationOptions so;
     so.poses = static_cast<int>(*n);
@@ -104,56 +99,28 @@ int run(const std::vector<std::string>& argv)
     so.noise_position = option(args, "noise-position", D::noise_position_mm, 1e-3);
     so.noise_angle = option(args, "noise-angle", D::noise_angle_deg, kRadPerDeg);
 
-    Calibration truth = calibration_for(robot, "simulate");
-    rcal_model_t true_chain{};  // in the measurement frame
-    std::string what;
+    SimulatedTruth truth;
     if (const auto in = args.value("truth-in")) {
         if (args.value("error-length") || args.value("error-angle") || args.value("approach")) {
             throw UsageError("--truth-in fixes the true robot: --approach, --error-length and --error-angle do not apply");
         }
-        const Calibration given = load_calibration(*in);
-        check_calibration_matches(given, robot, *in);
-        truth.approach = given.approach;
-        truth.parameters = given.parameters;
-        truth.calibrated = given.calibrated;
-        truth.registration = given.registration;
-        true_chain = measurement_chain(given);
-        what = "true robot from " + *in;
+        truth = truth_from_file(robot, *in);
     } else {
         const double error_length = option(args, "error-length", D::error_length_mm, 1e-3);
         const double error_angle = option(args, "error-angle", D::error_angle_deg, kRadPerDeg);
-        const ErrorModel model = build_error_model(robot, approach, ModelDetail::Parameters);
-        Rng rng(error_seed(seed));
-        const Eigen::VectorXd delta = random_errors(model, error_length, error_angle, rng);
-        truth.approach = approach_name(approach);
-        for (size_t k = 0; k < model.params.size(); ++k) {
-            const Parameter& p = model.params[k];
-            CalibrationParameter c;
-            c.name = p.name;
-            c.kind = kind_name(p.kind);
-            const bool rotation = p.kind == ParamKind::Rotation;
-            c.value = delta[static_cast<Eigen::Index>(k)] / (rotation ? to_ang : to_len);
-            c.unit = rotation ? robot.units.angle : robot.units.length;
-            truth.parameters.push_back(c);
-        }
-        true_chain = model.chain.compile(delta);
-        truth.calibrated = in_link_frames_of(true_chain, truth.nominal);
-        char buf[160];
-        std::snprintf(buf, sizeof(buf), "true robot: %s model, errors N(0, %g mm) and N(0, %g deg)", truth.approach.c_str(),
-                      error_length * 1e3, error_angle / kRadPerDeg);
-        what = buf;
+        truth = draw_truth(robot, approach, error_length, error_angle, seed);
     }
-    Dataset data = simulate_poses(robot, true_chain, so);
+    Dataset data = simulate_poses(robot, truth.chain, so);
     data.file = *out;
     char noise[200];
     std::snprintf(noise, sizeof(noise), "noise: joints %g deg / %g mm, position %g mm, angle %g deg (one sigma)",
                   so.noise_joint / kRadPerDeg, so.noise_joint_length * 1e3, so.noise_position * 1e3, so.noise_angle / kRadPerDeg);
     const std::vector<std::string> comments = {
         "rcal simulate " + robot.source + " -n " + std::to_string(*n) + " --seed " + std::to_string(seed),
-        what, noise};
+        truth.what, noise};
     save_dataset(*out, data, robot, comments);
     if (const auto t = args.value("truth-out")) {
-        save_calibration(*t, truth);
+        save_calibration(*t, truth.calibration);
     }
     return 0;
 }

@@ -5,6 +5,7 @@
 
 #include "calibration/robot_frame.hpp"
 #include "model/chain.hpp"
+#include "util/errors.hpp"
 
 namespace rcal {
 
@@ -37,6 +38,22 @@ Calibration calibration_of(const Identification& id, const Robot& described, con
     cal.calibrated = chain.calibrated;
     cal.registration = chain.registration;
     return cal;
+}
+
+Truth load_truth(const std::string& file, const Robot& robot, const Approach approach)
+{
+    const Calibration t = load_calibration(file);
+    check_calibration_matches(t, robot, file);
+    if (t.approach != approach_name(approach)) {
+        throw UsageError("--truth " + file + " holds " + t.approach + " parameters; fit with --approach " + t.approach +
+                         " to compare them");
+    }
+    Truth truth;
+    for (const CalibrationParameter& p : t.parameters) {
+        truth.names.push_back(p.name);
+        truth.values.push_back(p.value);
+    }
+    return truth;
 }
 
 }  // namespace rcal

@@ -13,6 +13,7 @@
 
 #include "calibration/calibration_file.hpp"
 #include "model/robot.hpp"
+#include "util/csv.hpp"
 #include "rcal/rcal_calibration.h"
 #include "rcal/rcal_correction.h"
 
@@ -88,5 +89,24 @@ void tally(CompensationSummary& summary, const Robot& robot, const Eigen::Vector
 /// "converged", "orientation_limited", "clamped", "singular", "not_converged" (the CSV
 /// status column).
 std::string status_word(rcal_status_t status);
+
+/// `rcal compensate`'s whole table: the targets' q1..qn (robot units) corrected row by
+/// row (compensate(); tracking from no correction at the first row when trajectory),
+/// as the CORRECTED.csv text (a "# " header line naming robot, cal_file, G and, for a
+/// trajectory, rate_hz and the rate limit; then id if the targets have one, q1..qn with
+/// 17 digits, status) and the summary. Throws InputError "FILE:LINE: ..." for a
+/// missing q column, a cell that is not a number, or a target compensate() refuses.
+struct CompensationTable {
+    std::string csv;
+    CompensationSummary summary;
+};
+CompensationTable compensate_table(const rcal_calibration_t& record, const Robot& robot, const CsvTable& targets,
+                                   const rcal_correction_config_t& config, bool trajectory, double rate_hz,
+                                   const std::string& cal_file, int task_dim);
+
+/// The summary lines `rcal compensate` writes to stderr (the counts per status, the
+/// largest correction and row-to-row change, and for a trajectory the rate limit).
+std::string format_compensation_summary(const CompensationSummary& summary, const Robot& robot, bool trajectory,
+                                        double rate_hz, const rcal_correction_config_t& config);
 
 }  // namespace rcal

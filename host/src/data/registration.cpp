@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "data/split.hpp"
 #include "model/chain.hpp"
 #include "model/geometry.hpp"
 #include "rcal/rcal_kinematics.h"
@@ -133,6 +134,36 @@ Robot register_robot_base(const Robot& robot, const Dataset& data, const std::ve
         *out = info;
     }
     return r;
+}
+
+rcal_model_t nominal_in_measurement_frame(const Robot& robot, const Dataset& data, std::string* note)
+{
+    if (note != nullptr) {
+        note->clear();
+    }
+    rcal_model_t model = nominal_chain(robot).compile();
+    if (!robot.base_auto) {
+        return model;
+    }
+    std::vector<size_t> on;
+    if (data.has_set) {
+        on = split_by_set_column(data).calibration;
+    }
+    RigidRegistration reg;
+    model = register_base(model, data, on, &reg);
+    const Eigen::Isometry3d base = from_firmware(model.link[0]);
+    const Eigen::Vector3d p = base.translation() / robot.units.length_to_si;
+    const Eigen::Vector3d rpy = matrix_to_rpy(base.linear()) / robot.units.angle_to_si;
+    char buf[400];
+    std::snprintf(buf, sizeof(buf),
+                  "rcal: note: %s has base: auto; registered it on %zu tool points (Horn/Kabsch): "
+                  "xyz [%.3f, %.3f, %.3f] %s, rpy [%.4f, %.4f, %.4f] %s, rms %.3f mm\n",
+                  robot.source.c_str(), on.empty() ? data.poses.size() : on.size(), p.x(), p.y(), p.z(),
+                  robot.units.length.c_str(), rpy.x(), rpy.y(), rpy.z(), robot.units.angle.c_str(), reg.rms * 1e3);
+    if (note != nullptr) {
+        *note = buf;
+    }
+    return model;
 }
 
 }  // namespace rcal

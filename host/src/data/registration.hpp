@@ -59,4 +59,10 @@ struct BaseRegistration {
 Robot register_robot_base(const Robot& robot, const Dataset& data, const std::vector<size_t>& poses, double threshold,
                           BaseRegistration* out = nullptr);
 
+/// `rcal eval ROBOT nominal DATA`: the robot's compiled nominal chain; with base: auto
+/// its measurement frame registered first on the data's tool points (the cal rows
+/// when the data has a set column; register_base), and *note (if not null) the line
+/// that says so (the frame found, on how many points, the rms); "" without base: auto.
+rcal_model_t nominal_in_measurement_frame(const Robot& robot, const Dataset& data, std::string* note);
+
 }  // namespace rcal

@@ -9,7 +9,10 @@
 
 #include "fit/statistics.hpp"
 #include "model/geometry.hpp"
+#include "util/errors.hpp"
 #include "util/format.hpp"
+#include "util/io.hpp"
+#include "util/report_dir.hpp"
 
 namespace rcal {
 
@@ -596,6 +599,45 @@ Json failure_json(const IdentifyOptions& options, const Robot& robot, const Iden
     j["outliers"] = outliers_json(id);
     j["outlier_test"] = outlier_test_json(id);
     return j;
+}
+
+Identification identify_or_explain(const Robot& robot, const Dataset& data, const IdentifyOptions& options)
+{
+    Identification id = [&]() {
+        try {
+            return identify(robot, data, options);
+        } catch (const ComputeError& e) {
+            nlohmann::ordered_json failure = failure_json(options, robot);
+            if (!e.context().empty()) {
+                failure.update(nlohmann::ordered_json::parse(e.context()));
+            }
+            throw ComputeError(e.what(), failure.dump());
+        }
+    }();
+    const std::string why = meaningless(id, 0);
+    if (!why.empty()) {
+        throw ComputeError(why, failure_json(options, robot, id).dump());
+    }
+    return id;
+}
+
+std::string format_stage_times(const StageTimes& s, const OutputTimes& times, const double total_seconds)
+{
+    char buf[400];
+    std::snprintf(buf, sizeof(buf),
+                  "rcal fit: stages [ms]: load %.2f, registration %.2f, model %.2f, outliers %.2f, assembly %.2f, "
+                  "solve %.2f, analysis %.2f, statistics %.2f, output %.2f; total %.2f\n",
+                  times.load * 1e3, s.registration * 1e3, s.model * 1e3, s.outliers * 1e3, s.assembly * 1e3,
+                  s.solve * 1e3, s.analysis * 1e3, s.statistics * 1e3, times.output * 1e3, total_seconds * 1e3);
+    return buf;
+}
+
+void write_fit_report(const std::string& dir, const Identification& id, const Dataset& data, const Robot& robot,
+                      const Truth* truth, const std::vector<std::string>& warnings)
+{
+    make_report_directory(dir);
+    write_file_atomic(dir + "/report.json", report_json(id, data, robot, truth, warnings).dump(1) + "\n");
+    render_report(dir);
 }
 
 }  // namespace rcal

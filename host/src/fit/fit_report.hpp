@@ -60,6 +60,19 @@ nlohmann::ordered_json failure_json(const IdentifyOptions& options, const Robot&
 /// The same for an identification whose primary run is not meaningful.
 nlohmann::ordered_json failure_json(const IdentifyOptions& options, const Robot& robot, const Identification& id);
 
+/// identify(), with what a failure leaves known for --json: a ComputeError from it, or
+/// a primary run that is not meaningful (meaningless()), is thrown again as a
+/// ComputeError whose context is failure_json (plus the error's own context).
+Identification identify_or_explain(const Robot& robot, const Dataset& data, const IdentifyOptions& options);
+
+/// The --verbose line of the time per stage [ms], from load to output, and the total.
+std::string format_stage_times(const StageTimes& stages, const OutputTimes& times, double total_seconds);
+
+/// --report DIR: creates DIR, writes DIR/report.json (report_json) and renders it
+/// (tools/report.py: index.html and the PNGs). truth may be null.
+void write_fit_report(const std::string& dir, const Identification& id, const Dataset& data, const Robot& robot,
+                      const Truth* truth, const std::vector<std::string>& warnings);
+
 /// report.json for tools/report.py: runs, per-pose errors before / after (the removed
 /// outliers with set "out"), parameters, outliers, warnings. truth may be null.
 nlohmann::ordered_json report_json(const Identification& id, const Dataset& data, const Robot& robot,

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "data/split.hpp"
 #include "model/geometry.hpp"
 #include "rcal/rcal_kinematics.h"
 #include "util/errors.hpp"
@@ -292,6 +293,23 @@ std::string format_tables(const std::vector<TableRow>& rows)
     }
     out += "s.dev. is the sample standard deviation (n - 1); positions in mm, angles in deg.\n";
     return out;
+}
+
+std::string format_eval(const Robot& robot, const std::string& label, const Dataset& data, const PoseErrors& errors)
+{
+    const Statistics all = summarize(errors);
+    std::string text = robot.name + " (" + robot.joint_string() + ", G = " + std::to_string(robot.G()) + "): " + label +
+                       " chain on " + data.file + "\n" + format_statistics(all);
+    if (data.has_set) {
+        const Split split = split_by_set_column(data);
+        TableRow row;
+        row.label = label;
+        row.calibration = summarize(errors, split.calibration);
+        row.control = summarize(errors, split.control);
+        row.complete = all;
+        text += "\nby the data's set column:\n" + format_tables({row});
+    }
+    return text;
 }
 
 }  // namespace rcal

@@ -81,4 +81,9 @@ struct TableRow {
 /// where the rows measured them; a closing note on s.dev. (n - 1).
 std::string format_tables(const std::vector<TableRow>& rows);
 
+/// `rcal eval`'s text: "ROBOT (JOINTS, G = g): LABEL chain on FILE", the statistics of
+/// every pose (format_statistics) and, when the data has a set column, the table by
+/// set (format_tables, one row named label).
+std::string format_eval(const Robot& robot, const std::string& label, const Dataset& data, const PoseErrors& errors);
+
 }  // namespace rcal

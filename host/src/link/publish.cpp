@@ -158,4 +158,38 @@ std::int64_t default_sequence()
     return static_cast<std::int64_t>(ts.tv_sec) * 1000000 + ts.tv_nsec / 1000;
 }
 
+CorrectionBounds correction_bounds(const Calibration& cal, const std::optional<double> max_link_translation,
+                                   const std::optional<double> max_link_rotation,
+                                   const std::optional<double> max_joint_step)
+{
+    const double length = length_unit_to_si(cal.length_unit);
+    if (length == 0.0) {
+        throw InputError("unknown length unit '" + cal.length_unit + "' in the calibration file");
+    }
+    const double angle = angle_unit_to_si(cal.angle_unit);
+    if (angle == 0.0) {
+        throw InputError("unknown angle unit '" + cal.angle_unit + "' in the calibration file");
+    }
+    CorrectionBounds bounds;
+    if (max_link_translation) {
+        bounds.max_link_translation_m = *max_link_translation * length;
+    }
+    if (max_link_rotation) {
+        bounds.max_link_rotation_rad = *max_link_rotation * angle;
+    }
+    if (max_joint_step) {
+        bounds.max_correction_rad = *max_joint_step * angle;
+        bounds.max_correction_m = *max_joint_step * length;
+    }
+    return bounds;
+}
+
+std::string format_published(const std::string& cal_file, const Calibration& cal, const std::int64_t sequence,
+                             const std::string& channel, const std::size_t bytes)
+{
+    return "published " + cal_file + " (" + cal.robot + ", model hash " + model_hash_text(cal.model_hash) +
+           ") as sequence " + std::to_string(sequence) + " on " + channel + ": " + std::to_string(bytes) +
+           " bytes, HMAC-SHA256 tagged\n";
+}
+
 }  // namespace rcal

@@ -5,7 +5,9 @@
 // controller share one definition of what is accepted and what is authenticated).
 #pragma once
 
+#include <cstddef>
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -58,5 +60,17 @@ std::int64_t default_sequence();
 /// "2026-12-13T09:00:00Z" (fractional seconds allowed) as us since the Unix epoch;
 /// false if text is not such a time.
 bool parse_utc_time(const std::string& text, std::int64_t* utime_us);
+
+/// The bounds `rcal publish` sends: CorrectionBounds' defaults, each one given in its
+/// place, in cal's file units (length: link translation and prismatic joints; angle:
+/// link rotation and revolute joints; max_joint_step sets both joint bounds). Throws
+/// InputError for a calibration file whose length or angle unit is unknown.
+CorrectionBounds correction_bounds(const Calibration& cal, std::optional<double> max_link_translation,
+                                   std::optional<double> max_link_rotation, std::optional<double> max_joint_step);
+
+/// `rcal publish`'s line after sending: the file, robot, model hash, sequence, channel
+/// and size.
+std::string format_published(const std::string& cal_file, const Calibration& cal, std::int64_t sequence,
+                             const std::string& channel, std::size_t bytes);
 
 }  // namespace rcal

@@ -7,6 +7,10 @@
 
 #include <nlohmann/json.hpp>
 
+#include "model/chain.hpp"
+#include "model/geometry.hpp"
+#include "rcal/rcal.h"
+#include "util/errors.hpp"
 #include "util/format.hpp"
 
 namespace rcal {
@@ -228,6 +232,51 @@ std::string format_model_json(const Robot& robot, const ErrorModel& m, const App
                                  {"by", r.second}});
     }
     return j.dump(2) + "\n";
+}
+
+Eigen::Isometry3d nominal_tool_pose(const Robot& robot, const Eigen::VectorXd& q_file)
+{
+    const size_t n = static_cast<size_t>(robot.joint_count());
+    const rcal_model_t model = nominal_chain(robot).compile();
+    if (rcal_model_validate(&model) != RCAL_OK) {
+        throw ComputeError("the compiled chain of " + robot.name + " is invalid");
+    }
+    rcal_data_t data;
+    rcal_data_init(&data, &model);
+    const Eigen::VectorXd q = joints_to_si(robot, q_file);
+    rcal_real_t qr[RCAL_MAX_JOINTS];
+    for (size_t i = 0; i < n; ++i) {
+        qr[i] = static_cast<rcal_real_t>(q[static_cast<Eigen::Index>(i)]);
+    }
+    if (rcal_compute_fk(&model, &data, qr) != RCAL_OK) {
+        throw UsageError("joint values must be finite");
+    }
+    return from_firmware(*rcal_get_tool_pose(&data));
+}
+
+std::string format_tool_pose(const Robot& robot, const Eigen::Isometry3d& T, const bool json)
+{
+    const Eigen::Vector3d p = T.translation() / robot.units.length_to_si;
+    const Eigen::Vector3d rpy = matrix_to_rpy(T.linear()) / robot.units.angle_to_si;
+    const Eigen::Vector3d z = T.linear().col(2);
+    char buf[512];
+    if (json) {
+        std::snprintf(buf, sizeof(buf),
+                      "{\"robot\": \"%s\", \"xyz\": [%.9g, %.9g, %.9g], \"rpy\": [%.9g, %.9g, %.9g], "
+                      "\"axis\": [%.9g, %.9g, %.9g], \"length_unit\": \"%s\", \"angle_unit\": \"%s\"}\n",
+                      robot.name.c_str(), p.x(), p.y(), p.z(), rpy.x(), rpy.y(), rpy.z(), z.x(), z.y(), z.z(),
+                      robot.units.length.c_str(), robot.units.angle.c_str());
+        return buf;
+    }
+    std::string text = "robot " + robot.name + " (" + robot.joint_string() + "), nominal tool pose in G\n";
+    std::snprintf(buf, sizeof(buf), "  xyz  [%s]  %12.4f %12.4f %12.4f\n", robot.units.length.c_str(), p.x(),
+                  p.y(), p.z());
+    text += buf;
+    std::snprintf(buf, sizeof(buf), "  rpy  [%s] %12.4f %12.4f %12.4f\n", robot.units.angle.c_str(), rpy.x(),
+                  rpy.y(), rpy.z());
+    text += buf;
+    std::snprintf(buf, sizeof(buf), "  axis        %12.6f %12.6f %12.6f\n", z.x(), z.y(), z.z());
+    return text + buf;
 }
 
 }  // namespace rcal
