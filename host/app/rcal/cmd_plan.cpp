@@ -161,9 +161,7 @@ int run(const std::vector<std::string>& argv)
     const std::vector<CurvePoint> curve = predicted_curve(robot, request, counts);
     write_file_atomic(*out_file, format_plan_csv(robot, request, plan));
     if (const auto dir = args.value("report")) {
-        make_report_directory(*dir);
-        write_file_atomic(*dir + "/report.json", plan_report_json(robot, request, plan, curve).dump(1) + "\n");
-        render_report(*dir);
+        write_plan_report(*dir, robot, request, plan, curve);
         std::fprintf(stderr, "rcal: report written to %s/index.html\n", dir->c_str());
     }
     if (args.flag("json")) {

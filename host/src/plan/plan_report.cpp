@@ -5,6 +5,8 @@
 
 #include "util/csv.hpp"
 #include "util/format.hpp"
+#include "util/io.hpp"
+#include "util/report_dir.hpp"
 
 namespace rcal {
 
@@ -190,6 +192,14 @@ Json plan_report_json(const Robot& robot, const PlanRequest& request, const Plan
     }
     j["working_xyz_mm"] = working;
     return j;
+}
+
+void write_plan_report(const std::string& dir, const Robot& robot, const PlanRequest& request, const Plan& plan,
+                       const std::vector<CurvePoint>& curve)
+{
+    make_report_directory(dir);
+    write_file_atomic(dir + "/report.json", plan_report_json(robot, request, plan, curve).dump(1) + "\n");
+    render_report(dir);
 }
 
 }  // namespace rcal

@@ -34,4 +34,9 @@ nlohmann::ordered_json plan_json(const Robot& robot, const PlanRequest& request,
 nlohmann::ordered_json plan_report_json(const Robot& robot, const PlanRequest& request, const Plan& plan,
                                         const std::vector<CurvePoint>& curve);
 
+/// --report DIR: creates DIR, writes DIR/report.json (plan_report_json) and renders it
+/// (tools/report.py: index.html and the PNGs).
+void write_plan_report(const std::string& dir, const Robot& robot, const PlanRequest& request, const Plan& plan,
+                       const std::vector<CurvePoint>& curve);
+
 }  // namespace rcal
