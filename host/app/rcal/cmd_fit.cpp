@@ -209,7 +209,7 @@ int run(const std::vector<std::string>& argv)
     const Clock::time_point t_out = Clock::now();
     const std::vector<std::string> warnings = fit_warnings(id);
     const auto vs_plan = plan ? std::optional<PlanComparison>(compare_with_plan(robot, *plan, id, data)) : std::nullopt;
-    const auto with_plan = [&](Json j) {  // report.json and --json carry "plan"
+    const auto with_plan = [&](nlohmann::ordered_json j) {  // report.json and --json carry "plan"
         if (vs_plan) {
             j["plan"] = plan_comparison_json(*vs_plan);
         }
