@@ -26,7 +26,6 @@
 
 namespace {
 
-const double kDeg = 0.017453292519943295;
 constexpr int kCalibration = 150;
 constexpr int kControl = 100;
 
@@ -60,7 +59,7 @@ Campaign campaign(const std::uint64_t seed)
     c.model = rcal::build_error_model(c.robot, rcal::Approach::ModInc, rcal::ModelDetail::Parameters);
     c.truth = Eigen::VectorXd::Zero(static_cast<Eigen::Index>(c.model.params.size()));
     c.errs = {"dq2", "da3", "dalpha4", "db4"};
-    const double value[] = {0.1 * kDeg, 1e-3, -0.1 * kDeg, 0.8e-3};
+    const double value[] = {0.1 * rcal::kRadPerDeg, 1e-3, -0.1 * rcal::kRadPerDeg, 0.8e-3};
     for (size_t i = 0; i < c.errs.size(); ++i) {
         c.truth[index_of(c.model, c.errs[i])] = value[i];
     }
