@@ -123,12 +123,18 @@ PositionPrediction predict_position_error(const ErrorModel& model, const Eigen::
         return out;
     }
     out.mean = out.expected.mean();
-    std::vector<double> sorted(out.expected.data(), out.expected.data() + K);
-    std::sort(sorted.begin(), sorted.end());
-    // Nearest rank: the smallest value with at least 95% of them at or below it.
-    const auto rank = static_cast<size_t>(std::ceil(0.95 * static_cast<double>(K)));
-    out.p95 = sorted[std::max<size_t>(rank, 1) - 1];
+    out.p95 = nearest_rank_p95(std::vector<double>(out.expected.data(), out.expected.data() + K));
     return out;
+}
+
+double nearest_rank_p95(std::vector<double> values)
+{
+    if (values.empty()) {
+        return std::numeric_limits<double>::quiet_NaN();
+    }
+    std::sort(values.begin(), values.end());
+    const auto rank = static_cast<size_t>(std::ceil(0.95 * static_cast<double>(values.size())));
+    return values[std::max<size_t>(rank, 1) - 1];
 }
 
 }  // namespace rcal

@@ -63,6 +63,10 @@ PositionPrediction predict_position_error(const ErrorModel& model, const Eigen::
                                           const std::vector<Eigen::VectorXd>& configurations,
                                           const PredictionNoise& noise = {});
 
+/// The nearest-rank 95th percentile of values (the smallest value with at least 95% of
+/// them at or below it); NaN for none. PositionPrediction::p95 is this of expected.
+double nearest_rank_p95(std::vector<double> values);
+
 /// E|e| for e ~ N(0, S), S given by its eigenvalues (clamped at 0) [same unit^2]; the
 /// quadrature above. Exact at sqrt(2/pi) s for one nonzero eigenvalue s^2 and
 /// 2 sqrt(2/pi) s for three equal ones (to about 1e-10 relative).

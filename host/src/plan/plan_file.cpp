@@ -6,6 +6,7 @@
 #include <limits>
 #include <sstream>
 
+#include "fit/prediction.hpp"
 #include "plan/campaign.hpp"
 #include "plan/plan.hpp"
 #include "util/errors.hpp"
@@ -43,17 +44,6 @@ bool parse_curve(const std::string& text, std::vector<CurvePoint>& curve)
 }
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// Nearest-rank 95th percentile (the rule of fit/prediction.hpp's p95).
-double p95_of(std::vector<double> v)
-{
-    if (v.empty()) {
-        return kNaN;
-    }
-    std::sort(v.begin(), v.end());
-    const size_t rank = static_cast<size_t>(std::ceil(0.95 * static_cast<double>(v.size())));
-    return v[std::max<size_t>(rank, 1) - 1];
-}
 
 Json mean_p95(const double mean, const double p95)
 {
@@ -192,7 +182,7 @@ PlanComparison compare_with_plan(const Robot& robot, const PlanFile& plan, const
         sum += v;
     }
     c.measured_mean = measured.empty() ? kNaN : sum / static_cast<double>(measured.size());
-    c.measured_p95 = p95_of(measured);
+    c.measured_p95 = nearest_rank_p95(measured);
     return c;
 }
 
