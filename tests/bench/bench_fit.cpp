@@ -18,6 +18,7 @@
 // poses; the time per stage, so the bottleneck is visible.
 //   bench_fit            everything
 //   bench_fit --quick    the speed part only, without the 100 000-pose full space
+//   bench_fit --outliers the outlier test's cost only
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/resource.h>
@@ -348,6 +349,45 @@ std::string make_data(const std::string& dir, const std::string& name, const int
     return path;
 }
 
+// The outlier test's cost against the plain fit at 10 000 poses (issue 16's target).
+void outlier_speed(const rcal::Robot& robot, const rcal::Dataset& data10k)
+{
+    std::printf("\n== speed: the outlier test at 10 000 poses (in process, whole identify(), best of 3; "
+                "target: --outliers auto <= 3x off) ==\n");
+    {
+        // The clean data, and the same with 5% of the poses 5-50 mm off.
+        rcal::Dataset dirty = data10k;
+        rcal::Rng pick(4242);
+        for (size_t k = 0; k < dirty.poses.size(); k += 20) {
+            const Eigen::Vector3d u = Eigen::Vector3d(pick.normal(), pick.normal(), pick.normal()).normalized();
+            dirty.poses[k].position += pick.uniform(5e-3, 50e-3) * u;
+        }
+        const rcal::Dataset* const sets[] = {&data10k, &dirty};
+        for (const rcal::Dataset* d : sets) {
+            double seconds[2] = {1e9, 1e9};
+            size_t removed = 0;
+            int rounds = 0;
+            for (int rep = 0; rep < 3; ++rep) {
+                for (const rcal::OutlierMode mode : {rcal::OutlierMode::Off, rcal::OutlierMode::Auto}) {
+                    rcal::IdentifyOptions o;
+                    o.outliers.mode = mode;
+                    const Clock::time_point t = Clock::now();
+                    const rcal::Identification id = rcal::identify(robot, *d, o);
+                    double& best = seconds[mode == rcal::OutlierMode::Auto ? 1 : 0];
+                    best = std::min(best, since(t));
+                    if (mode == rcal::OutlierMode::Auto) {
+                        removed = id.outliers.removed.size();
+                        rounds = id.outliers.detection.rounds;
+                    }
+                }
+            }
+            std::printf("  %s: off %.1f ms, auto %.1f ms (%.2fx; %d IRLS rounds, %zu poses removed)\n",
+                        d == &data10k ? "clean data     " : "5% gross errors", 1e3 * seconds[0], 1e3 * seconds[1],
+                        seconds[1] / seconds[0], rounds, removed);
+        }
+    }
+}
+
 void process_benchmarks(const std::string& dir, const bool quick)
 {
     std::printf("\n== speed: the whole rcal fit process (fork/exec %s, best of 30; seed5, G = 5, 25 parameters) ==\n",
@@ -414,40 +454,7 @@ void process_benchmarks(const std::string& dir, const bool quick)
                     1e3 * st.solve, 1e3 * st.analysis);
     }
 
-    std::printf("\n== speed: the outlier test at 10 000 poses (in process, whole identify(), best of 3; "
-                "target: --outliers auto <= 3x off) ==\n");
-    {
-        // The clean data, and the same with 5% of the poses 5-50 mm off.
-        rcal::Dataset dirty = data10k;
-        rcal::Rng pick(4242);
-        for (size_t k = 0; k < dirty.poses.size(); k += 20) {
-            const Eigen::Vector3d u = Eigen::Vector3d(pick.normal(), pick.normal(), pick.normal()).normalized();
-            dirty.poses[k].position += pick.uniform(5e-3, 50e-3) * u;
-        }
-        const rcal::Dataset* const sets[] = {&data10k, &dirty};
-        for (const rcal::Dataset* d : sets) {
-            double seconds[2] = {1e9, 1e9};
-            size_t removed = 0;
-            int rounds = 0;
-            for (int rep = 0; rep < 3; ++rep) {
-                for (const rcal::OutlierMode mode : {rcal::OutlierMode::Off, rcal::OutlierMode::Auto}) {
-                    rcal::IdentifyOptions o;
-                    o.outliers.mode = mode;
-                    const Clock::time_point t = Clock::now();
-                    const rcal::Identification id = rcal::identify(robot, *d, o);
-                    double& best = seconds[mode == rcal::OutlierMode::Auto ? 1 : 0];
-                    best = std::min(best, since(t));
-                    if (mode == rcal::OutlierMode::Auto) {
-                        removed = id.outliers.removed.size();
-                        rounds = id.outliers.detection.rounds;
-                    }
-                }
-            }
-            std::printf("  %s: off %.1f ms, auto %.1f ms (%.2fx; %d IRLS rounds, %zu poses removed)\n",
-                        d == &data10k ? "clean data     " : "5% gross errors", 1e3 * seconds[0], 1e3 * seconds[1],
-                        seconds[1] / seconds[0], rounds, removed);
-        }
-    }
+    outlier_speed(robot, data10k);
 
     std::printf("\n== speed: errors in variables, full space against reduced (in process, dime data) ==\n");
     for (const int poses : {1000, 10000, 100000}) {
@@ -513,16 +520,22 @@ void process_benchmarks(const std::string& dir, const bool quick)
 int main(int argc, char** argv)
 {
     const bool quick = argc > 1 && std::string(argv[1]) == "--quick";
+    const bool outliers_only = argc > 1 && std::string(argv[1]) == "--outliers";
     char tmpl[] = "/tmp/rcal-bench-fit-XXXXXX";
     if (mkdtemp(tmpl) == nullptr) {
         std::perror("mkdtemp");
         return 1;
     }
     const std::string dir = tmpl;
-    if (!quick) {
-        chapter_experiment();
+    if (outliers_only) {
+        const rcal::Robot robot = rcal::load_robot(kRobot);
+        outlier_speed(robot, rcal::load_dataset(make_data(dir, "m10k.csv", 10000, false), robot));
+    } else {
+        if (!quick) {
+            chapter_experiment();
+        }
+        process_benchmarks(dir, quick);
     }
-    process_benchmarks(dir, quick);
     const std::string rm = "rm -rf '" + dir + "'";
     return std::system(rm.c_str()) == 0 ? 0 : 1;
 }

@@ -2,6 +2,10 @@
 // joint offset's column is the joint's own Jacobian column), the elimination on a
 // chain with known redundancy, and the deterministic sampling.
 #include <cmath>
+#include <vector>
+
+#include <Eigen/QR>
+#include <Eigen/SVD>
 
 #include "model/chain.hpp"
 #include "model/identifiability.hpp"
@@ -190,6 +194,61 @@ void test_fixed_order_qr_tolerance_separates_near_dependence(void**)
     RCAL_ASSERT_NEAR(dropped.coefficients[2][1], 1.0, 1e-12, 0);
 }
 
+// Columns each far beyond the tolerance from the span of those before them can still
+// be nearly dependent together (a Kahan-like set: column j = e_j - sum_{i<j} e_i, made
+// unit, each at least 1/sqrt(14) from the span before it, yet the fourteen of them have
+// a smallest singular value under 1e-3: the inverse's entries grow as 2^(j-i)). With sigma_floor the kept set's smallest singular
+// value (by an independent SVD) stays above the floor, and each column it drops would
+// have brought the kept set to the floor or below.
+double smallest_singular_value_of(const Eigen::MatrixXd& A, const std::vector<Eigen::Index>& cols)
+{
+    Eigen::MatrixXd S(A.rows(), static_cast<Eigen::Index>(cols.size()));
+    for (size_t k = 0; k < cols.size(); ++k) {
+        S.col(static_cast<Eigen::Index>(k)) = A.col(cols[k]);
+    }
+    const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(S).singularValues();
+    return sv(sv.size() - 1);
+}
+
+void test_fixed_order_qr_sigma_floor_breaks_a_joint_near_dependence(void**)
+{
+    const Eigen::Index n = 14;
+    rcal::Rng rng(3);
+    // An orthonormal basis of 30-space from a random matrix, so the columns are not
+    // aligned with the coordinate axes.
+    const Eigen::MatrixXd Q = Eigen::HouseholderQR<Eigen::MatrixXd>(Eigen::MatrixXd::NullaryExpr(
+                                  30, 30, [&rng]() { return rng.normal(); }))
+                                  .householderQ();
+    Eigen::MatrixXd A(30, n);
+    for (Eigen::Index j = 0; j < n; ++j) {
+        Eigen::VectorXd c = Q.col(j);
+        for (Eigen::Index i = 0; i < j; ++i) {
+            c -= Q.col(i);
+        }
+        A.col(j) = c.normalized();
+    }
+    std::vector<Eigen::Index> all;
+    for (Eigen::Index j = 0; j < n; ++j) {
+        all.push_back(j);
+    }
+    const double tol = 1e-2;
+    const double floor = 2e-3;
+    assert_true(smallest_singular_value_of(A, all) < floor);
+    const rcal::FixedOrderQr plain = rcal::fixed_order_qr(A, tol, false);
+    assert_int_equal(plain.live.size(), n);  // no column within tol of the span before it
+    const rcal::FixedOrderQr guarded = rcal::fixed_order_qr(A, tol, true, floor);
+    assert_true(guarded.live.size() < static_cast<size_t>(n));
+    assert_true(guarded.live.size() >= 2);
+    assert_true(smallest_singular_value_of(A, guarded.live) > floor);
+    for (Eigen::Index j = 0; j < n; ++j) {
+        if (guarded.dead[static_cast<size_t>(j)]) {
+            std::vector<Eigen::Index> with = guarded.live;
+            with.push_back(j);
+            assert_true(smallest_singular_value_of(A, with) <= floor * (1 + 1e-6));
+        }
+    }
+}
+
 }  // namespace
 
 int main()
@@ -200,6 +259,7 @@ int main()
         cmocka_unit_test(test_eliminate_drops_a_duplicate_and_an_unseen_column),
         cmocka_unit_test(test_fixed_order_qr_dead_columns_in_given_order_and_relations),
         cmocka_unit_test(test_fixed_order_qr_tolerance_separates_near_dependence),
+        cmocka_unit_test(test_fixed_order_qr_sigma_floor_breaks_a_joint_near_dependence),
     };
     return cmocka_run_group_tests_name("identifiability", tests, nullptr, nullptr);
 }

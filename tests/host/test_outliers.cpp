@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <utility>
 #include <set>
 #include <string>
 #include <vector>
@@ -196,6 +197,48 @@ void test_outliers_more_than_the_share_are_refused_by_name(void**)
     assert_true(control_mm(id) <= 1.10 * control_mm(reference));
 }
 
+// Few poses per parameter, as a planned campaign has (30 poses for seed5's 25
+// parameters, 36 for the PUMA 560's 30): every pose carries a large share of the fit
+// (leverage), which a scale from the raw residuals' median mistakes for a small noise;
+// the test's scale comes out near 1 (the simulated noise is the sigmas) and clean
+// poses stay (at most one false alarm per 100).
+void test_outliers_few_poses_per_parameter_raise_no_false_alarm(void**)
+{
+    int alarms = 0;
+    int poses = 0;
+    double scales = 0.0;
+    int campaigns = 0;
+    for (const auto& [name, K] : {std::pair<const char*, int>{"seed5", 30}, {"puma560", 36}}) {
+        const rcal::Robot robot = rcal::load_robot(std::string("tests/data/robots/") + name + ".yaml");
+        const rcal::ErrorModel model = rcal::build_error_model(robot, rcal::Approach::ModInc, rcal::ModelDetail::Parameters);
+        for (const std::uint64_t seed : {11u, 12u, 13u, 14u, 15u}) {
+            rcal::Rng rng(rcal::error_seed(seed));
+            const Eigen::VectorXd truth = rcal::random_errors(model, 0.5e-3, 0.05 * rcal::kRadPerDeg, rng);
+            rcal::SimulationOptions so;
+            so.poses = K;
+            so.noise_position = 0.05e-3;
+            so.noise_angle = 0.01 * rcal::kRadPerDeg;
+            so.seed = seed;
+            const rcal::Dataset data = rcal::simulate_poses(robot, model.chain.compile(truth), so);
+            rcal::IdentifyOptions o;
+            const rcal::Identification id = rcal::identify(robot, data, o);
+            assert_true(id.outliers.tested);
+            const double scale = id.outliers.detection.scale;
+            std::printf("  %-8s %d poses, %zu parameters, seed %d: robust scale %.3f, %zu removed\n", name, K,
+                        model.params.size(), static_cast<int>(seed), scale, id.outliers.removed.size());
+            assert_true(scale > 0.75 && scale < 1.3);
+            scales += scale;
+            ++campaigns;
+            alarms += static_cast<int>(id.outliers.removed.size());
+            poses += K;
+        }
+    }
+    // Unbiased on average (a scale from the raw residuals: 0.887 on these campaigns).
+    std::printf("  mean robust scale %.3f; %d false alarms in %d clean poses\n", scales / campaigns, alarms, poses);
+    assert_true(scales / campaigns > 0.92 && scales / campaigns < 1.08);
+    assert_true(alarms <= poses / 100);
+}
+
 void test_outliers_list_removes_the_poses_named(void**)
 {
     const Campaign c = campaign(arm("puma560", 6), 4);
@@ -229,6 +272,7 @@ int main()
         cmocka_unit_test(test_outliers_are_named_and_the_fit_reaches_the_clean_one),
         cmocka_unit_test(test_outliers_more_than_the_share_are_refused_by_name),
         cmocka_unit_test(test_outliers_list_removes_the_poses_named),
+        cmocka_unit_test(test_outliers_few_poses_per_parameter_raise_no_false_alarm),
     };
     return cmocka_run_group_tests_name("outliers", tests, nullptr, nullptr);
 }

@@ -218,6 +218,7 @@ OutlierDetection detect_outliers(const CalibrationProblem& problem, const Eigen:
     }
     const Eigen::LDLT<Eigen::MatrixXd> ldlt(N);
     out.poses.resize(K);
+    std::vector<double> q(K, kNaN);  // r^_k^T (I - w_k H_kk)^-1 r^_k: s^2 chi2_G for a clean pose
     for (size_t k = 0; k < K; ++k) {
         const Eigen::MatrixXd H = J[k] * ldlt.solve(J[k].transpose());
         const Eigen::MatrixXd V = Eigen::MatrixXd::Identity(G, G) - w[k] * H;
@@ -228,8 +229,26 @@ OutlierDetection detect_outliers(const CalibrationProblem& problem, const Eigen:
         // I - w H is positive definite for any pose that leaves the fit determined; a
         // pose the fit rests on alone (V singular) cannot be tested.
         const Eigen::LDLT<Eigen::MatrixXd> vf(V);
-        const double t = r[k].dot(vf.solve(r[k])) / s2;
-        v.standardised = std::isfinite(t) && vf.isPositive() ? t : kNaN;
+        const double t = r[k].dot(vf.solve(r[k]));
+        q[k] = std::isfinite(t) && vf.isPositive() ? t : kNaN;
+    }
+    // The test's scale from the same leverage-corrected quantities: the raw residuals'
+    // median understates s^2 by the share of the fit each pose carries (sum_k trace
+    // H_kk = the parameters), so with few poses per parameter (a planned campaign of
+    // 30 poses for 25 parameters) every pose would look large by that factor.
+    std::vector<double> testable;
+    for (const double t : q) {
+        if (!std::isnan(t)) {
+            testable.push_back(t);
+        }
+    }
+    if (!testable.empty()) {
+        s2 = std::max(median(testable) / chi2_median, 1e-300);
+        out.scale = std::sqrt(s2);
+    }
+    for (size_t k = 0; k < K; ++k) {
+        PoseVerdict& v = out.poses[k];
+        v.standardised = std::isnan(q[k]) ? kNaN : q[k] / s2;
         if (v.standardised > out.threshold) {
             out.flagged.push_back(k);
         }

@@ -18,8 +18,11 @@
 //     t_k = r^_k^T (I - w_k H_kk)^-1 r^_k / s^2, H_kk = J^_k (sum_i w_i J^_i^T J^_i)^-1
 //     J^_k^T, which is chi-square with G degrees of freedom for a clean pose (a pose of
 //     high leverage pulls the fit towards itself, so its raw residual understates its
-//     error; (I - w H)^-1 undoes that). A pose with t_k above the 1 - alpha quantile of
-//     chi2_G is a gross error.
+//     error; (I - w H)^-1 undoes that). The scale s of this test is the robust one of
+//     the same leverage-corrected quantities: s^2 = median_k r^_k^T (I - w_k H_kk)^-1
+//     r^_k / median(chi2_G) (the raw residuals' median understates it by the share of
+//     the fit the poses carry, much with few poses per parameter). A pose with t_k
+//     above the 1 - alpha quantile of chi2_G is a gross error.
 //
 // The caller removes the flagged poses and refits them out by plain least squares
 // (identify.hpp); this file only decides.

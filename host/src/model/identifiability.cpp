@@ -137,7 +137,27 @@ double length_scale(const Robot& robot)
     return std::max(L, 0.01);
 }
 
-FixedOrderQr fixed_order_qr(const Eigen::MatrixXd& A, const double tol, const bool relations)
+namespace {
+
+// The smallest singular value of the live columns with column j added: the triangle R
+// of the QR so far (W's top rows of the live columns) bordered by j's reflected top
+// part and the norm of what is left of it. Cost O(r^3) by a dense SVD.
+double smallest_singular_value(const Eigen::MatrixXd& W, const std::vector<Eigen::Index>& live, const Eigen::Index j,
+                               const Eigen::Index r, const double rest)
+{
+    Eigen::MatrixXd R = Eigen::MatrixXd::Zero(r + 1, r + 1);
+    for (Eigen::Index k = 0; k < r; ++k) {
+        R.col(k).head(k + 1) = W.col(live[static_cast<size_t>(k)]).head(k + 1);
+    }
+    R.col(r).head(r) = W.col(j).head(r);
+    R(r, r) = rest;
+    return Eigen::JacobiSVD<Eigen::MatrixXd>(R).singularValues()(r);
+}
+
+}  // namespace
+
+FixedOrderQr fixed_order_qr(const Eigen::MatrixXd& A, const double tol, const bool relations,
+                            const double sigma_floor)
 {
     const Eigen::Index m = A.rows();
     const Eigen::Index n = A.cols();
@@ -161,7 +181,7 @@ FixedOrderQr fixed_order_qr(const Eigen::MatrixXd& A, const double tol, const bo
         const auto r = static_cast<Eigen::Index>(v.size());
         reflect(W.col(j), v.size());
         const double rest = r < m ? W.col(j).tail(m - r).norm() : 0.0;
-        if (rest <= tol) {
+        if (rest <= tol || (sigma_floor > 0.0 && smallest_singular_value(W, out.live, j, r, rest) <= sigma_floor)) {
             out.dead[static_cast<size_t>(j)] = true;
             continue;
         }
@@ -247,33 +267,52 @@ ColumnElimination eliminate_columns(const ParamFrames& frames, const std::vector
         }
     }
 
-    const FixedOrderQr rr = fixed_order_qr(J, kRankTolerance, relations);
+    // Each column is tested against the span of the kept ones before it; several
+    // columns each just beyond kRankTolerance of that span can still leave the kept set
+    // nearly singular together (near-parallel joint axes of a measured description,
+    // Modified Incremental). Then the pass is run again with each column also required
+    // to keep the kept set's smallest singular value above kSigmaFloor, which drops the
+    // column that closes the near-dependency. Where the first pass's set is well
+    // conditioned the second would keep the same columns (adding a column never raises
+    // the smallest singular value), so it runs only when needed.
+    constexpr double kSigmaFloor = kRankTolerance / 5;
     std::vector<Eigen::Index> kept;
     std::vector<Eigen::Index> dropped;
-    for (Eigen::Index j = 0; j < cols; ++j) {
-        if (rr.dead[static_cast<size_t>(j)] || norm[static_cast<size_t>(j)] == 0.0) {
-            dropped.push_back(j);
-        } else {
-            kept.push_back(j);
-            out.dead[static_cast<size_t>(order[static_cast<size_t>(j)])] = false;
+    FixedOrderQr rr;
+    Eigen::VectorXd sv;
+    for (const double floor : {0.0, kSigmaFloor}) {
+        rr = fixed_order_qr(J, kRankTolerance, relations, floor);
+        kept.clear();
+        dropped.clear();
+        out.dead.assign(n_all, true);
+        for (Eigen::Index j = 0; j < cols; ++j) {
+            if (rr.dead[static_cast<size_t>(j)] || norm[static_cast<size_t>(j)] == 0.0) {
+                dropped.push_back(j);
+            } else {
+                kept.push_back(j);
+                out.dead[static_cast<size_t>(order[static_cast<size_t>(j)])] = false;
+            }
+        }
+        out.rank = static_cast<int>(kept.size());
+        if (kept.empty()) {
+            return out;
+        }
+        Eigen::MatrixXd Jk(rows, static_cast<Eigen::Index>(kept.size()));
+        for (size_t k = 0; k < kept.size(); ++k) {
+            Jk.col(static_cast<Eigen::Index>(k)) = J.col(kept[k]);
+        }
+        // The cross-check from a dense Householder QR of the kept columns: J_k = Q R
+        // has the singular values of R.
+        const Eigen::HouseholderQR<Eigen::MatrixXd> hqr(Jk);
+        const Eigen::Index nk = Jk.cols();
+        const Eigen::MatrixXd R = hqr.matrixQR().topRows(nk).triangularView<Eigen::Upper>();
+        sv = Eigen::JacobiSVD<Eigen::MatrixXd>(R).singularValues();
+        if (sv(nk - 1) >= kRankTolerance / 10) {
+            break;
         }
     }
-    out.rank = static_cast<int>(kept.size());
-    if (kept.empty()) {
-        return out;
-    }
-    Eigen::MatrixXd Jk(rows, static_cast<Eigen::Index>(kept.size()));
-    for (size_t k = 0; k < kept.size(); ++k) {
-        Jk.col(static_cast<Eigen::Index>(k)) = J.col(kept[k]);
-    }
-    // The cross-check from a dense Householder QR of the kept columns: J_k = Q R has
-    // the singular values of R.
-    const Eigen::HouseholderQR<Eigen::MatrixXd> hqr(Jk);
-    const Eigen::Index nk = Jk.cols();
-    const Eigen::MatrixXd R = hqr.matrixQR().topRows(nk).triangularView<Eigen::Upper>();
-    const Eigen::VectorXd sv = Eigen::JacobiSVD<Eigen::MatrixXd>(R).singularValues();
     out.sigma_max = sv(0);
-    out.sigma_min = sv(nk - 1);
+    out.sigma_min = sv(sv.size() - 1);
     if (out.sigma_min < kRankTolerance / 10) {
         throw ComputeError("identifiability: the kept columns' smallest singular value (" +
                            std::to_string(out.sigma_min) + ") contradicts the rank-revealing QR");

@@ -104,8 +104,11 @@ struct FixedOrderQr {
 /// so with unit-norm columns j is dropped exactly when it lies within tol of the span
 /// of the live columns before it. With relations, each dead column's least-squares
 /// combination of all live columns (by Eigen's Householder QR of the live columns) and
-/// the norm of what it leaves. Cost O(m n rank); allocates.
-FixedOrderQr fixed_order_qr(const Eigen::MatrixXd& A, double tol, bool relations);
+/// the norm of what it leaves. With sigma_floor > 0 a column is also dead when keeping
+/// it would bring the smallest singular value of the live columns (with it) to
+/// sigma_floor or below (an SVD of the (rank+1)-square triangle per column: O(n rank^3)
+/// more). Cost O(m n rank); allocates.
+FixedOrderQr fixed_order_qr(const Eigen::MatrixXd& A, double tol, bool relations, double sigma_floor = 0.0);
 
 struct RelationTerm {
     int param;           ///< a kept parameter index
@@ -134,8 +137,12 @@ struct ColumnElimination {
 /// each dropped column it solves for its combination of the kept ones (least squares
 /// by a dense Householder QR of the kept columns) and lists the terms above
 /// kRelationThreshold; the singular values of the kept columns cross-check the QR.
-/// Throws ComputeError if the kept columns' smallest singular value
-/// contradicts the QR (below kRankTolerance / 10: the decision would not be
+/// When the kept columns' smallest singular value is below kRankTolerance / 10 (columns
+/// each beyond the tolerance of the span before them, yet nearly dependent together:
+/// near-parallel axes), the elimination runs again with fixed_order_qr's sigma_floor
+/// at kRankTolerance / 5, which also drops a column that would close such a
+/// near-dependency (its relation then leaves a residual above the tolerance). Throws
+/// ComputeError if the cross-check still fails (the decision would not be
 /// trustworthy). Cost: one FK and identification_rows per configuration, dense QRs of
 /// the (G * configurations) x order.size() matrix; allocates. With
 /// relations false the relations are not solved (relation stays empty, residual 0):
