@@ -350,10 +350,14 @@ std::string make_data(const std::string& dir, const std::string& name, const int
 }
 
 // The outlier test's cost against the plain fit at 10 000 poses (issue 16's target).
+// Best of this many: enough to see through a busy machine.
+constexpr int kOutlierReps = 10;
+
 void outlier_speed(const rcal::Robot& robot, const rcal::Dataset& data10k)
 {
-    std::printf("\n== speed: the outlier test at 10 000 poses (in process, whole identify(), best of 3; "
-                "target: --outliers auto <= 3x off) ==\n");
+    std::printf("\n== speed: the outlier test at 10 000 poses (in process, whole identify(), best of %d; "
+                "target: --outliers auto <= 3x off) ==\n",
+                kOutlierReps);
     {
         // The clean data, and the same with 5% of the poses 5-50 mm off.
         rcal::Dataset dirty = data10k;
@@ -367,23 +371,32 @@ void outlier_speed(const rcal::Robot& robot, const rcal::Dataset& data10k)
             double seconds[2] = {1e9, 1e9};
             size_t removed = 0;
             int rounds = 0;
-            for (int rep = 0; rep < 3; ++rep) {
+            int linearisations = 0;
+            double ls = 0.0;
+            double test = 0.0;
+            for (int rep = 0; rep < kOutlierReps; ++rep) {
                 for (const rcal::OutlierMode mode : {rcal::OutlierMode::Off, rcal::OutlierMode::Auto}) {
                     rcal::IdentifyOptions o;
                     o.outliers.mode = mode;
                     const Clock::time_point t = Clock::now();
                     const rcal::Identification id = rcal::identify(robot, *d, o);
+                    const double took = since(t);
                     double& best = seconds[mode == rcal::OutlierMode::Auto ? 1 : 0];
-                    best = std::min(best, since(t));
-                    if (mode == rcal::OutlierMode::Auto) {
+                    if (mode == rcal::OutlierMode::Auto && took < best) {
                         removed = id.outliers.removed.size();
                         rounds = id.outliers.detection.rounds;
+                        linearisations = id.outliers.detection.linearisations;
+                        test = id.outliers.detection.seconds;
+                        ls = id.outliers.seconds - test;
                     }
+                    best = std::min(best, took);
                 }
             }
-            std::printf("  %s: off %.1f ms, auto %.1f ms (%.2fx; %d IRLS rounds, %zu poses removed)\n",
+            std::printf("  %s: off %.1f ms, auto %.1f ms (%.2fx; %zu poses removed): the least-squares fit %.1f ms, "
+                        "the test %.1f ms (%d IRLS rounds, %d linearisations), the fit without them %.1f ms\n",
                         d == &data10k ? "clean data     " : "5% gross errors", 1e3 * seconds[0], 1e3 * seconds[1],
-                        seconds[1] / seconds[0], rounds, removed);
+                        seconds[1] / seconds[0], removed, 1e3 * ls, 1e3 * test, rounds, linearisations,
+                        1e3 * (seconds[1] - ls - test));
         }
     }
 }

@@ -3,7 +3,9 @@
 // of J^T J (arrowhead pattern with priors), the same bits on any thread count, and
 // the Jacobian triplets.
 #include <cmath>
+#include <algorithm>
 #include <cstring>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -171,6 +173,86 @@ void test_least_squares_jacobian_triplets_match_the_dense_jacobian(void**)
     RCAL_ASSERT_NEAR((J - J_ref).norm(), 0, 0, 0);
 }
 
+// dense_jacobian on a problem without locals, some blocks over every global and some
+// over two of three (zero columns to fill): the residuals are the blocks' own, the
+// Jacobian central differences of them, the bits the same on any thread count; a
+// problem with locals is refused.
+void test_least_squares_dense_jacobian_matches_finite_differences(void**)
+{
+    rcal::LeastSquaresSpec s(3);
+    const int B = 600;  // three chunks of blocks
+    for (int b = 0; b < B; ++b) {
+        s.add_block(2, b % 2 == 0 ? std::vector<int>{0, 1, 2} : std::vector<int>{0, 2});
+    }
+    const rcal_test::FnProblem p(s, [](const size_t b, const double* x, double* r, double* J) {
+        const double t = 0.01 * static_cast<double>(b);
+        if (b % 2 == 0) {
+            r[0] = std::sin(x[0] * t) + x[1] * x[2] * t - 0.3;
+            r[1] = x[0] * x[0] - std::cos(x[2] + t);
+            if (J != nullptr) {
+                const double row0[3] = {t * std::cos(x[0] * t), x[2] * t, x[1] * t};
+                const double row1[3] = {2 * x[0], 0.0, std::sin(x[2] + t)};
+                std::copy(row0, row0 + 3, J);
+                std::copy(row1, row1 + 3, J + 3);
+            }
+        } else {
+            r[0] = x[0] * x[2] - t;
+            r[1] = std::exp(0.5 * x[2]) - x[0] * t;
+            if (J != nullptr) {
+                const double rows[4] = {x[2], x[0], -t, 0.5 * std::exp(0.5 * x[2])};
+                std::copy(rows, rows + 4, J);
+            }
+        }
+    });
+    const Eigen::Vector3d x(0.4, -0.7, 1.1);
+    const auto rows = static_cast<Eigen::Index>(s.residual_count());
+    const auto residuals_at = [&](const Eigen::Vector3d& at) {
+        Eigen::VectorXd r(rows);
+        for (size_t b = 0; b < s.block_count(); ++b) {
+            assert_true(p.evaluate_block(b, at.data(), r.data() + s.residual_begin[b], nullptr));
+        }
+        return r;
+    };
+    using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    std::vector<Eigen::VectorXd> r(3, Eigen::VectorXd(rows));
+    std::vector<RowMajor> J(3, RowMajor::Constant(rows, 3, 99.0));
+    const int threads[3] = {1, 2, 5};
+    for (int i = 0; i < 3; ++i) {
+        const rcal::GaussNewton gn(p, threads[i]);
+        assert_true(gn.dense_jacobian(x.data(), r[static_cast<size_t>(i)].data(), J[static_cast<size_t>(i)].data()));
+    }
+    RCAL_ASSERT_NEAR((r[0] - residuals_at(x)).norm(), 0, 0, 0);
+    const double h = 1e-6;
+    for (Eigen::Index v = 0; v < 3; ++v) {
+        Eigen::Vector3d xp = x;
+        Eigen::Vector3d xm = x;
+        xp[v] += h;
+        xm[v] -= h;
+        const Eigen::VectorXd fd = (residuals_at(xp) - residuals_at(xm)) / (2 * h);
+        RCAL_ASSERT_NEAR((fd - J[0].col(v)).lpNorm<Eigen::Infinity>(), 0, 1e-8, 0);
+    }
+    for (Eigen::Index row = 0; row < rows; ++row) {
+        if ((row / 2) % 2 == 1) {
+            RCAL_ASSERT_NEAR(J[0](row, 1), 0, 0, 0);  // the global the odd blocks do not see
+        }
+    }
+    for (size_t i = 1; i < 3; ++i) {
+        assert_true(std::memcmp(r[0].data(), r[i].data(), sizeof(double) * static_cast<size_t>(rows)) == 0);
+        assert_true(std::memcmp(J[0].data(), J[i].data(), sizeof(double) * static_cast<size_t>(rows * 3)) == 0);
+    }
+    const rcal_test::Arrowhead with_locals(10);
+    const rcal::GaussNewton gn(with_locals);
+    Eigen::VectorXd rl(with_locals.spec().residual_count());
+    RowMajor Jl(with_locals.spec().residual_count(), with_locals.spec().global_count);
+    bool refused = false;
+    try {
+        gn.dense_jacobian(near_start(with_locals).data(), rl.data(), Jl.data());
+    } catch (const std::logic_error&) {
+        refused = true;
+    }
+    assert_true(refused);
+}
+
 void test_least_squares_spec_validation_names_the_fault(void**)
 {
     std::string why;
@@ -212,6 +294,7 @@ int main()
         cmocka_unit_test(test_least_squares_sparse_globals_assemble_block_by_block),
         cmocka_unit_test(test_least_squares_threads_give_the_same_bits),
         cmocka_unit_test(test_least_squares_jacobian_triplets_match_the_dense_jacobian),
+        cmocka_unit_test(test_least_squares_dense_jacobian_matches_finite_differences),
         cmocka_unit_test(test_least_squares_spec_validation_names_the_fault),
     };
     return cmocka_run_group_tests_name("least_squares", tests, nullptr, nullptr);

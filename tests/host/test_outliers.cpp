@@ -11,6 +11,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <utility>
 #include <set>
 #include <string>
@@ -263,6 +264,52 @@ void test_outliers_list_removes_the_poses_named(void**)
     }
 }
 
+// The test's answer does not depend on the thread count (fixed slabs of poses, sums in
+// slab order), and the fit after it, which Ipopt starts from the robust solution, is
+// the same minimum as a fit from the nominal without the same poses (--outliers LIST).
+void test_outliers_threads_and_the_warm_refit_agree(void**)
+{
+    const Campaign c = campaign(arm("puma560", 6), 1);
+    std::vector<rcal::Identification> ids;
+    for (const int threads : {1, 3}) {
+        rcal::IdentifyOptions o;
+        o.fit.threads = threads;
+        ids.push_back(rcal::identify(c.robot, c.dirty, o));
+    }
+    const rcal::OutlierReport& a = ids[0].outliers;
+    const rcal::OutlierReport& b = ids[1].outliers;
+    assert_true(a.tested && b.tested);
+    assert_int_equal(a.removed.size(), b.removed.size());
+    assert_true(a.removed.size() >= 10);
+    for (size_t i = 0; i < a.removed.size(); ++i) {
+        assert_string_equal(a.removed[i].id.c_str(), b.removed[i].id.c_str());
+        assert_true(std::memcmp(&a.removed[i].standardised, &b.removed[i].standardised, sizeof(double)) == 0);
+    }
+    assert_true(std::memcmp(&a.detection.scale, &b.detection.scale, sizeof(double)) == 0);
+    assert_true(a.detection.x == b.detection.x);
+    std::string list;
+    for (const rcal::RemovedPose& r : a.removed) {
+        list += (list.empty() ? "" : ",") + r.id;
+    }
+    rcal::IdentifyOptions o;
+    o.outliers = rcal::parse_outlier_policy(list);
+    const rcal::Identification cold = rcal::identify(c.robot, c.dirty, o);
+    const rcal::FitResult& warm = ids[0].runs[0].fit;
+    const rcal::FitResult& nominal = cold.runs[0].fit;
+    assert_int_equal(warm.delta.size(), nominal.delta.size());
+    double worst = 0.0;  // the largest parameter difference in units of its std
+    for (size_t j = 0; j < ids[0].problem.selected.size(); ++j) {
+        const auto k = static_cast<Eigen::Index>(ids[0].problem.selected[j]);
+        const double sd = nominal.resolution.std[static_cast<Eigen::Index>(j)];  // SI
+        worst = std::max(worst, std::abs(warm.delta[k] - nominal.delta[k]) / sd);
+    }
+    std::printf("    warm refit (%d Ipopt iterations) against the nominal start (%d): largest difference %.2e std, "
+                "control %.6f / %.6f mm\n",
+                warm.report.iterations, nominal.report.iterations, worst, control_mm(ids[0]), control_mm(cold));
+    assert_true(worst < 1e-3);
+    RCAL_ASSERT_NEAR(control_mm(ids[0]), control_mm(cold), 1e-6, 1e-6);
+}
+
 }  // namespace
 
 int main()
@@ -273,6 +320,7 @@ int main()
         cmocka_unit_test(test_outliers_more_than_the_share_are_refused_by_name),
         cmocka_unit_test(test_outliers_list_removes_the_poses_named),
         cmocka_unit_test(test_outliers_few_poses_per_parameter_raise_no_false_alarm),
+        cmocka_unit_test(test_outliers_threads_and_the_warm_refit_agree),
     };
     return cmocka_run_group_tests_name("outliers", tests, nullptr, nullptr);
 }

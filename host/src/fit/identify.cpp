@@ -330,6 +330,8 @@ Identification identify(const Robot& robot, const Dataset& data, const IdentifyO
     // The outlier test on a least-squares fit of every calibration pose; a fit the
     // test leaves as it is serves as the primary run when that is a plain Ipopt fit.
     std::optional<FitResult> reuse;
+    // The robust solution, where the test removed poses: Ipopt's start without them.
+    Eigen::VectorXd warm_start;
     if (policy.mode == OutlierMode::Auto) {
         const Clock::time_point t0 = Clock::now();
         FitOptions fo = options.fit;
@@ -390,6 +392,9 @@ Identification identify(const Robot& robot, const Dataset& data, const IdentifyO
                                context.dump());
         }
         if (!removed.empty()) {
+            if (id.outliers.tested) {
+                warm_start = p.delta(id.outliers.detection.x);
+            }
             remove_from_calibration(id.split, removed);
             prepare(id, robot, data, options);
         } else if (options.solvers[0] == Solver::Ipopt && options.select.mode == SelectMode::Off) {
@@ -429,7 +434,16 @@ Identification identify(const Robot& robot, const Dataset& data, const IdentifyO
             evaluation = sel.evaluation_seconds;
             analysis = sel.analysis_seconds;
         } else {
+            // Ipopt starts from the robust solution when the outlier test removed poses
+            // (close to the answer without them: fewer iterations, the same minimum);
+            // the other solvers start from the nominal, as always.
+            const bool warm = s == Solver::Ipopt && warm_start.size() == p.delta0.size();
+            const Eigen::VectorXd nominal = p.delta0;
+            if (warm) {
+                p.delta0 = warm_start;
+            }
             run.fit = fit(p, fo);
+            p.delta0 = nominal;
             run.selected = p.selected;
             evaluation = run.fit.evaluation_seconds;
             analysis = run.fit.analysis_seconds;

@@ -3,10 +3,11 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
-#include <exception>
 #include <limits>
 #include <stdexcept>
 #include <thread>
+
+#include "util/parallel.hpp"
 
 namespace rcal {
 
@@ -237,44 +238,24 @@ void GaussNewton::hessian_structure(int* rows, int* cols) const
 template <typename Fn>
 void GaussNewton::for_each_chunk(Fn&& fn) const
 {
-    std::atomic<size_t> next{0};
-    std::exception_ptr error;
-    std::atomic<bool> errored{false};
-    auto worker = [&]() {
-        Chunk scratch;
-        scratch.r.resize(max_rows_);
-        scratch.J.resize(max_rows_, max_width_);
-        scratch.H.resize(max_width_, max_width_);
-        scratch.g.resize(max_width_);
-        if (stacked_) {
-            scratch.stack.resize(static_cast<Eigen::Index>(kChunkBlocks) * max_rows_, problem_.spec().global_count);
-            scratch.stack_r.resize(scratch.stack.rows());
-        }
-        scratch.gg.resize(problem_.spec().global_count, problem_.spec().global_count);
-        scratch.gg_grad.resize(problem_.spec().global_count);
-        for (size_t c = next++; c < chunk_count_; c = next++) {
-            try {
-                fn(c, scratch);
-            } catch (...) {
-                if (!errored.exchange(true)) {
-                    error = std::current_exception();
-                }
+    // One scratch per worker, sized on its first chunk.
+    std::vector<Chunk> scratch(static_cast<size_t>(worker_count(chunk_count_, threads_)));
+    parallel_for(chunk_count_, threads_, [&](const size_t c, const int w) {
+        Chunk& mine = scratch[static_cast<size_t>(w)];
+        if (mine.r.size() == 0) {
+            mine.r.resize(max_rows_);
+            mine.J.resize(max_rows_, max_width_);
+            mine.H.resize(max_width_, max_width_);
+            mine.g.resize(max_width_);
+            if (stacked_) {
+                mine.stack.resize(static_cast<Eigen::Index>(kChunkBlocks) * max_rows_, problem_.spec().global_count);
+                mine.stack_r.resize(mine.stack.rows());
             }
+            mine.gg.resize(problem_.spec().global_count, problem_.spec().global_count);
+            mine.gg_grad.resize(problem_.spec().global_count);
         }
-    };
-    const size_t extra = std::min(static_cast<size_t>(threads_), chunk_count_) - (chunk_count_ > 0 ? 1 : 0);
-    std::vector<std::thread> pool;
-    pool.reserve(extra);
-    for (size_t t = 0; t < extra; ++t) {
-        pool.emplace_back(worker);
-    }
-    worker();
-    for (auto& t : pool) {
-        t.join();
-    }
-    if (error) {
-        std::rethrow_exception(error);
-    }
+        fn(c, mine);
+    });
 }
 
 bool GaussNewton::cost(const double* x, double* cost) const
@@ -314,6 +295,44 @@ bool GaussNewton::cost(const double* x, double* cost) const
     }
     *cost = 0.5 * total;
     return std::isfinite(*cost);
+}
+
+bool GaussNewton::dense_jacobian(const double* x, double* residuals, double* jacobian) const
+{
+    const LeastSquaresSpec& s = problem_.spec();
+    if (s.variable_count != s.global_count) {
+        throw std::logic_error("dense_jacobian: the problem has local variables");
+    }
+    const size_t B = s.block_count();
+    const int n = s.global_count;
+    if (!problem_.prepare(x)) {
+        return false;
+    }
+    std::atomic<bool> ok{true};
+    for_each_chunk([&](const size_t c, Chunk& w) {
+        for (size_t b = c * kChunkBlocks; b < std::min(B, (c + 1) * kChunkBlocks) && ok; ++b) {
+            const int rows = s.block_rows(b);
+            const int k = s.block_global_count(b);
+            const auto row0 = static_cast<Eigen::Index>(s.residual_begin[b]);
+            double* out = jacobian + row0 * n;
+            // A block over every global writes its rows in place; others scatter.
+            double* J = k == n ? out : w.J.data();
+            if (!problem_.evaluate_block(b, x, residuals + row0, J)) {
+                ok = false;
+                return;
+            }
+            if (k != n) {
+                Eigen::Map<RowMajor> dst(out, rows, n);
+                dst.setZero();
+                const Eigen::Map<const RowMajor> src(J, rows, k);
+                const int* gl = s.block_globals(b);
+                for (int a = 0; a < k; ++a) {
+                    dst.col(gl[a]) = src.col(a);
+                }
+            }
+        }
+    });
+    return ok;
 }
 
 bool GaussNewton::linearize(const double* x, double* cost, double* gradient, double* hessian_values) const

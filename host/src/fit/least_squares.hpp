@@ -124,6 +124,12 @@ public:
     /// Returns false if a block fails (outputs then unspecified).
     bool linearize(const double* x, double* cost, double* gradient, double* hessian_values) const;
 
+    /// r(x) and its Jacobian over the globals, dense, for a problem without locals
+    /// (std::logic_error otherwise): residuals (residual_count() entries) and jacobian
+    /// (residual_count() x global_count, row-major; zero where a block does not depend
+    /// on a global), block by block over the threads. Returns false if a block fails.
+    bool dense_jacobian(const double* x, double* residuals, double* jacobian) const;
+
     /// r(x) and its Jacobian as triplets (row, col, value), for solvers that factor J
     /// itself and for tests. Rows: the blocks' residuals, then one row
     /// (x_v - mean_v) / sigma_v per variable with a prior, in variable order.

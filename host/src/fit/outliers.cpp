@@ -6,9 +6,10 @@
 #include <string>
 
 #include <Eigen/Cholesky>
-#include <Eigen/LU>
 
 #include "util/errors.hpp"
+#include "util/format.hpp"
+#include "util/parallel.hpp"
 
 namespace rcal {
 
@@ -57,17 +58,12 @@ double weight_of(const Loss loss, const double d, const double c)
     return 1.0 / (1.0 + u * u);
 }
 
-// The dense m x m Gauss-Newton matrix from the lower-triangle triplets.
-Eigen::MatrixXd dense_hessian(const std::vector<int>& rows, const std::vector<int>& cols,
-                              const std::vector<double>& values, const int m)
-{
-    Eigen::MatrixXd N = Eigen::MatrixXd::Zero(m, m);
-    for (size_t e = 0; e < values.size(); ++e) {
-        N(rows[e], cols[e]) = values[e];
-        N(cols[e], rows[e]) = values[e];
-    }
-    return N;
-}
+using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+
+// The poses in fixed slabs of kSlab, each slab's work independent (util/parallel.hpp):
+// sums over the slabs are taken in slab order, so the results do not depend on the
+// thread count.
+constexpr size_t kSlab = 256;
 
 }  // namespace
 
@@ -87,48 +83,10 @@ double chi2_quantile(const int dof, const double p)
     return 0.5 * (lo + hi);
 }
 
-WeightedProblem::WeightedProblem(const LeastSquaresProblem& inner)
-    : inner_(inner),
-      weight_(inner.spec().block_count(), 1.0),
-      sqrt_weight_(inner.spec().block_count(), 1.0),
-      norm2_(inner.spec().block_count(), 0.0)
-{
-}
-
-void WeightedProblem::set_weights(const std::vector<double>& w)
-{
-    weight_ = w;
-    for (size_t b = 0; b < w.size(); ++b) {
-        sqrt_weight_[b] = std::sqrt(std::max(0.0, w[b]));
-    }
-}
-
-bool WeightedProblem::evaluate_block(const size_t b, const double* x, double* residuals, double* jacobian) const
-{
-    if (!inner_.evaluate_block(b, x, residuals, jacobian)) {
-        return false;
-    }
-    const LeastSquaresSpec& s = inner_.spec();
-    const int rows = s.block_rows(b);
-    double n2 = 0.0;
-    const double sw = sqrt_weight_[b];
-    for (int i = 0; i < rows; ++i) {
-        n2 += residuals[i] * residuals[i];
-        residuals[i] *= sw;
-    }
-    norm2_[b] = n2;
-    if (jacobian != nullptr) {
-        const int entries = rows * s.block_width(b);
-        for (int i = 0; i < entries; ++i) {
-            jacobian[i] *= sw;
-        }
-    }
-    return true;
-}
-
 OutlierDetection detect_outliers(const CalibrationProblem& problem, const Eigen::VectorXd& x0,
                                  const Eigen::VectorXd& z0, const OutlierOptions& options)
 {
+    const Clock::time_point t0 = Clock::now();
     std::string why;
     if (!problem.validate(&why)) {
         throw ComputeError("calibration problem: " + why);
@@ -141,97 +99,213 @@ OutlierDetection detect_outliers(const CalibrationProblem& problem, const Eigen:
     }
     const ReducedProblem rp(problem);
     rp.set_joint_corrections(z0);
-    WeightedProblem wp(rp);
-    const GaussNewton gn(wp, options.threads);
-    const size_t nnz = gn.hessian_nonzeros();
-    std::vector<int> hr(nnz);
-    std::vector<int> hc(nnz);
-    std::vector<double> hv(nnz);
-    gn.hessian_structure(hr.data(), hc.data());
-    std::vector<double> grad(static_cast<size_t>(m));
+    const GaussNewton gn(rp, options.threads);
     const LeastSquaresSpec& spec = rp.spec();
+    const auto rows = static_cast<Eigen::Index>(spec.residual_count());
+    const auto KG = static_cast<Eigen::Index>(K) * G;
+    if (rows != KG || spec.variable_count != m) {
+        throw ComputeError("outlier test: the reduced problem is not G rows per pose over the parameters");
+    }
+    // The reduced problem's prior on the parameters, if any (diagonal).
+    Eigen::VectorXd prior_w = Eigen::VectorXd::Zero(m);
+    Eigen::VectorXd prior_mean = Eigen::VectorXd::Zero(m);
+    for (Eigen::Index v = 0; v < m && spec.prior_sigma.size() > 0; ++v) {
+        if (std::isfinite(spec.prior_sigma[v])) {
+            prior_w[v] = 1.0 / (spec.prior_sigma[v] * spec.prior_sigma[v]);
+            prior_mean[v] = spec.prior_mean[v];
+        }
+    }
 
     OutlierDetection out;
-    const double c = std::sqrt(chi2_quantile(G, 0.95));
-    const double chi2_median = chi2_quantile(G, 0.5);
-    Eigen::VectorXd x = x0;
-    std::vector<double> w(K, 1.0);
-    std::vector<double> previous(K, 1.0);
-    double s2 = 1.0;
-    double cost = 0.0;
-    // Residuals at x, the robust scale and the weights of the loss there.
-    const auto reweight = [&](const Loss loss) {
-        wp.set_weights(std::vector<double>(K, 1.0));
-        if (!gn.cost(x.data(), &cost)) {
+    // The residuals r and Jacobian A at the linearisation point xl.
+    RowMajor A(KG, m);
+    Eigen::VectorXd r(KG);
+    Eigen::VectorXd xl = x0;
+    const auto linearise = [&]() {
+        ++out.linearisations;
+        if (!gn.dense_jacobian(xl.data(), r.data(), A.data())) {
             throw ComputeError("outlier test: the residuals cannot be evaluated");
         }
-        s2 = std::max(median(wp.norm2()) / chi2_median, 1e-300);
+    };
+
+    const double c = std::sqrt(chi2_quantile(G, 0.95));
+    const double chi2_median = chi2_quantile(G, 0.5);
+    std::vector<double> w(K, 1.0);
+    std::vector<double> previous(K, 1.0);
+    std::vector<double> in_N(K, 0.0);  // the weights N was built with
+    std::vector<double> norm2(K, 0.0);
+    double s2 = 1.0;
+    Eigen::VectorXd d = Eigen::VectorXd::Zero(m);  // the step from xl
+    Eigen::VectorXd e(KG);
+    Eigen::MatrixXd N(m, m);
+    Eigen::LDLT<Eigen::MatrixXd> ldlt;
+    const size_t slabs = (K + kSlab - 1) / kSlab;
+    const auto slab_rows = [&](const size_t sl) {
+        const size_t k0 = sl * kSlab;
+        return std::make_pair(static_cast<Eigen::Index>(k0) * G,
+                              static_cast<Eigen::Index>(std::min(K, k0 + kSlab) - k0) * G);
+    };
+    std::vector<Eigen::MatrixXd> part(slabs, Eigen::MatrixXd(m, m));
+    std::vector<Eigen::VectorXd> part_g(slabs, Eigen::VectorXd(m));
+    // The residuals e = r + A d of the linear model at xl + d, the robust scale and the
+    // loss's weights there.
+    const auto reweight = [&](const Loss loss) {
+        parallel_for(slabs, options.threads, [&](const size_t sl, int) {
+            const auto [r0, n] = slab_rows(sl);
+            e.segment(r0, n).noalias() = A.middleRows(r0, n) * d;
+            e.segment(r0, n) += r.segment(r0, n);
+            for (Eigen::Index k = r0 / G; k < (r0 + n) / G; ++k) {
+                norm2[static_cast<size_t>(k)] = e.segment(k * G, G).squaredNorm();
+            }
+        });
+        s2 = std::max(median(norm2) / chi2_median, 1e-300);
         for (size_t k = 0; k < K; ++k) {
-            w[k] = weight_of(loss, std::sqrt(wp.norm2()[k] / s2), c);
+            w[k] = weight_of(loss, std::sqrt(norm2[k] / s2), c);
         }
     };
-    for (const Loss loss : {Loss::Huber, Loss::Cauchy}) {
-        bool settled = false;
-        for (int round = 0; round < options.max_rounds && !settled; ++round) {
-            reweight(loss);
-            double change = 0.0;
-            for (size_t k = 0; k < K; ++k) {
-                change = std::max(change, std::abs(w[k] - previous[k]));
+    // N = A^T W A + the prior (lower triangle): each slab's rows scaled by sqrt(w) in
+    // one blocked rank update; poses of weight 0 add nothing.
+    const auto weighted_gram = [&]() {
+        parallel_for(slabs, options.threads, [&](const size_t sl, int) {
+            const auto [r0, n] = slab_rows(sl);
+            RowMajor S(n, m);
+            Eigen::Index filled = 0;
+            for (Eigen::Index k = r0 / G; k < (r0 + n) / G; ++k) {
+                const double wk = w[static_cast<size_t>(k)];
+                if (wk > 0.0) {
+                    S.middleRows(filled, G) = std::sqrt(wk) * A.middleRows(k * G, G);
+                    filled += G;
+                }
             }
-            previous = w;
-            wp.set_weights(w);
-            if (!gn.linearize(x.data(), &cost, grad.data(), hv.data())) {
-                throw ComputeError("outlier test: the residuals cannot be evaluated");
-            }
-            const Eigen::MatrixXd N = dense_hessian(hr, hc, hv, m);
-            const Eigen::VectorXd dx = N.ldlt().solve(-Eigen::Map<const Eigen::VectorXd>(grad.data(), m));
-            if (!dx.allFinite()) {
-                break;
-            }
-            x = (x + dx).cwiseMax(spec.lower.head(m)).cwiseMin(spec.upper.head(m));
-            ++out.rounds;
-            // Settled: no weight moves by 1e-3 and the step is under 1e-6 scaled units
-            // (a nanometre, a nanoradian).
-            settled = round > 0 && change < 1e-3 && dx.lpNorm<Eigen::Infinity>() < 1e-6;
+            part[sl].setZero();
+            part[sl].selfadjointView<Eigen::Lower>().rankUpdate(S.topRows(filled).transpose());
+        });
+        N.setZero();
+        for (const Eigen::MatrixXd& P : part) {
+            N.triangularView<Eigen::Lower>() += P;
         }
-        out.converged = settled;
+        N.diagonal() += prior_w;
+    };
+    // The weighted gradient A^T W e + the prior's, at the residuals of the last reweight.
+    const auto gradient = [&]() {
+        parallel_for(slabs, options.threads, [&](const size_t sl, int) {
+            const auto [r0, n] = slab_rows(sl);
+            Eigen::VectorXd we = e.segment(r0, n);
+            for (Eigen::Index k = r0 / G; k < (r0 + n) / G; ++k) {
+                we.segment(k * G - r0, G) *= w[static_cast<size_t>(k)];
+            }
+            part_g[sl].noalias() = A.middleRows(r0, n).transpose() * we;
+        });
+        Eigen::VectorXd g = prior_w.cwiseProduct(xl + d - prior_mean);
+        for (const Eigen::VectorXd& pg : part_g) {
+            g += pg;
+        }
+        return g;
+    };
+    const auto factor = [&]() {
+        weighted_gram();
+        ldlt.compute(N.selfadjointView<Eigen::Lower>());
+        in_N = w;
+    };
+
+    // IRLS (each round the weighted least-squares step with the weights of the
+    // residuals there) on the linear model r + A d of the residuals at xl, which holds
+    // to far below the noise over the robust fit's steps (parameters move by
+    // micrometres to millimetres, the Jacobian varies on the scale of the links); each
+    // time the model's solution settles, the residuals are linearised again there,
+    // until a settled solution moves less than a nanometre (or nanoradian) from the
+    // point it was linearised at, which is then the robust solution. Each round's step
+    // uses the exact weighted gradient A^T W e and a normal matrix A'^T W' A' with
+    // weights W' within 0.05 of the round's own (rebuilt when any moves further) and
+    // A' the Jacobian of this or an earlier linearisation, so the rounds converge to
+    // the same fixed point as with A^T W A itself.
+    constexpr int kMaxLinearisations = 8;
+    bool settled = false;
+    for (int lin = 0; lin < kMaxLinearisations; ++lin) {
+        linearise();
+        d.setZero();
+        const std::vector<Loss> losses = lin == 0 ? std::vector<Loss>{Loss::Huber, Loss::Cauchy}
+                                                  : std::vector<Loss>{Loss::Cauchy};
+        for (const Loss loss : losses) {
+            settled = false;
+            for (int round = 0; round < options.max_rounds && !settled; ++round) {
+                reweight(loss);
+                double change = 0.0;
+                double drift = 0.0;
+                for (size_t k = 0; k < K; ++k) {
+                    change = std::max(change, std::abs(w[k] - previous[k]));
+                    drift = std::max(drift, std::abs(w[k] - in_N[k]));
+                }
+                previous = w;
+                if (drift > 0.05) {  // also the first round: N holds no weights yet
+                    factor();
+                }
+                const Eigen::VectorXd step = ldlt.solve(-gradient());
+                if (!step.allFinite()) {
+                    break;
+                }
+                const Eigen::VectorXd next =
+                    (xl + d + step).cwiseMax(spec.lower.head(m)).cwiseMin(spec.upper.head(m)) - xl;
+                const double moved = (next - d).lpNorm<Eigen::Infinity>();
+                d = next;
+                ++out.rounds;
+                // Settled: no weight moves by 1e-3 and the step is under 1e-6 scaled
+                // units (a nanometre, a nanoradian).
+                settled = round > 0 && change < 1e-3 && moved < 1e-6;
+            }
+        }
+        if (d.lpNorm<Eigen::Infinity>() < 1e-6) {
+            break;  // xl is the robust solution: its residuals and Jacobian are at hand
+        }
+        xl += d;
+        if (lin + 1 == kMaxLinearisations) {
+            linearise();
+        }
+        d.setZero();
+        settled = false;
     }
+    out.converged = settled;
+    d.setZero();
     reweight(Loss::Cauchy);
     out.scale = std::sqrt(s2);
-    out.x = x;
+    out.x = xl;
     out.threshold = chi2_quantile(G, 1.0 - options.alpha);
 
-    // The blocks at the robust solution, unweighted: r^_k, J^_k; the weighted normal
-    // matrix, then each pose's leverage and standardised residual.
-    if (!rp.prepare(x.data())) {
-        throw ComputeError("outlier test: the residuals cannot be evaluated at the robust solution");
-    }
-    using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-    std::vector<RowMajor> J(K, RowMajor(G, m));
-    std::vector<Eigen::VectorXd> r(K, Eigen::VectorXd(G));
-    Eigen::MatrixXd N = Eigen::MatrixXd::Zero(m, m);
-    for (size_t k = 0; k < K; ++k) {
-        if (!rp.evaluate_block(k, x.data(), r[k].data(), J[k].data())) {
-            throw ComputeError("outlier test: the residuals cannot be evaluated at the robust solution");
-        }
-        N.noalias() += w[k] * J[k].transpose() * J[k];
-    }
-    const Eigen::LDLT<Eigen::MatrixXd> ldlt(N);
+    // Each pose's leverage and standardised residual at the robust solution: with the
+    // weighted normal matrix N = L L^T, H_kk = B_k^T B_k for B = L^-1 A^T.
+    weighted_gram();
+    const Eigen::LLT<Eigen::MatrixXd> llt(N.selfadjointView<Eigen::Lower>());
+    const bool factored = llt.info() == Eigen::Success;
     out.poses.resize(K);
     std::vector<double> q(K, kNaN);  // r^_k^T (I - w_k H_kk)^-1 r^_k: s^2 chi2_G for a clean pose
-    for (size_t k = 0; k < K; ++k) {
-        const Eigen::MatrixXd H = J[k] * ldlt.solve(J[k].transpose());
-        const Eigen::MatrixXd V = Eigen::MatrixXd::Identity(G, G) - w[k] * H;
-        PoseVerdict& v = out.poses[k];
-        v.weight = w[k];
-        v.distance = r[k].norm();
-        v.leverage = H.trace();
-        // I - w H is positive definite for any pose that leaves the fit determined; a
-        // pose the fit rests on alone (V singular) cannot be tested.
-        const Eigen::LDLT<Eigen::MatrixXd> vf(V);
-        const double t = r[k].dot(vf.solve(r[k]));
-        q[k] = std::isfinite(t) && vf.isPositive() ? t : kNaN;
-    }
+    using Small = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 6, 6>;  // G x G, no allocation
+    parallel_for(slabs, options.threads, [&](const size_t sl, int) {
+        const auto [r0, n] = slab_rows(sl);
+        Eigen::MatrixXd B = A.middleRows(r0, n).transpose();
+        if (factored) {
+            llt.matrixL().solveInPlace(B);
+        }
+        for (Eigen::Index k = r0 / G; k < (r0 + n) / G; ++k) {
+            const auto ks = static_cast<size_t>(k);
+            const auto rk = r.segment(k * G, G);
+            PoseVerdict& v = out.poses[ks];
+            v.weight = w[ks];
+            v.distance = rk.norm();
+            if (!factored) {
+                v.leverage = kNaN;
+                continue;
+            }
+            const auto Bk = B.middleCols(k * G - r0, G);
+            const Small H = Bk.transpose() * Bk;
+            const Small V = Small::Identity(G, G) - w[ks] * H;
+            v.leverage = H.trace();
+            // I - w H is positive definite for any pose that leaves the fit determined;
+            // a pose the fit rests on alone (V singular) cannot be tested.
+            const Eigen::LDLT<Small> vf(V);
+            const double t = rk.dot(vf.solve(rk));
+            q[ks] = std::isfinite(t) && vf.isPositive() ? t : kNaN;
+        }
+    });
     // The test's scale from the same leverage-corrected quantities: the raw residuals'
     // median understates s^2 by the share of the fit each pose carries (sum_k trace
     // H_kk = the parameters), so with few poses per parameter (a planned campaign of
@@ -256,6 +330,7 @@ OutlierDetection detect_outliers(const CalibrationProblem& problem, const Eigen:
     std::sort(out.flagged.begin(), out.flagged.end(), [&out](const size_t a, const size_t b) {
         return out.poses[a].standardised > out.poses[b].standardised;
     });
+    out.seconds = since(t0);
     return out;
 }
 

@@ -7,13 +7,16 @@
 // the plain weighted residuals), G rows per pose:
 //
 //  1. A robust M-estimator from the least-squares solution: iteratively reweighted
-//     least squares, each round one Gauss-Newton step of the same sparse weighted
-//     problem (WeightedProblem around the ReducedProblem Ipopt solves), pose weights
-//     from the pose's Mahalanobis distance d_k = |r^_k| / s: Huber (w = min(1, c / d))
-//     until the weights settle, then Cauchy (w = 1 / (1 + (d / c)^2)), which gives a
-//     gross error practically no weight. c = sqrt(chi2_G(0.95)). The scale s is robust:
-//     s^2 = median_k |r^_k|^2 / median(chi2_G), recomputed every round (1 when the
-//     sigmas are right).
+//     least squares on the same residuals (the ReducedProblem Ipopt solves), each round
+//     the weighted Gauss-Newton step with pose weights from the pose's Mahalanobis
+//     distance d_k = |r^_k| / s: Huber (w = min(1, c / d)) until the weights settle,
+//     then Cauchy (w = 1 / (1 + (d / c)^2)), which gives a gross error practically no
+//     weight. c = sqrt(chi2_G(0.95)). The scale s is robust: s^2 = median_k |r^_k|^2 /
+//     median(chi2_G), recomputed every round (1 when the sigmas are right). The rounds
+//     run on the residuals linearised at a point (r + J dx, exact to far below the
+//     noise over such steps) and the residuals are linearised again where that
+//     settles, until the settled solution is the point itself: two or three
+//     evaluations of the problem in all, not two a round.
 //  2. At the robust solution each pose's standardised residual with its leverage:
 //     t_k = r^_k^T (I - w_k H_kk)^-1 r^_k / s^2, H_kk = J^_k (sum_i w_i J^_i^T J^_i)^-1
 //     J^_k^T, which is chi-square with G degrees of freedom for a clean pose (a pose of
@@ -42,28 +45,6 @@ namespace rcal {
 /// p in (0, 1), to 1e-12 relative (bisection on the series of the incomplete gamma).
 double chi2_quantile(int dof, double p);
 
-/// A LeastSquaresProblem whose block b is inner's block b times sqrt(weight[b]): the
-/// objective 0.5 sum_b w_b |r_b|^2 (+ inner's prior). It also keeps each block's
-/// unweighted |r_b|^2 of the last evaluation (norm2()), each block writing only its own.
-class WeightedProblem : public LeastSquaresProblem {
-public:
-    /// inner must outlive this object; every weight 1.
-    explicit WeightedProblem(const LeastSquaresProblem& inner);
-    const LeastSquaresSpec& spec() const override { return inner_.spec(); }
-    bool prepare(const double* x) const override { return inner_.prepare(x); }
-    bool evaluate_block(size_t b, const double* x, double* residuals, double* jacobian) const override;
-    /// block_count() entries, each >= 0.
-    void set_weights(const std::vector<double>& w);
-    const std::vector<double>& weights() const { return weight_; }
-    const std::vector<double>& norm2() const { return norm2_; }
-
-private:
-    const LeastSquaresProblem& inner_;
-    std::vector<double> weight_;
-    std::vector<double> sqrt_weight_;
-    mutable std::vector<double> norm2_;
-};
-
 struct OutlierOptions {
     /// Probability that the test flags a clean pose (per pose): 1e-3, i.e. about one
     /// false alarm per 1000 clean poses when the noise is Gaussian.
@@ -85,6 +66,8 @@ struct OutlierDetection {
     double threshold = 0.0;      ///< chi2_G(1 - alpha): t_k above it is a gross error
     int rounds = 0;              ///< IRLS rounds run (both losses)
     bool converged = false;      ///< the weights settled within max_rounds
+    int linearisations = 0;      ///< evaluations of the residuals with their Jacobian
+    double seconds = 0.0;        ///< wall time of the test itself
     Eigen::VectorXd x;           ///< the robust solution (scaled selected values)
     std::vector<PoseVerdict> poses;  ///< per problem pose
     /// Problem pose indices with t_k > threshold, largest t_k first.
@@ -94,8 +77,10 @@ struct OutlierDetection {
 /// Runs the robust fit from the least-squares solution x0 (scaled selected values)
 /// with joint corrections z0 (pose-major, or empty) and tests every pose (see the file
 /// comment). problem must validate (ComputeError otherwise, or when the residuals
-/// cannot be evaluated). Cost: 2 (rounds + 1) evaluations of the problem (one without,
-/// one with Jacobians) and O(poses m^2).
+/// cannot be evaluated). Cost: a few evaluations of the problem with Jacobians (one per
+/// linearisation, at most 8), O(poses G m) a round and O(poses G m^2) a normal
+/// matrix (once per loss and linearisation, and when the weights move by more than
+/// 0.05 from those it was built with); memory: the poses' dense Jacobian.
 OutlierDetection detect_outliers(const CalibrationProblem& problem, const Eigen::VectorXd& x0,
                                  const Eigen::VectorXd& z0, const OutlierOptions& options);
 
