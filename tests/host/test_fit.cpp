@@ -480,6 +480,30 @@ void test_fit_forward_selection_adds_what_is_missing(void**)
     expect_near_floor(c, id, 0.05, "selection");
 }
 
+// The analysis of an Ipopt fit without errors in variables takes Ipopt's own last
+// linearisation at the solution: the same standard deviations, covariance and chi2 as
+// an analysis that linearises the reduced problem itself.
+void test_fit_analysis_from_ipopts_last_linearisation(void**)
+{
+    for (const int G : {3, 6}) {
+        Case c;
+        make_case(c, arm("puma560", G), rcal::Approach::ModInc, 60, 10, measuring_noise(), 11);
+        rcal::IdentifyOptions o;
+        o.sigma.position = 0.02e-3;
+        o.sigma.angle = 0.005 * kDeg;
+        const rcal::Identification id = run_fit(c, o);
+        const rcal::FitResult& f = id.runs[0].fit;
+        assert_int_equal(f.report.normal_at_x.rows(), f.x.size());  // the path is taken
+        const rcal::Resolution own = rcal::analyze(id.problem_of(0), f.x, f.z, 1);
+        const rcal::Resolution& got = f.resolution;
+        RCAL_ASSERT_NEAR(got.chi2, own.chi2, 0, 1e-12);
+        RCAL_ASSERT_VEC_NEAR(got.std.data(), own.std.data(), static_cast<size_t>(own.std.size()), 0, 1e-10);
+        RCAL_ASSERT_NEAR((got.covariance - own.covariance).cwiseAbs().maxCoeff(), 0,
+                         1e-10 * own.covariance.cwiseAbs().maxCoeff(), 0);
+        assert_true(got.unresolved == own.unresolved);
+    }
+}
+
 }  // namespace
 
 int main()
@@ -493,6 +517,7 @@ int main()
         cmocka_unit_test(test_fit_registers_an_unknown_measurement_frame),
         cmocka_unit_test(test_fit_names_what_the_data_cannot_resolve),
         cmocka_unit_test(test_fit_forward_selection_adds_what_is_missing),
+        cmocka_unit_test(test_fit_analysis_from_ipopts_last_linearisation),
     };
     return cmocka_run_group_tests_name("fit", tests, nullptr, nullptr);
 }

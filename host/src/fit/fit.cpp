@@ -403,8 +403,12 @@ std::string format_progress(const Progress& p)
     return buf;
 }
 
-Resolution analyze(const CalibrationProblem& p, const Eigen::VectorXd& x, const Eigen::VectorXd& z, const int threads,
-                   Eigen::VectorXd* z_out)
+namespace {
+
+// J^T J at x and the cost there by a linearisation of the reduced problem; the best
+// z into *z_out if not null.
+Eigen::MatrixXd reduced_normal(const CalibrationProblem& p, const Eigen::VectorXd& x, const Eigen::VectorXd& z,
+                               const int threads, Eigen::VectorXd* z_out, double* cost_out)
 {
     const int m = p.parameters();
     const ReducedProblem rp(p);
@@ -436,6 +440,21 @@ Resolution analyze(const CalibrationProblem& p, const Eigen::VectorXd& x, const 
         N(hr[e], hc[e]) = hv[e];
         N(hc[e], hr[e]) = hv[e];
     }
+    *cost_out = cost;
+    return N;
+}
+
+}  // namespace
+
+Resolution analyze(const CalibrationProblem& p, const Eigen::VectorXd& x, const Eigen::VectorXd& z, const int threads,
+                   Eigen::VectorXd* z_out, const Eigen::MatrixXd* normal, double cost)
+{
+    const int m = p.parameters();
+    const bool given = normal != nullptr && !p.eiv && normal->rows() == m && normal->cols() == m && x.size() == m;
+    if (given && z_out != nullptr) {
+        z_out->resize(0);
+    }
+    const Eigen::MatrixXd N = given ? *normal : reduced_normal(p, x, z, threads, z_out, &cost);
     Resolution res;
     res.rows = p.rows();
     res.dof = res.rows - m;
@@ -583,7 +602,12 @@ FitResult fit(const CalibrationProblem& problem, const FitOptions& options)
     out.delta = problem.delta(out.x);
     const Clock::time_point ta = Clock::now();
     try {
-        out.resolution = analyze(problem, out.x, out.z, options.threads, &out.z);
+        // Ipopt's last linearisation, where it is at the solution (no errors in
+        // variables: the same residuals as the analysis's).
+        const bool reuse = options.solver == Solver::Ipopt && !problem.eiv && out.report.normal_at_x.rows() == m &&
+                           out.report.x.size() == m && out.report.x == out.x;
+        out.resolution = analyze(problem, out.x, out.z, options.threads, &out.z,
+                                 reuse ? &out.report.normal_at_x : nullptr, out.report.final_cost);
         out.residual = std::sqrt(out.resolution.chi2 / out.resolution.rows);
     } catch (const ComputeError& e) {
         out.report.termination = Termination::Failure;

@@ -139,9 +139,13 @@ FitResult fit(const CalibrationProblem& problem, const FitOptions& options);
 /// The analysis at scaled selected values x; z (scaled joint corrections, pose-major)
 /// starts the inner solves, or is empty. Writes the best z there into *z_out if not
 /// null. threads as FitOptions. Cost: one reduced linearisation (threaded) and an
-/// eigendecomposition and a QR of parameters() x parameters().
+/// eigendecomposition and a QR of parameters() x parameters(). Without errors in
+/// variables a caller that has J^T J at x (the solver's own last linearisation:
+/// SolveReport::normal_at_x) and the cost there passes them as normal and cost, and the
+/// linearisation is skipped (the reduced problem is then the plain one: same residuals).
 Resolution analyze(const CalibrationProblem& problem, const Eigen::VectorXd& x, const Eigen::VectorXd& z,
-                   int threads, Eigen::VectorXd* z_out = nullptr);
+                   int threads, Eigen::VectorXd* z_out = nullptr, const Eigen::MatrixXd* normal = nullptr,
+                   double cost = 0.0);
 
 /// A parameter whose |value| is at or beyond this share of its bound is at its bound.
 constexpr double kNearBound = 0.98;

@@ -197,6 +197,25 @@ public:
         return true;
     }
 
+    /// J^T J (+ prior) at x, dense, when x is the point of the last linearisation and
+    /// the problem has no locals; else an empty matrix.
+    Eigen::MatrixXd normal_at(const Ipopt::Index n, const Ipopt::Number* x) const
+    {
+        if (!same_point(n, x) || spec_.variable_count != spec_.global_count) {
+            return Eigen::MatrixXd();
+        }
+        const size_t nnz = hessian_.size();
+        std::vector<int> rows(nnz);
+        std::vector<int> cols(nnz);
+        gn_.hessian_structure(rows.data(), cols.data());
+        Eigen::MatrixXd N = Eigen::MatrixXd::Zero(n, n);
+        for (size_t e = 0; e < nnz; ++e) {
+            N(rows[e], cols[e]) = hessian_[e];
+            N(cols[e], rows[e]) = hessian_[e];
+        }
+        return N;
+    }
+
     const std::vector<double>& x() const { return x_; }
     double final_cost() const { return final_cost_; }
     int iterations() const { return iterations_; }
@@ -481,6 +500,7 @@ SolveReport solve_with_ipopt(const LeastSquaresProblem& problem, const IpoptOpti
         if (!tnlp->cost_at(static_cast<Ipopt::Index>(report.x.size()), report.x.data(), &report.final_cost)) {
             report.final_cost = tnlp->final_cost();
         }
+        report.normal_at_x = tnlp->normal_at(static_cast<Ipopt::Index>(report.x.size()), report.x.data());
     }
     report.seconds = since(t0);
     return report;

@@ -33,6 +33,10 @@ struct SolveReport {
     double seconds = 0.0;             ///< wall time of the whole solve
     double evaluation_seconds = 0.0;  ///< part of it spent evaluating the problem (residuals, Jacobian, normal equations)
     Eigen::VectorXd x;                ///< the last iterate (empty if never run)
+    /// The Gauss-Newton matrix J^T J (+ prior; dense, symmetric) at exactly x, where the
+    /// solver linearised x itself and the problem has no local variables; else empty.
+    /// Spares an analysis at x its own linearisation.
+    Eigen::MatrixXd normal_at_x;
 
     /// Converged or Acceptable.
     bool success() const { return termination == Termination::Converged || termination == Termination::Acceptable; }
