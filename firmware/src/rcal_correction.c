@@ -11,12 +11,13 @@
 #include "rcal_internal.h"
 
 /* Damping defaults [m/rad] and the saturation margin (see rcal_correction_config_t). */
-#define DEFAULT_DAMPING_THRESHOLD RCAL_REAL_C(0.12)
+#define DEFAULT_DAMPING_THRESHOLD RCAL_REAL_C(0.06)
 #define DEFAULT_MAX_DAMPING RCAL_REAL_C(0.06)
 #define DEFAULT_ROTATION_DAMPING_THRESHOLD RCAL_REAL_C(0.1)
 #define DEFAULT_ROTATION_MAX_DAMPING RCAL_REAL_C(0.06)
 #define DEFAULT_SATURATION_MARGIN RCAL_REAL_C(0.2)
 #define DEFAULT_MAX_STEP RCAL_REAL_C(0.05)
+#define DEFAULT_TRUST_RADIUS RCAL_REAL_C(0.02)
 #define DEFAULT_TASK_DAMPING_THRESHOLD RCAL_REAL_C(0.02)
 #define DEFAULT_TASK_MAX_DAMPING RCAL_REAL_C(0.03)
 /* Tracking mode: the rate limit [rad/s] and the loop period [s] (1 kHz). */
@@ -51,6 +52,7 @@ void rcal_correction_config_init(rcal_correction_config_t* const config)
     config->rotation_max_damping = DEFAULT_ROTATION_MAX_DAMPING;
     config->saturation_margin = DEFAULT_SATURATION_MARGIN;
     config->max_step = DEFAULT_MAX_STEP;
+    config->trust_radius = DEFAULT_TRUST_RADIUS;
     config->task_damping_threshold = DEFAULT_TASK_DAMPING_THRESHOLD;
     config->task_max_damping = DEFAULT_TASK_MAX_DAMPING;
     config->max_correction_rate = DEFAULT_MAX_CORRECTION_RATE;
@@ -73,7 +75,8 @@ rcal_status_t rcal_correction_config_validate(const rcal_correction_config_t* co
         !nonnegative_finite(config->rotation_max_damping) || !nonnegative_finite(config->task_damping_threshold) ||
         !nonnegative_finite(config->task_max_damping) || !nonnegative_finite(config->saturation_margin) ||
         !(config->saturation_margin <= RCAL_REAL_C(0.5)) || !real_is_finite(config->max_step) ||
-        !(config->max_step > RCAL_REAL_C(0.0)) || !real_is_finite(config->max_correction_rate) ||
+        !(config->max_step > RCAL_REAL_C(0.0)) || !nonnegative_finite(config->trust_radius) ||
+        !real_is_finite(config->max_correction_rate) ||
         !(config->max_correction_rate > RCAL_REAL_C(0.0)) || !real_is_finite(config->period) ||
         !(config->period > RCAL_REAL_C(0.0)) || !(config->max_correction_rate * config->period > RCAL_REAL_C(0.0)) ||
         !real_is_finite(config->max_correction_rate * config->period)) {
@@ -300,6 +303,41 @@ static void damped_factor(const rcal_real_t* const A, const uint32_t k, const rc
     *lambda2 = l2;
 }
 
+/* The position block's trust region (Levenberg-Marquardt; More & Sorensen 1983): with
+ * B = A + mu I factorised in f, y = B^-1 e and the step dx = J^T y, |dx|^2 = y^T A y.
+ * Where |dx| > radius, one Newton step on phi(mu) = 1 / |dx(mu)| - 1 / radius, which is
+ * concave and increasing in mu, so the step lands at or below the root (|dx| >= radius
+ * after it, never overshooting towards a shorter step):
+ *   d|dx|^2 / dmu = -2 y^T A B^-1 y,   mu += |dx|^2 (|dx| / radius - 1) / (y^T A B^-1 y),
+ * and f is refactorised. The increase is 0 where |dx| = radius, so mu (and the step) is
+ * a continuous function of A and e, 0 wherever the step fits. Near a singularity the
+ * floor damping of damped_factor keeps the step's direction from flipping as the
+ * singular value passes through 0 (the trust region alone would not: the hard case). */
+static void trust_region(const rcal_real_t* const A, const rcal_real_t* const e, const rcal_real_t radius,
+                         factor3_t* const f, rcal_real_t* const lambda2)
+{
+    if (!f->ok || !(radius > RCAL_REAL_C(0.0))) {
+        return;
+    }
+    rcal_real_t y[3] = {e[0], e[1], e[2]};
+    ldlt3_solve(f, y);
+    const rcal_real_t Ay[3] = {A[0] * y[0] + A[3] * y[1] + A[6] * y[2], A[3] * y[0] + A[4] * y[1] + A[7] * y[2],
+                               A[6] * y[0] + A[7] * y[1] + A[8] * y[2]};
+    const rcal_real_t p2 = y[0] * Ay[0] + y[1] * Ay[1] + y[2] * Ay[2];
+    if (!(p2 > radius * radius)) {
+        return; /* the step fits (NaN: left to the caller's checks) */
+    }
+    rcal_real_t z[3] = {y[0], y[1], y[2]};
+    ldlt3_solve(f, z);
+    const rcal_real_t yAz = Ay[0] * z[0] + Ay[1] * z[1] + Ay[2] * z[2];
+    if (!(yAz > RCAL_REAL_C(0.0))) {
+        return; /* > 0 for a positive definite B and A y != 0, which p2 > 0 says */
+    }
+    const rcal_real_t mu = *lambda2 + p2 * (RCAL_SQRT(p2) / radius - RCAL_REAL_C(1.0)) / yAz;
+    ldlt3(A, 3U, mu, f);
+    *lambda2 = mu;
+}
+
 /* --- one step ----------------------------------------------------------------------- */
 
 /* What a step found out, for the diagnostics and the status. */
@@ -371,7 +409,8 @@ typedef struct {
 
 static void factor_blocks(rcal_real_t A[6][6], const uint32_t r, const rcal_real_t lambda0,
                           const rcal_real_t* const lambda1, const rcal_real_t* const lambda2,
-                          const rcal_correction_config_t* const config, blocks_t* const b, step_info_t* const info)
+                          const rcal_correction_config_t* const config, blocks_t* const b, step_info_t* const info,
+                          const rcal_real_t* const e1)
 {
     /* The lower triangle, all ldlt3 reads. */
     rcal_real_t A11[9];
@@ -387,6 +426,9 @@ static void factor_blocks(rcal_real_t A[6][6], const uint32_t r, const rcal_real
     if (lambda1 == NULL) {
         damped_factor(A11, 3U, config->damping_threshold, config->max_damping, &b->f1, &info->sigma2[0],
                       &info->lambda2[0]);
+        if (e1 != NULL) {
+            trust_region(A11, e1, config->trust_radius, &b->f1, &info->lambda2[0]);
+        }
     } else {
         ldlt3(A11, 3U, *lambda1, &b->f1);
     }
@@ -471,7 +513,7 @@ static void priority_damping(rcal_real_t A[6][6], const uint32_t r, const rcal_r
         if (l0 > RCAL_REAL_C(0.0)) {
             const rcal_real_t l1 = info->lambda2[0];
             const rcal_real_t l2 = info->lambda2[1];
-            factor_blocks(A, r, l0, &l1, &l2, config, b, info);
+            factor_blocks(A, r, l0, &l1, &l2, config, b, info, NULL);
         }
     }
 }
@@ -524,13 +566,13 @@ static void priority_step(rcal_real_t rows[6][RCAL_MAX_JOINTS], rcal_real_t A[6]
          * least-squares optimum of the weighted residual. */
         const rcal_real_t l0 = UNDER_ACTUATED_DAMPING * config->task_max_damping * config->task_max_damping;
         const rcal_real_t none = RCAL_REAL_C(0.0);
-        factor_blocks(A, r, l0, &none, &none, config, &b, info);
+        factor_blocks(A, r, l0, &none, &none, config, &b, info, NULL);
         info->sigma2[0] = RCAL_REAL_C(0.0);
         info->lambda2[0] = RCAL_REAL_C(0.0);
         info->sigma2_task = RCAL_REAL_C(0.0);
         info->lambda2_task = l0;
     } else {
-        factor_blocks(A, r, RCAL_REAL_C(0.0), NULL, NULL, config, &b, info);
+        factor_blocks(A, r, RCAL_REAL_C(0.0), NULL, NULL, config, &b, info, et);
         priority_damping(A, r, eps0, config, &b, info);
     }
     rcal_real_t u[3] = {et[0], et[1], et[2]};

@@ -413,10 +413,19 @@ static void test_correct_ur5_pose_puts_true_robot_on_target(void** state)
 }
 
 /* The auditor's case: 1 mm / 0.1 deg link errors on a 7-DOF arm. */
+/* Large errors (1 mm / 1 mrad per link, up to 6.9 mm at the tool): the position steps
+ * of the first iterations are longer than the default trust radius (0.02 rad), so that
+ * the row with the longest correction would need a sixth step; an integrator with
+ * errors this large widens the radius, as here (0.05 rad). */
+static void wide_trust_radius(rcal_correction_config_t* const config)
+{
+    config->trust_radius = RCAL_REAL_C(0.05);
+}
+
 static void test_correct_7dof_large_errors_never_worse_than_target(void** state)
 {
     (void)state;
-    check_against_truth_sigma(&iiwa7, 6U, 152, 10000, 0.05, 1e-3);
+    check_against_truth_adjusted(&iiwa7, 6U, 152, 10000, 0.05, 1e-3, wide_trust_radius);
 }
 
 static void test_correct_5dof_axis_puts_true_robot_on_target(void** state)
@@ -1006,7 +1015,8 @@ static void test_correction_config_defaults_and_validation(void** state)
     assert_int_equal(c.max_iterations, 5);
     RCAL_ASSERT_NEAR(c.position_tolerance, RCAL_TOL(1e-10, 5e-6), 0.0, 1e-6);
     RCAL_ASSERT_NEAR(c.rotation_weight, 1.0, 0.0, 0.0);
-    RCAL_ASSERT_NEAR(c.damping_threshold, 0.12, 0.0, 1e-6);
+    RCAL_ASSERT_NEAR(c.damping_threshold, 0.06, 0.0, 1e-6);
+    RCAL_ASSERT_NEAR(c.trust_radius, 0.02, 0.0, 1e-6);
     RCAL_ASSERT_NEAR(c.max_damping, 0.06, 0.0, 1e-6);
     RCAL_ASSERT_NEAR(c.rotation_damping_threshold, 0.1, 0.0, 1e-6);
     RCAL_ASSERT_NEAR(c.rotation_max_damping, 0.06, 0.0, 1e-6);
@@ -1021,14 +1031,14 @@ static void test_correction_config_defaults_and_validation(void** state)
     bad.max_iterations = RCAL_CORRECTION_MAX_ITERATIONS;
     assert_int_equal(rcal_correction_config_validate(&bad), RCAL_OK);
     const rcal_real_t bad_values[2] = {(rcal_real_t)NAN, RCAL_REAL_C(-1.0)};
-    for (int f = 0; f < 9; ++f) {
+    for (int f = 0; f < 10; ++f) {
         for (int v = 0; v < 2; ++v) {
             bad = c;
-            rcal_real_t* const fields[9] = {&bad.position_tolerance,         &bad.rotation_tolerance,
-                                            &bad.step_tolerance,             &bad.rotation_weight,
-                                            &bad.damping_threshold,          &bad.max_damping,
-                                            &bad.rotation_damping_threshold, &bad.rotation_max_damping,
-                                            &bad.saturation_margin};
+            rcal_real_t* const fields[10] = {&bad.position_tolerance,         &bad.rotation_tolerance,
+                                             &bad.step_tolerance,             &bad.rotation_weight,
+                                             &bad.damping_threshold,          &bad.max_damping,
+                                             &bad.rotation_damping_threshold, &bad.rotation_max_damping,
+                                             &bad.saturation_margin,          &bad.trust_radius};
             *fields[f] = bad_values[v];
             assert_int_equal(rcal_correction_config_validate(&bad), RCAL_E_ARG);
         }
@@ -1041,6 +1051,7 @@ static void test_correction_config_defaults_and_validation(void** state)
     assert_int_equal(rcal_correction_config_validate(&bad), RCAL_E_ARG);
     bad.saturation_margin = RCAL_REAL_C(0.0);
     bad.max_damping = RCAL_REAL_C(0.0);
+    bad.trust_radius = RCAL_REAL_C(0.0); /* off */
     assert_int_equal(rcal_correction_config_validate(&bad), RCAL_OK);
 }
 

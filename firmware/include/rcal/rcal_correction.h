@@ -68,7 +68,7 @@ typedef struct {
     /// rotation counts like 1 mm of tool motion). Scales the rotation task's
     /// conditioning, hence where its damping starts, and the never-worse norm.
     rcal_real_t rotation_weight;
-    /// eps [m/rad], >= 0 (default 0.12): each task block (position; rotation after it,
+    /// eps [m/rad], >= 0 (default 0.06): each task block (position; rotation after it,
     /// with its own pair below) is damped where the estimate s of its squared smallest singular value is below
     /// eps^2, by lambda^2 = max_damping^2 (1 - s / eps^2)^2: a smooth function of the
     /// conditioning, applied at every step, 0 with a zero slope at eps and max_damping^2
@@ -104,6 +104,14 @@ typedef struct {
     /// as dx / sqrt(1 + |dx|^2 / theta^2): unchanged to second order when short, never
     /// longer than theta, where the linearisation of a long step says little.
     rcal_real_t max_step;
+    /// r [rad or m], >= 0 (default 0.02): the position step's trust radius, chosen from
+    /// the step rather than from the conditioning (Levenberg-Marquardt; More & Sorensen
+    /// 1983): where the undamped position step J1^T A11^-1 e1 (after damping_threshold's
+    /// damping, if any) is longer than r, the position block's damping mu is raised by
+    /// one Newton step on 1 / |dx(mu)| = 1 / r, so that the step is about r long; mu is
+    /// 0 wherever the undamped step fits, and grows from 0 continuously with the step it
+    /// would take. 0 turns it off.
+    rcal_real_t trust_radius;
     /// Tracking mode (rcal_correct_joints_tracking) only: the fastest any joint's
     /// correction q_c[i] - q_d[i] may change [rad/s revolute, m/s prismatic], finite and
     /// > 0 (default 0.5 rad/s: 0.029 deg per tick at 1 kHz, a 1 deg swap blended in
