@@ -319,6 +319,11 @@ static void trust_region(const rcal_real_t* const A, const rcal_real_t* const e,
     if (!f->ok || !(radius > RCAL_REAL_C(0.0))) {
         return;
     }
+    /* |dx|^2 = sum_i sigma_i^2 c_i^2 / (sigma_i^2 + mu)^2 <= |e|^2 trace(B^-1): where that
+     * bound fits, so does the step, and the solve is skipped (ordinary targets). */
+    if ((e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) * f->trace <= radius * radius) {
+        return;
+    }
     rcal_real_t y[3] = {e[0], e[1], e[2]};
     ldlt3_solve(f, y);
     const rcal_real_t Ay[3] = {A[0] * y[0] + A[3] * y[1] + A[6] * y[2], A[3] * y[0] + A[4] * y[1] + A[7] * y[2],
