@@ -304,43 +304,44 @@ static void damped_factor(const rcal_real_t* const A, const uint32_t k, const rc
 }
 
 /* The position block's trust region (Levenberg-Marquardt; More & Sorensen 1983): with
- * B = A + mu I factorised in f, y = B^-1 e and the step dx = J^T y, |dx|^2 = y^T A y.
- * Where |dx| > radius, one Newton step on phi(mu) = 1 / |dx(mu)| - 1 / radius, which is
- * concave and increasing in mu, so the step lands at or below the root (|dx| >= radius
- * after it, never overshooting towards a shorter step):
- *   d|dx|^2 / dmu = -2 y^T A B^-1 y,   mu += |dx|^2 (|dx| / radius - 1) / (y^T A B^-1 y),
- * and f is refactorised. The increase is 0 where |dx| = radius, so mu (and the step) is
- * a continuous function of A and e, 0 wherever the step fits. Near a singularity the
- * floor damping of damped_factor keeps the step's direction from flipping as the
- * singular value passes through 0 (the trust region alone would not: the hard case). */
-static void trust_region(const rcal_real_t* const A, const rcal_real_t* const e, const rcal_real_t radius,
-                         factor3_t* const f, rcal_real_t* const lambda2)
+ * B = A11 + mu I factorised in f (mu the conditioning's damping, damped_factor), y =
+ * B^-1 e and the position step dx = J1^T y, |dx|^2 = y^T A11 y. Where |dx| > radius,
+ * one Newton step on phi(mu) = 1 / |dx(mu)| - 1 / radius, which is concave and
+ * increasing in mu, so the step lands at or below the root (|dx| >= radius after it,
+ * never a step shorter than the radius):
+ *   d|dx|^2 / dmu = -2 y^T A11 B^-1 y,   mu += |dx|^2 (|dx| / radius - 1) / (y^T A11 B^-1 y).
+ * The increase is 0 where |dx| = radius, so mu (and the step) is a continuous function
+ * of A and e, 0 wherever the step fits. Near a singularity the conditioning's damping
+ * keeps the step's direction from flipping as the singular value passes through 0
+ * (the trust region alone would not: its hard case). Returns 1 when mu was raised
+ * (the caller refactorises), 0 otherwise. */
+static int trust_region(rcal_real_t A[6][6], const rcal_real_t* const e, const rcal_real_t radius,
+                        const factor3_t* const f, rcal_real_t* const lambda2)
 {
     if (!f->ok || !(radius > RCAL_REAL_C(0.0))) {
-        return;
+        return 0;
     }
     /* |dx|^2 = sum_i sigma_i^2 c_i^2 / (sigma_i^2 + mu)^2 <= |e|^2 trace(B^-1): where that
      * bound fits, so does the step, and the solve is skipped (ordinary targets). */
     if ((e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) * f->trace <= radius * radius) {
-        return;
+        return 0;
     }
     rcal_real_t y[3] = {e[0], e[1], e[2]};
     ldlt3_solve(f, y);
-    const rcal_real_t Ay[3] = {A[0] * y[0] + A[3] * y[1] + A[6] * y[2], A[3] * y[0] + A[4] * y[1] + A[7] * y[2],
-                               A[6] * y[0] + A[7] * y[1] + A[8] * y[2]};
+    const rcal_real_t Ay[3] = {A[0][0] * y[0] + A[1][0] * y[1] + A[2][0] * y[2],
+                               A[1][0] * y[0] + A[1][1] * y[1] + A[2][1] * y[2],
+                               A[2][0] * y[0] + A[2][1] * y[1] + A[2][2] * y[2]};
     const rcal_real_t p2 = y[0] * Ay[0] + y[1] * Ay[1] + y[2] * Ay[2];
     if (!(p2 > radius * radius)) {
-        return; /* the step fits (NaN: left to the caller's checks) */
+        return 0; /* the step fits (NaN: left to the caller's checks) */
     }
-    rcal_real_t z[3] = {y[0], y[1], y[2]};
-    ldlt3_solve(f, z);
-    const rcal_real_t yAz = Ay[0] * z[0] + Ay[1] * z[1] + Ay[2] * z[2];
+    ldlt3_solve(f, y); /* y = B^-1 y in place: y is not needed again */
+    const rcal_real_t yAz = Ay[0] * y[0] + Ay[1] * y[1] + Ay[2] * y[2];
     if (!(yAz > RCAL_REAL_C(0.0))) {
-        return; /* > 0 for a positive definite B and A y != 0, which p2 > 0 says */
+        return 0; /* > 0 for a positive definite B and A11 y != 0, which p2 > 0 says */
     }
-    const rcal_real_t mu = *lambda2 + p2 * (RCAL_SQRT(p2) / radius - RCAL_REAL_C(1.0)) / yAz;
-    ldlt3(A, 3U, mu, f);
-    *lambda2 = mu;
+    *lambda2 += p2 * (RCAL_SQRT(p2) / radius - RCAL_REAL_C(1.0)) / yAz;
+    return 1;
 }
 
 /* --- one step ----------------------------------------------------------------------- */
@@ -414,8 +415,7 @@ typedef struct {
 
 static void factor_blocks(rcal_real_t A[6][6], const uint32_t r, const rcal_real_t lambda0,
                           const rcal_real_t* const lambda1, const rcal_real_t* const lambda2,
-                          const rcal_correction_config_t* const config, blocks_t* const b, step_info_t* const info,
-                          const rcal_real_t* const e1)
+                          const rcal_correction_config_t* const config, blocks_t* const b, step_info_t* const info)
 {
     /* The lower triangle, all ldlt3 reads. */
     rcal_real_t A11[9];
@@ -431,9 +431,6 @@ static void factor_blocks(rcal_real_t A[6][6], const uint32_t r, const rcal_real
     if (lambda1 == NULL) {
         damped_factor(A11, 3U, config->damping_threshold, config->max_damping, &b->f1, &info->sigma2[0],
                       &info->lambda2[0]);
-        if (e1 != NULL) {
-            trust_region(A11, e1, config->trust_radius, &b->f1, &info->lambda2[0]);
-        }
     } else {
         ldlt3(A11, 3U, *lambda1, &b->f1);
     }
@@ -518,7 +515,7 @@ static void priority_damping(rcal_real_t A[6][6], const uint32_t r, const rcal_r
         if (l0 > RCAL_REAL_C(0.0)) {
             const rcal_real_t l1 = info->lambda2[0];
             const rcal_real_t l2 = info->lambda2[1];
-            factor_blocks(A, r, l0, &l1, &l2, config, b, info, NULL);
+            factor_blocks(A, r, l0, &l1, &l2, config, b, info);
         }
     }
 }
@@ -571,13 +568,18 @@ static void priority_step(rcal_real_t rows[6][RCAL_MAX_JOINTS], rcal_real_t A[6]
          * least-squares optimum of the weighted residual. */
         const rcal_real_t l0 = UNDER_ACTUATED_DAMPING * config->task_max_damping * config->task_max_damping;
         const rcal_real_t none = RCAL_REAL_C(0.0);
-        factor_blocks(A, r, l0, &none, &none, config, &b, info, NULL);
+        factor_blocks(A, r, l0, &none, &none, config, &b, info);
         info->sigma2[0] = RCAL_REAL_C(0.0);
         info->lambda2[0] = RCAL_REAL_C(0.0);
         info->sigma2_task = RCAL_REAL_C(0.0);
         info->lambda2_task = l0;
     } else {
-        factor_blocks(A, r, RCAL_REAL_C(0.0), NULL, NULL, config, &b, info, et);
+        factor_blocks(A, r, RCAL_REAL_C(0.0), NULL, NULL, config, &b, info);
+        if (trust_region(A, et, config->trust_radius, &b.f1, &info->lambda2[0])) {
+            /* refactorised with the raised mu, and the rotation's block after it (only
+             * info->lambda2[0] is read through the pointer, the rotation's is written) */
+            factor_blocks(A, r, RCAL_REAL_C(0.0), &info->lambda2[0], NULL, config, &b, info);
+        }
         priority_damping(A, r, eps0, config, &b, info);
     }
     rcal_real_t u[3] = {et[0], et[1], et[2]};
