@@ -248,7 +248,8 @@ void rcal_correction_data_init(rcal_correction_data_t* data, const rcal_model_t*
 /// Each step is the task-priority damped least-squares step (Chiaverini 1997): the
 /// damped minimum-norm position step, plus the damped least-squares rotation step in
 /// the null space of the position task, each damped by a smooth function of its own
-/// conditioning (config->damping_threshold, max_damping). Joint i's correction is a
+/// conditioning (config->damping_threshold, max_damping), the position step also by the
+/// length it would have (config->trust_radius, 0 where it fits). Joint i's correction is a
 /// smooth saturation of an unbounded variable into its room, the intersection of
 /// |q_c[i] - q_d[i]| <= cal->max_correction[i] and cal->joint_min[i] <= q_c[i] <=
 /// cal->joint_max[i] (config->saturation_margin); the step is taken in those variables,
