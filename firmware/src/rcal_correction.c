@@ -528,11 +528,21 @@ static void priority_step(rcal_real_t rows[6][RCAL_MAX_JOINTS], rcal_real_t A[6]
     /* The lower triangle of J J^T, one joint's column at a time, in local sums (rows
      * from 3 + r on are zero, columns from n on never read: task_rows). */
     rcal_real_t acc[21];
-    RCAL_UNROLL
-    for (uint32_t k = 0U; k < 21U; ++k) {
-        acc[k] = RCAL_REAL_C(0.0);
+    {
+        /* joint 0's products start the sums (n >= 1): no zeroing pass, which compilers
+         * turn into a memset call */
+        const rcal_real_t c[6] = {rows[0][0], rows[1][0], rows[2][0], rows[3][0], rows[4][0], rows[5][0]};
+        uint32_t k = 0U;
+        RCAL_UNROLL
+        for (uint32_t a = 0U; a < 6U; ++a) {
+            RCAL_UNROLL
+            for (uint32_t b = 0U; b <= a; ++b) {
+                acc[k] = c[a] * c[b];
+                ++k;
+            }
+        }
     }
-    for (uint32_t j = 0U; (j < n) && (j < (uint32_t)RCAL_MAX_JOINTS); ++j) {
+    for (uint32_t j = 1U; (j < n) && (j < (uint32_t)RCAL_MAX_JOINTS); ++j) {
         const rcal_real_t c[6] = {rows[0][j], rows[1][j], rows[2][j], rows[3][j], rows[4][j], rows[5][j]};
         uint32_t k = 0U;
         RCAL_UNROLL
@@ -714,8 +724,8 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
     if ((g != 3U) && (g != 5U) && (g != 6U)) {
         return count(&data->counters, RCAL_E_ARG);
     }
-    if (n > (uint32_t)RCAL_MAX_JOINTS) {
-        return count(&data->counters, RCAL_E_ARG); /* unreachable; tells the compiler the bound */
+    if ((n < 1U) || (n > (uint32_t)RCAL_MAX_JOINTS)) {
+        return count(&data->counters, RCAL_E_ARG); /* unreachable (validated models); tells the compiler the bounds */
     }
     rcal_data_t* const kin = &data->kinematics;
     /* Both chains at q_d, one set of sines and cosines: the target, and where the
