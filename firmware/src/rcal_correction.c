@@ -446,8 +446,16 @@ static void factor_blocks(rcal_real_t A[6][6], const uint32_t r, const rcal_real
         b->Z[1][c] = z[1];
         b->Z[2][c] = z[2];
     }
-    rcal_real_t S[9] = {RCAL_REAL_C(0.0)};
+    /* The lower triangle only (ldlt3 reads nothing else): the rotation's rows below,
+     * identity padding rows from r on; no zeroing of the whole (a memset call). */
+    rcal_real_t S[9];
+    S[1] = RCAL_REAL_C(0.0);
+    S[2] = RCAL_REAL_C(0.0);
+    S[5] = RCAL_REAL_C(0.0);
     for (uint32_t i = r; i < 3U; ++i) {
+        for (uint32_t j = 0U; j < i; ++j) {
+            S[3U * i + j] = RCAL_REAL_C(0.0);
+        }
         S[3U * i + i] = RCAL_REAL_C(1.0); /* padding */
     }
     for (uint32_t i = 0U; (i < r) && (i < 3U); ++i) {
@@ -774,7 +782,6 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
     rcal_real_t slope[RCAL_MAX_JOINTS];
     rcal_real_t q[RCAL_MAX_JOINTS];
     for (uint32_t i = 0U; i < n; ++i) {
-        x[i] = RCAL_REAL_C(0.0);
         slope[i] = RCAL_REAL_C(1.0);
         q[i] = q_d[i];
     }
@@ -813,7 +820,8 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
         }
         const rcal_real_t shorten = RCAL_REAL_C(1.0) / RCAL_SQRT(RCAL_REAL_C(1.0) + dx2 * inv_step2);
         for (uint32_t i = 0U; i < n; ++i) {
-            x[i] += shorten * dx[i];
+            /* x starts at 0: the first step sets it (no zeroing pass, a memset call) */
+            x[i] = (steps == 0U) ? (shorten * dx[i]) : (x[i] + shorten * dx[i]);
             q[i] = q_d[i] + saturate(&room[i], x[i], &slope[i]);
         }
         steps++;
