@@ -18,6 +18,10 @@
 #define DEFAULT_SATURATION_MARGIN RCAL_REAL_C(0.2)
 #define DEFAULT_MAX_STEP RCAL_REAL_C(0.05)
 #define DEFAULT_TRUST_RADIUS RCAL_REAL_C(0.02)
+/* The trust radius acts where the position block's conditioning is within this many
+ * times damping_threshold (trust_region): 2.5 or less lets the UR5 elbow sweep jump
+ * 0.9-2.9 deg per row, 3 passes, 4 keeps its 0.0095 deg (bench_continuity). */
+#define TRUST_BAND RCAL_REAL_C(4.0)
 #define DEFAULT_TASK_DAMPING_THRESHOLD RCAL_REAL_C(0.02)
 #define DEFAULT_TASK_MAX_DAMPING RCAL_REAL_C(0.03)
 /* Tracking mode: the rate limit [rad/s] and the loop period [s] (1 kHz). */
@@ -313,14 +317,25 @@ static void damped_factor(const rcal_real_t* const A, const uint32_t k, const rc
  * The increase is 0 where |dx| = radius, so mu (and the step) is a continuous function
  * of A and e, 0 wherever the step fits. Near a singularity the conditioning's damping
  * keeps the step's direction from flipping as the singular value passes through 0
- * (the trust region alone would not: its hard case). Returns 1 when mu was raised
- * (the caller refactorises), 0 otherwise. */
-static int trust_region(rcal_real_t A[6][6], const rcal_real_t* const e, const rcal_real_t radius,
-                        const factor3_t* const f, rcal_real_t* const lambda2)
+ * (the trust region alone would not: its hard case). The radius applies near a
+ * singularity only, where a long step heads for another branch of the inverse (the UR5's
+ * elbow): with the block's conditioning estimate s (damped_factor) and the band
+ * eps_r = TRUST_BAND x damping_threshold, it is radius0 / (1 - s / eps_r^2) for
+ * s < eps_r^2, none above (damping_threshold 0 turns it off too), so a large
+ * correction away from singularities is not held back (a fixed 0.02 rad left one of
+ * test_correction's 10 000 7-DOF targets with 6.9 mm link errors short after 5 steps)
+ * and the radius, infinite at the band's edge, where every step fits, keeps mu
+ * continuous. Returns 1 when mu was raised (the caller refactorises), 0 otherwise. */
+static int trust_region(rcal_real_t A[6][6], const rcal_real_t* const e, const rcal_real_t radius0,
+                        const rcal_real_t sigma2, const rcal_real_t eps, const factor3_t* const f,
+                        rcal_real_t* const lambda2)
 {
-    if (!f->ok || !(radius > RCAL_REAL_C(0.0))) {
-        return 0;
+    const rcal_real_t eps2 = (TRUST_BAND * eps) * (TRUST_BAND * eps);
+    if (!f->ok || !(radius0 > RCAL_REAL_C(0.0)) || !(sigma2 < eps2)) {
+        return 0; /* well conditioned (or NaN): no radius, the step is Newton's */
     }
+    /* the radius grows from radius0 at a singularity to infinity at the band's edge */
+    const rcal_real_t radius = radius0 / (RCAL_REAL_C(1.0) - sigma2 / eps2);
     /* |dx|^2 = sum_i sigma_i^2 c_i^2 / (sigma_i^2 + mu)^2 <= |e|^2 trace(B^-1): where that
      * bound fits, so does the step, and the solve is skipped (ordinary targets). */
     if ((e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) * f->trace <= radius * radius) {
@@ -593,7 +608,8 @@ static void priority_step(rcal_real_t rows[6][RCAL_MAX_JOINTS], rcal_real_t A[6]
         info->lambda2_task = l0;
     } else {
         factor_blocks(A, r, RCAL_REAL_C(0.0), NULL, NULL, config, &b, info);
-        if (trust_region(A, et, config->trust_radius, &b.f1, &info->lambda2[0])) {
+        if (trust_region(A, et, config->trust_radius, info->sigma2[0], config->damping_threshold, &b.f1,
+                         &info->lambda2[0])) {
             /* refactorised with the raised mu, and the rotation's block after it (only
              * info->lambda2[0] is read through the pointer, the rotation's is written) */
             factor_blocks(A, r, RCAL_REAL_C(0.0), &info->lambda2[0], NULL, config, &b, info);

@@ -5,6 +5,7 @@
  * (position first, continuity by finite differences along lines through them), the
  * bound and the joint limits, G = 3's orientation, invalid input, counters and guard
  * words. */
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -413,19 +414,10 @@ static void test_correct_ur5_pose_puts_true_robot_on_target(void** state)
 }
 
 /* The auditor's case: 1 mm / 0.1 deg link errors on a 7-DOF arm. */
-/* Large errors (1 mm / 1 mrad per link, up to 6.9 mm at the tool): the position steps
- * of the first iterations are longer than the default trust radius (0.02 rad), so that
- * the row with the longest correction would need a sixth step; an integrator with
- * errors this large widens the radius, as here (0.05 rad). */
-static void wide_trust_radius(rcal_correction_config_t* const config)
-{
-    config->trust_radius = RCAL_REAL_C(0.05);
-}
-
 static void test_correct_7dof_large_errors_never_worse_than_target(void** state)
 {
     (void)state;
-    check_against_truth_adjusted(&iiwa7, 6U, 152, 10000, 0.05, 1e-3, wide_trust_radius);
+    check_against_truth_sigma(&iiwa7, 6U, 152, 10000, 0.05, 1e-3);
 }
 
 static void test_correct_5dof_axis_puts_true_robot_on_target(void** state)
@@ -1461,7 +1453,10 @@ static void test_tracking_rate_limit_holds_every_tick(void** state)
                       "stateless; caught up %d ticks after the target stopped\n",
                       a ? "UR5" : "PUMA 560", worst, r, worst_free, k - moving);
         assert_true(worst <= r + TICK_SLACK);
-        assert_true(worst_reported <= r * (1.0 + 1e-6) + RCAL_TOL(1e-16, 1e-9));
+        /* The reported change is the stored delta's, fl(previous +- r), which differs from
+         * previous +- r by half an ulp of |delta| <= the bound (float: 5.2e-9 rad at 5 deg). */
+        const double ulp_slack = RCAL_TOL(1e-16, 0.5 * FLT_EPSILON * (double)fixture.cal.max_correction[0]);
+        assert_true(worst_reported <= r * (1.0 + 1e-6) + ulp_slack);
         assert_true(worst_reported >= r * 0.999); /* it did limit */
         assert_true(worst_free > 3.0 * r);        /* the stateless answer would have stepped */
         assert_true(fixture.data.tracking.rate_limited > 10U);

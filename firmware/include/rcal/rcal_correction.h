@@ -110,7 +110,11 @@ typedef struct {
     /// damping, if any) is longer than r, the position block's damping mu is raised by
     /// one Newton step on 1 / |dx(mu)| = 1 / r, so that the step is about r long; mu is
     /// 0 wherever the undamped step fits, and grows from 0 continuously with the step it
-    /// would take. 0 turns it off.
+    /// would take. It acts near a singularity only, where the block's conditioning
+    /// estimate s is below (4 damping_threshold)^2, and grows as r / (1 - s / (4
+    /// damping_threshold)^2), infinite at that band's edge: a large correction away
+    /// from singularities is not held back. 0 turns it off (so does a damping_threshold
+    /// of 0).
     rcal_real_t trust_radius;
     /// Tracking mode (rcal_correct_joints_tracking) only: the fastest any joint's
     /// correction q_c[i] - q_d[i] may change [rad/s revolute, m/s prismatic], finite and
@@ -248,12 +252,13 @@ void rcal_correction_data_init(rcal_correction_data_t* data, const rcal_model_t*
 /// Each step is the task-priority damped least-squares step (Chiaverini 1997): the
 /// damped minimum-norm position step, plus the damped least-squares rotation step in
 /// the null space of the position task, each damped by a smooth function of its own
-/// conditioning (config->damping_threshold, max_damping), the position step also by the
-/// length it would have (config->trust_radius, 0 where it fits). Joint i's correction is a
-/// smooth saturation of an unbounded variable into its room, the intersection of
-/// |q_c[i] - q_d[i]| <= cal->max_correction[i] and cal->joint_min[i] <= q_c[i] <=
-/// cal->joint_max[i] (config->saturation_margin); the step is taken in those variables,
-/// so a joint that nears its edge does less and the others take over. Every call takes
+/// conditioning (config->damping_threshold, max_damping), the position step near a
+/// singularity also by the length it would have (config->trust_radius, 0 where it
+/// fits). Joint i's correction is a smooth saturation of an unbounded variable into
+/// its room, the intersection of |q_c[i] - q_d[i]| <= cal->max_correction[i] and
+/// cal->joint_min[i] <= q_c[i] <= cal->joint_max[i] (config->saturation_margin); the
+/// step is taken in those variables, so a joint that nears its edge does less and the
+/// others take over. Every call takes
 /// config->max_iterations steps, fewer only once both tasks are within their
 /// tolerances; there is no accept/reject test, no step scaling and no switch between
 /// step kinds. So q_c is a continuous function of q_d, including at and near
