@@ -11,12 +11,17 @@
 #include "rcal_internal.h"
 
 /* Damping defaults [m/rad] and the saturation margin (see rcal_correction_config_t). */
-#define DEFAULT_DAMPING_THRESHOLD RCAL_REAL_C(0.12)
+#define DEFAULT_DAMPING_THRESHOLD RCAL_REAL_C(0.06)
 #define DEFAULT_MAX_DAMPING RCAL_REAL_C(0.06)
 #define DEFAULT_ROTATION_DAMPING_THRESHOLD RCAL_REAL_C(0.1)
 #define DEFAULT_ROTATION_MAX_DAMPING RCAL_REAL_C(0.06)
 #define DEFAULT_SATURATION_MARGIN RCAL_REAL_C(0.2)
 #define DEFAULT_MAX_STEP RCAL_REAL_C(0.05)
+#define DEFAULT_TRUST_RADIUS RCAL_REAL_C(0.02)
+/* The trust radius acts where the position block's conditioning is within this many
+ * times damping_threshold (trust_region): 2.5 or less lets the UR5 elbow sweep jump
+ * 0.9-2.9 deg per row, 3 passes, 4 keeps its 0.0095 deg (bench_continuity). */
+#define TRUST_BAND RCAL_REAL_C(4.0)
 #define DEFAULT_TASK_DAMPING_THRESHOLD RCAL_REAL_C(0.02)
 #define DEFAULT_TASK_MAX_DAMPING RCAL_REAL_C(0.03)
 /* Tracking mode: the rate limit [rad/s] and the loop period [s] (1 kHz). */
@@ -51,6 +56,7 @@ void rcal_correction_config_init(rcal_correction_config_t* const config)
     config->rotation_max_damping = DEFAULT_ROTATION_MAX_DAMPING;
     config->saturation_margin = DEFAULT_SATURATION_MARGIN;
     config->max_step = DEFAULT_MAX_STEP;
+    config->trust_radius = DEFAULT_TRUST_RADIUS;
     config->task_damping_threshold = DEFAULT_TASK_DAMPING_THRESHOLD;
     config->task_max_damping = DEFAULT_TASK_MAX_DAMPING;
     config->max_correction_rate = DEFAULT_MAX_CORRECTION_RATE;
@@ -73,7 +79,8 @@ rcal_status_t rcal_correction_config_validate(const rcal_correction_config_t* co
         !nonnegative_finite(config->rotation_max_damping) || !nonnegative_finite(config->task_damping_threshold) ||
         !nonnegative_finite(config->task_max_damping) || !nonnegative_finite(config->saturation_margin) ||
         !(config->saturation_margin <= RCAL_REAL_C(0.5)) || !real_is_finite(config->max_step) ||
-        !(config->max_step > RCAL_REAL_C(0.0)) || !real_is_finite(config->max_correction_rate) ||
+        !(config->max_step > RCAL_REAL_C(0.0)) || !nonnegative_finite(config->trust_radius) ||
+        !real_is_finite(config->max_correction_rate) ||
         !(config->max_correction_rate > RCAL_REAL_C(0.0)) || !real_is_finite(config->period) ||
         !(config->period > RCAL_REAL_C(0.0)) || !(config->max_correction_rate * config->period > RCAL_REAL_C(0.0)) ||
         !real_is_finite(config->max_correction_rate * config->period)) {
@@ -300,6 +307,58 @@ static void damped_factor(const rcal_real_t* const A, const uint32_t k, const rc
     *lambda2 = l2;
 }
 
+/* The position block's trust region (Levenberg-Marquardt; More & Sorensen 1983): with
+ * B = A11 + mu I factorised in f (mu the conditioning's damping, damped_factor), y =
+ * B^-1 e and the position step dx = J1^T y, |dx|^2 = y^T A11 y. Where |dx| > radius,
+ * one Newton step on phi(mu) = 1 / |dx(mu)| - 1 / radius, which is concave and
+ * increasing in mu, so the step lands at or below the root (|dx| >= radius after it,
+ * never a step shorter than the radius):
+ *   d|dx|^2 / dmu = -2 y^T A11 B^-1 y,   mu += |dx|^2 (|dx| / radius - 1) / (y^T A11 B^-1 y).
+ * The increase is 0 where |dx| = radius, so mu (and the step) is a continuous function
+ * of A and e, 0 wherever the step fits. Near a singularity the conditioning's damping
+ * keeps the step's direction from flipping as the singular value passes through 0
+ * (the trust region alone would not: its hard case). The radius applies near a
+ * singularity only, where a long step heads for another branch of the inverse (the UR5's
+ * elbow): with the block's conditioning estimate s (damped_factor) and the band
+ * eps_r = TRUST_BAND x damping_threshold, it is radius0 / (1 - s / eps_r^2) for
+ * s < eps_r^2, none above (damping_threshold 0 turns it off too), so a large
+ * correction away from singularities is not held back (a fixed 0.02 rad left one of
+ * test_correction's 10 000 7-DOF targets with 6.9 mm link errors short after 5 steps)
+ * and the radius, infinite at the band's edge, where every step fits, keeps mu
+ * continuous. Returns 1 when mu was raised (the caller refactorises), 0 otherwise. */
+static int trust_region(rcal_real_t A[6][6], const rcal_real_t* const e, const rcal_real_t radius0,
+                        const rcal_real_t sigma2, const rcal_real_t eps, const factor3_t* const f,
+                        rcal_real_t* const lambda2)
+{
+    const rcal_real_t eps2 = (TRUST_BAND * eps) * (TRUST_BAND * eps);
+    if (!f->ok || !(radius0 > RCAL_REAL_C(0.0)) || !(sigma2 < eps2)) {
+        return 0; /* well conditioned (or NaN): no radius, the step is Newton's */
+    }
+    /* the radius grows from radius0 at a singularity to infinity at the band's edge */
+    const rcal_real_t radius = radius0 / (RCAL_REAL_C(1.0) - sigma2 / eps2);
+    /* |dx|^2 = sum_i sigma_i^2 c_i^2 / (sigma_i^2 + mu)^2 <= |e|^2 trace(B^-1): where that
+     * bound fits, so does the step, and the solve is skipped (ordinary targets). */
+    if ((e[0] * e[0] + e[1] * e[1] + e[2] * e[2]) * f->trace <= radius * radius) {
+        return 0;
+    }
+    rcal_real_t y[3] = {e[0], e[1], e[2]};
+    ldlt3_solve(f, y);
+    const rcal_real_t Ay[3] = {A[0][0] * y[0] + A[1][0] * y[1] + A[2][0] * y[2],
+                               A[1][0] * y[0] + A[1][1] * y[1] + A[2][1] * y[2],
+                               A[2][0] * y[0] + A[2][1] * y[1] + A[2][2] * y[2]};
+    const rcal_real_t p2 = y[0] * Ay[0] + y[1] * Ay[1] + y[2] * Ay[2];
+    if (!(p2 > radius * radius)) {
+        return 0; /* the step fits (NaN: left to the caller's checks) */
+    }
+    ldlt3_solve(f, y); /* y = B^-1 y in place: y is not needed again */
+    const rcal_real_t yAz = Ay[0] * y[0] + Ay[1] * y[1] + Ay[2] * y[2];
+    if (!(yAz > RCAL_REAL_C(0.0))) {
+        return 0; /* > 0 for a positive definite B and A11 y != 0, which p2 > 0 says */
+    }
+    *lambda2 += p2 * (RCAL_SQRT(p2) / radius - RCAL_REAL_C(1.0)) / yAz;
+    return 1;
+}
+
 /* --- one step ----------------------------------------------------------------------- */
 
 /* What a step found out, for the diagnostics and the status. */
@@ -402,8 +461,16 @@ static void factor_blocks(rcal_real_t A[6][6], const uint32_t r, const rcal_real
         b->Z[1][c] = z[1];
         b->Z[2][c] = z[2];
     }
-    rcal_real_t S[9] = {RCAL_REAL_C(0.0)};
+    /* The lower triangle only (ldlt3 reads nothing else): the rotation's rows below,
+     * identity padding rows from r on; no zeroing of the whole (a memset call). */
+    rcal_real_t S[9];
+    S[1] = RCAL_REAL_C(0.0);
+    S[2] = RCAL_REAL_C(0.0);
+    S[5] = RCAL_REAL_C(0.0);
     for (uint32_t i = r; i < 3U; ++i) {
+        for (uint32_t j = 0U; j < i; ++j) {
+            S[3U * i + j] = RCAL_REAL_C(0.0);
+        }
         S[3U * i + i] = RCAL_REAL_C(1.0); /* padding */
     }
     for (uint32_t i = 0U; (i < r) && (i < 3U); ++i) {
@@ -484,11 +551,21 @@ static void priority_step(rcal_real_t rows[6][RCAL_MAX_JOINTS], rcal_real_t A[6]
     /* The lower triangle of J J^T, one joint's column at a time, in local sums (rows
      * from 3 + r on are zero, columns from n on never read: task_rows). */
     rcal_real_t acc[21];
-    RCAL_UNROLL
-    for (uint32_t k = 0U; k < 21U; ++k) {
-        acc[k] = RCAL_REAL_C(0.0);
+    {
+        /* joint 0's products start the sums (n >= 1): no zeroing pass, which compilers
+         * turn into a memset call */
+        const rcal_real_t c[6] = {rows[0][0], rows[1][0], rows[2][0], rows[3][0], rows[4][0], rows[5][0]};
+        uint32_t k = 0U;
+        RCAL_UNROLL
+        for (uint32_t a = 0U; a < 6U; ++a) {
+            RCAL_UNROLL
+            for (uint32_t b = 0U; b <= a; ++b) {
+                acc[k] = c[a] * c[b];
+                ++k;
+            }
+        }
     }
-    for (uint32_t j = 0U; (j < n) && (j < (uint32_t)RCAL_MAX_JOINTS); ++j) {
+    for (uint32_t j = 1U; (j < n) && (j < (uint32_t)RCAL_MAX_JOINTS); ++j) {
         const rcal_real_t c[6] = {rows[0][j], rows[1][j], rows[2][j], rows[3][j], rows[4][j], rows[5][j]};
         uint32_t k = 0U;
         RCAL_UNROLL
@@ -531,6 +608,12 @@ static void priority_step(rcal_real_t rows[6][RCAL_MAX_JOINTS], rcal_real_t A[6]
         info->lambda2_task = l0;
     } else {
         factor_blocks(A, r, RCAL_REAL_C(0.0), NULL, NULL, config, &b, info);
+        if (trust_region(A, et, config->trust_radius, info->sigma2[0], config->damping_threshold, &b.f1,
+                         &info->lambda2[0])) {
+            /* refactorised with the raised mu, and the rotation's block after it (only
+             * info->lambda2[0] is read through the pointer, the rotation's is written) */
+            factor_blocks(A, r, RCAL_REAL_C(0.0), &info->lambda2[0], NULL, config, &b, info);
+        }
         priority_damping(A, r, eps0, config, &b, info);
     }
     rcal_real_t u[3] = {et[0], et[1], et[2]};
@@ -665,8 +748,8 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
     if ((g != 3U) && (g != 5U) && (g != 6U)) {
         return count(&data->counters, RCAL_E_ARG);
     }
-    if (n > (uint32_t)RCAL_MAX_JOINTS) {
-        return count(&data->counters, RCAL_E_ARG); /* unreachable; tells the compiler the bound */
+    if ((n < 1U) || (n > (uint32_t)RCAL_MAX_JOINTS)) {
+        return count(&data->counters, RCAL_E_ARG); /* unreachable (validated models); tells the compiler the bounds */
     }
     rcal_data_t* const kin = &data->kinematics;
     /* Both chains at q_d, one set of sines and cosines: the target, and where the
@@ -715,7 +798,6 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
     rcal_real_t slope[RCAL_MAX_JOINTS];
     rcal_real_t q[RCAL_MAX_JOINTS];
     for (uint32_t i = 0U; i < n; ++i) {
-        x[i] = RCAL_REAL_C(0.0);
         slope[i] = RCAL_REAL_C(1.0);
         q[i] = q_d[i];
     }
@@ -754,7 +836,8 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* const cal, const rca
         }
         const rcal_real_t shorten = RCAL_REAL_C(1.0) / RCAL_SQRT(RCAL_REAL_C(1.0) + dx2 * inv_step2);
         for (uint32_t i = 0U; i < n; ++i) {
-            x[i] += shorten * dx[i];
+            /* x starts at 0: the first step sets it (no zeroing pass, a memset call) */
+            x[i] = (steps == 0U) ? (shorten * dx[i]) : (x[i] + shorten * dx[i]);
             q[i] = q_d[i] + saturate(&room[i], x[i], &slope[i]);
         }
         steps++;

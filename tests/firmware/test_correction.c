@@ -5,6 +5,7 @@
  * (position first, continuity by finite differences along lines through them), the
  * bound and the joint limits, G = 3's orientation, invalid input, counters and guard
  * words. */
+#include <float.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -1006,7 +1007,8 @@ static void test_correction_config_defaults_and_validation(void** state)
     assert_int_equal(c.max_iterations, 5);
     RCAL_ASSERT_NEAR(c.position_tolerance, RCAL_TOL(1e-10, 5e-6), 0.0, 1e-6);
     RCAL_ASSERT_NEAR(c.rotation_weight, 1.0, 0.0, 0.0);
-    RCAL_ASSERT_NEAR(c.damping_threshold, 0.12, 0.0, 1e-6);
+    RCAL_ASSERT_NEAR(c.damping_threshold, 0.06, 0.0, 1e-6);
+    RCAL_ASSERT_NEAR(c.trust_radius, 0.02, 0.0, 1e-6);
     RCAL_ASSERT_NEAR(c.max_damping, 0.06, 0.0, 1e-6);
     RCAL_ASSERT_NEAR(c.rotation_damping_threshold, 0.1, 0.0, 1e-6);
     RCAL_ASSERT_NEAR(c.rotation_max_damping, 0.06, 0.0, 1e-6);
@@ -1021,14 +1023,14 @@ static void test_correction_config_defaults_and_validation(void** state)
     bad.max_iterations = RCAL_CORRECTION_MAX_ITERATIONS;
     assert_int_equal(rcal_correction_config_validate(&bad), RCAL_OK);
     const rcal_real_t bad_values[2] = {(rcal_real_t)NAN, RCAL_REAL_C(-1.0)};
-    for (int f = 0; f < 9; ++f) {
+    for (int f = 0; f < 10; ++f) {
         for (int v = 0; v < 2; ++v) {
             bad = c;
-            rcal_real_t* const fields[9] = {&bad.position_tolerance,         &bad.rotation_tolerance,
-                                            &bad.step_tolerance,             &bad.rotation_weight,
-                                            &bad.damping_threshold,          &bad.max_damping,
-                                            &bad.rotation_damping_threshold, &bad.rotation_max_damping,
-                                            &bad.saturation_margin};
+            rcal_real_t* const fields[10] = {&bad.position_tolerance,         &bad.rotation_tolerance,
+                                             &bad.step_tolerance,             &bad.rotation_weight,
+                                             &bad.damping_threshold,          &bad.max_damping,
+                                             &bad.rotation_damping_threshold, &bad.rotation_max_damping,
+                                             &bad.saturation_margin,          &bad.trust_radius};
             *fields[f] = bad_values[v];
             assert_int_equal(rcal_correction_config_validate(&bad), RCAL_E_ARG);
         }
@@ -1041,6 +1043,7 @@ static void test_correction_config_defaults_and_validation(void** state)
     assert_int_equal(rcal_correction_config_validate(&bad), RCAL_E_ARG);
     bad.saturation_margin = RCAL_REAL_C(0.0);
     bad.max_damping = RCAL_REAL_C(0.0);
+    bad.trust_radius = RCAL_REAL_C(0.0); /* off */
     assert_int_equal(rcal_correction_config_validate(&bad), RCAL_OK);
 }
 
@@ -1450,7 +1453,10 @@ static void test_tracking_rate_limit_holds_every_tick(void** state)
                       "stateless; caught up %d ticks after the target stopped\n",
                       a ? "UR5" : "PUMA 560", worst, r, worst_free, k - moving);
         assert_true(worst <= r + TICK_SLACK);
-        assert_true(worst_reported <= r * (1.0 + 1e-6) + RCAL_TOL(1e-16, 1e-9));
+        /* The reported change is the stored delta's, fl(previous +- r), which differs from
+         * previous +- r by half an ulp of |delta| <= the bound (float: 5.2e-9 rad at 5 deg). */
+        const double ulp_slack = RCAL_TOL(1e-16, 0.5 * FLT_EPSILON * (double)fixture.cal.max_correction[0]);
+        assert_true(worst_reported <= r * (1.0 + 1e-6) + ulp_slack);
         assert_true(worst_reported >= r * 0.999); /* it did limit */
         assert_true(worst_free > 3.0 * r);        /* the stateless answer would have stepped */
         assert_true(fixture.data.tracking.rate_limited > 10U);
