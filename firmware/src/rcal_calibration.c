@@ -8,8 +8,8 @@
 void rcal_calibration_limits_init(rcal_calibration_limits_t* const limits)
 {
     RCAL_ASSERT(limits != NULL);
-    limits->max_link_translation = RCAL_DEFAULT_MAX_LINK_TRANSLATION;
-    limits->max_link_rotation = RCAL_DEFAULT_MAX_LINK_ROTATION;
+    limits->max_link_translation_m = RCAL_DEFAULT_MAX_LINK_TRANSLATION;
+    limits->max_link_rotation_rad = RCAL_DEFAULT_MAX_LINK_ROTATION;
     limits->max_correction_revolute = RCAL_DEFAULT_MAX_CORRECTION_REVOLUTE;
     limits->max_correction_prismatic = RCAL_DEFAULT_MAX_CORRECTION_PRISMATIC;
 }
@@ -22,8 +22,8 @@ static int positive_finite(const rcal_real_t x)
 rcal_status_t rcal_calibration_limits_validate(const rcal_calibration_limits_t* const limits)
 {
     RCAL_ASSERT(limits != NULL);
-    if (!positive_finite(limits->max_link_translation) || !positive_finite(limits->max_link_rotation) ||
-        !(limits->max_link_rotation < PI_REAL) || !positive_finite(limits->max_correction_revolute) ||
+    if (!positive_finite(limits->max_link_translation_m) || !positive_finite(limits->max_link_rotation_rad) ||
+        !(limits->max_link_rotation_rad < PI_REAL) || !positive_finite(limits->max_correction_revolute) ||
         !positive_finite(limits->max_correction_prismatic)) {
         return RCAL_E_ARG;
     }
@@ -37,36 +37,21 @@ static rcal_real_t default_bound(const uint8_t type)
 }
 
 void rcal_calibration_init(rcal_calibration_t* const cal, const rcal_model_t* const robot,
-                           const uint32_t model_hash[2])
+                           const uint64_t model_hash)
 {
-    RCAL_ASSERT((cal != NULL) && (robot != NULL) && (model_hash != NULL));
+    RCAL_ASSERT((cal != NULL) && (robot != NULL));
     RCAL_ASSERT((robot->joint_count >= 1U) && (robot->joint_count <= (uint32_t)RCAL_MAX_JOINTS));
     cal->nominal = *robot;
     cal->calibrated = *robot;
     cal->task_dim = 6U;
-    cal->sequence[0] = 0U;
-    cal->sequence[1] = 0U;
-    cal->model_hash[0] = model_hash[0];
-    cal->model_hash[1] = model_hash[1];
+    cal->sequence = 0U;
+    cal->model_hash = model_hash;
     for (uint32_t i = 0U; i < (uint32_t)RCAL_MAX_JOINTS; ++i) {
         const int used = i < robot->joint_count;
         cal->max_correction[i] = used ? default_bound(robot->joint_type[i]) : RCAL_REAL_C(0.0);
         cal->joint_min[i] = used ? -RCAL_JOINT_LIMIT_NONE : RCAL_REAL_C(0.0);
         cal->joint_max[i] = used ? RCAL_JOINT_LIMIT_NONE : RCAL_REAL_C(0.0);
     }
-}
-
-uint64_t rcal_calibration_get_sequence(const rcal_calibration_t* const cal)
-{
-    RCAL_ASSERT(cal != NULL);
-    return ((uint64_t)cal->sequence[0] << 32) | (uint64_t)cal->sequence[1];
-}
-
-void rcal_calibration_set_sequence(rcal_calibration_t* const cal, const uint64_t sequence)
-{
-    RCAL_ASSERT(cal != NULL);
-    cal->sequence[0] = (uint32_t)(sequence >> 32);
-    cal->sequence[1] = (uint32_t)(sequence & 0xFFFFFFFFU);
 }
 
 static int same_joints(const rcal_model_t* const a, const rcal_model_t* const b)
@@ -100,11 +85,11 @@ static int same_chain(const rcal_model_t* const a, const rcal_model_t* const b)
 }
 
 rcal_status_t rcal_calibration_validate(const rcal_calibration_t* const cal, const rcal_model_t* const robot,
-                                        const uint32_t model_hash[2], const rcal_calibration_limits_t* const limits)
+                                        const uint64_t model_hash, const rcal_calibration_limits_t* const limits)
 {
-    RCAL_ASSERT((cal != NULL) && (robot != NULL) && (model_hash != NULL) && (limits != NULL));
+    RCAL_ASSERT((cal != NULL) && (robot != NULL) && (limits != NULL));
     RCAL_ASSERT((robot->joint_count >= 1U) && (robot->joint_count <= (uint32_t)RCAL_MAX_JOINTS));
-    if ((cal->model_hash[0] != model_hash[0]) || (cal->model_hash[1] != model_hash[1]) ||
+    if ((cal->model_hash != model_hash) ||
         !same_joints(&cal->nominal, robot) || !same_joints(&cal->calibrated, robot)) {
         return RCAL_E_MISMATCH;
     }
@@ -134,7 +119,7 @@ rcal_status_t rcal_calibration_validate(const rcal_calibration_t* const cal, con
     if (!same_chain(&cal->nominal, robot)) {
         return RCAL_E_MISMATCH;
     }
-    if (!chain_within(&cal->nominal, &cal->calibrated, limits->max_link_translation, limits->max_link_rotation)) {
+    if (!chain_within(&cal->nominal, &cal->calibrated, limits->max_link_translation_m, limits->max_link_rotation_rad)) {
         return RCAL_E_BOUNDS;
     }
     for (uint32_t i = 0U; i < n; ++i) {

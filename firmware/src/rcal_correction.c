@@ -853,7 +853,7 @@ rcal_status_t rcal_correct_joints_tracking(const rcal_calibration_t* const cal,
         return RCAL_E_ARG; /* unreachable (rcal_correct_joints asserted it); tells the compiler the bound */
     }
     rcal_correction_tracking_t* const t = &data->tracking;
-    const uint64_t sequence = rcal_calibration_get_sequence(cal);
+    const uint64_t sequence = cal->sequence;
     if (!t->active) {
         for (uint32_t i = 0U; i < n; ++i) {
             t->delta[i] = RCAL_REAL_C(0.0); /* blend in from the uncorrected command */

@@ -40,14 +40,13 @@ rcal_status_t rcal_link_receive(rcal_link_t* const link, const uint8_t* const ms
     RCAL_ASSERT((link->install_attempts == 1U) || (link->wait != NULL));
     link->counters.received++;
     uint64_t active = 0U;
-    uint32_t hash[2];
-    rcal_slot_identity(link->slot, &active, hash);
+    uint64_t robot = 0U;
+    rcal_slot_identity(link->slot, &active, &robot);
     /* A record installed with a sequence beyond the message's int64 range (only
      * possible by rcal_slot_install directly) makes every message a replay. */
     const int64_t active_sequence = (active > (uint64_t)INT64_MAX) ? INT64_MAX : (int64_t)active;
     /* The active record's model hash is the slot's robot's: every record passed
      * rcal_calibration_validate against it, the identity record of rcal_slot_init too. */
-    const uint64_t robot = ((uint64_t)hash[0] << 32) | (uint64_t)hash[1];
     rcal_status_t s = rcal_params_verify(link->key, robot, active_sequence, msg, size, &link->params);
     const rcal_calibration_limits_t* const limits = rcal_slot_limits(link->slot);
     if (s == RCAL_OK) {
@@ -57,11 +56,11 @@ rcal_status_t rcal_link_receive(rcal_link_t* const link, const uint8_t* const ms
         /* The record is validated once, at install, under the tighter of the
          * message's link bounds and the controller's. */
         rcal_calibration_limits_t within = *limits;
-        if (link->params.max_link_translation < within.max_link_translation) {
-            within.max_link_translation = link->params.max_link_translation;
+        if (link->params.max_link_translation_m < within.max_link_translation_m) {
+            within.max_link_translation_m = link->params.max_link_translation_m;
         }
-        if (link->params.max_link_rotation < within.max_link_rotation) {
-            within.max_link_rotation = link->params.max_link_rotation;
+        if (link->params.max_link_rotation_rad < within.max_link_rotation_rad) {
+            within.max_link_rotation_rad = link->params.max_link_rotation_rad;
         }
         s = install(link, &within);
     }

@@ -239,17 +239,16 @@ rcal_status_t rcal_params_verify(const rcal_hmac_key_t* const key, const uint64_
     decode_chain(msg, OFF_NOMINAL, n, &cal->nominal);
     decode_chain(msg, OFF_CALIBRATED, n, &cal->calibrated);
     cal->task_dim = msg[OFF_TASK_DIM];
-    rcal_calibration_set_sequence(cal, (uint64_t)sequence);
-    cal->model_hash[0] = (uint32_t)(model_hash >> 32);
-    cal->model_hash[1] = (uint32_t)(model_hash & 0xFFFFFFFFU);
+    cal->sequence = (uint64_t)sequence;
+    cal->model_hash = model_hash;
     for (uint32_t i = 0U; i < n; ++i) {
         cal->max_correction[i] = load_real(&msg[OFF_MAX_CORRECTION + 8U * i]);
         cal->joint_min[i] = load_real(&msg[OFF_JOINT_MIN + 8U * i]);
         cal->joint_max[i] = load_real(&msg[OFF_JOINT_MAX + 8U * i]);
     }
     out->utime = load_i64(&msg[OFF_UTIME]);
-    out->max_link_translation = load_real(&msg[OFF_MAX_TRANSLATION]);
-    out->max_link_rotation = load_real(&msg[OFF_MAX_ROTATION]);
+    out->max_link_translation_m = load_real(&msg[OFF_MAX_TRANSLATION]);
+    out->max_link_rotation_rad = load_real(&msg[OFF_MAX_ROTATION]);
     return RCAL_OK;
 }
 
@@ -263,7 +262,7 @@ rcal_status_t rcal_params_to_calibration(const rcal_params_t* const params, cons
 {
     RCAL_ASSERT((params != NULL) && (limits != NULL) && (cal != NULL));
     const rcal_calibration_t* const from = &params->calibration;
-    const uint64_t sequence = rcal_calibration_get_sequence(from);
+    const uint64_t sequence = from->sequence;
     if ((sequence == 0U) || (sequence > (uint64_t)INT64_MAX)) {
         return RCAL_E_STALE;
     }

@@ -29,10 +29,10 @@ static uint32_t holders(const uint32_t state, const uint32_t index)
     return (index == 0U) ? ((state >> 1) & HOLD_MASK) : ((state >> 16) & HOLD_MASK);
 }
 
-rcal_status_t rcal_slot_init(rcal_slot_t* const slot, const rcal_model_t* const robot, const uint32_t model_hash[2],
+rcal_status_t rcal_slot_init(rcal_slot_t* const slot, const rcal_model_t* const robot, const uint64_t model_hash,
                              const rcal_calibration_limits_t* const limits)
 {
-    RCAL_ASSERT((slot != NULL) && (robot != NULL) && (model_hash != NULL));
+    RCAL_ASSERT((slot != NULL) && (robot != NULL));
     const rcal_status_t s = rcal_model_validate(robot);
     if (s != RCAL_OK) {
         return s;
@@ -48,8 +48,7 @@ rcal_status_t rcal_slot_init(rcal_slot_t* const slot, const rcal_model_t* const 
     }
     (void)memset(slot, 0, sizeof(*slot));
     slot->robot = *robot;
-    slot->model_hash[0] = model_hash[0];
-    slot->model_hash[1] = model_hash[1];
+    slot->model_hash = model_hash;
     slot->limits = chosen;
     rcal_calibration_init(&slot->buffer[0], robot, model_hash);
     slot->buffer[1] = slot->buffer[0];
@@ -90,7 +89,7 @@ rcal_status_t rcal_slot_install_within(rcal_slot_t* const slot, const rcal_calib
     /* Only this (the single writer's) thread ever writes a buffer, and never the
      * active one, so reading the active record's sequence here races with nothing.
      * Both halves are compared as one 64-bit number: plain integers, no atomics. */
-    if (rcal_calibration_get_sequence(cal) <= rcal_calibration_get_sequence(&slot->buffer[active])) {
+    if (cal->sequence <= slot->buffer[active].sequence) {
         return finish(slot, RCAL_E_STALE);
     }
     const uint32_t spare = active ^ 1U;
@@ -119,14 +118,13 @@ void rcal_slot_release(rcal_slot_t* const slot, const rcal_calibration_t* const 
     (void)rcal_port_fetch_sub_release(&slot->state, hold_of(index));
 }
 
-void rcal_slot_identity(rcal_slot_t* const slot, uint64_t* const sequence, uint32_t model_hash[2])
+void rcal_slot_identity(rcal_slot_t* const slot, uint64_t* const sequence, uint64_t* const model_hash)
 {
     RCAL_ASSERT((sequence != NULL) && (model_hash != NULL));
     const rcal_calibration_t* const cal = rcal_slot_acquire(slot);
-    /* Both halves come from the one held record, so they belong together. */
-    *sequence = rcal_calibration_get_sequence(cal);
-    model_hash[0] = cal->model_hash[0];
-    model_hash[1] = cal->model_hash[1];
+    /* Both come from the one held record, so they belong together. */
+    *sequence = cal->sequence;
+    *model_hash = cal->model_hash;
     rcal_slot_release(slot, cal);
 }
 

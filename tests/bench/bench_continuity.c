@@ -47,7 +47,7 @@ static void load(const arm_t* arm, const uint64_t seed)
     rcal_test_chain_from_dh(&nominal, arm->rows, 6, NULL, &tool);
     uint64_t rng = seed;
     rcal_test_chain_perturb(&nominal, &rng, 2e-3, 2e-3, &truth);
-    const uint32_t hash[2] = {0U, 0U};
+    const uint64_t hash = 0U;
     rcal_test_calibration(&cal, &robot, &nominal, &truth, 6U, hash);
     for (int i = 0; i < 6; ++i) {
         if (arm->limit[i] > 0.0) {

@@ -30,7 +30,7 @@ static void build(rcal_calibration_t* cal)
     rcal_test_chain_perturb(&nominal, &rng, 2e-4, 2e-4, &truth);
     rcal_model_t robot;
     rcal_test_model_from_chain(&robot, &nominal);
-    const uint32_t hash[2] = {0U, 0U};
+    const uint64_t hash = 0U;
     rcal_calibration_init(cal, &robot, hash);
     rcal_test_model_from_chain(&cal->calibrated, &truth);
     /* Non-singular configurations: those where the first step is not damped (a damped

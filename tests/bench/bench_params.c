@@ -25,7 +25,7 @@ static uint8_t batch[CALLS][RCAL_PARAMS_SIZE];
 static rcal_slot_t slot;
 static rcal_link_t link;
 static rcal_model_t robot;
-static const uint32_t robot_hash[2] = {0U, 42U};
+static const uint64_t robot_hash = 42U;
 static rcal_params_t out;
 static volatile int64_t sink;
 
@@ -51,7 +51,7 @@ static double best_us(const rcal_hmac_key_t* key, const int what)
             rcal_status_t s;
             if (what == 0) {
                 s = rcal_params_verify(key, UINT64_C(42), 0, msg, sizeof(msg), &out);
-                sink = (int64_t)rcal_calibration_get_sequence(&out.calibration);
+                sink = (int64_t)out.calibration.sequence;
             } else if (what == 3) {
                 s = rcal_link_receive(&link, batch[k], RCAL_PARAMS_SIZE);
             } else if (what == 1) {

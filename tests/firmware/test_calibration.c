@@ -19,7 +19,7 @@ typedef struct {
 } fixture_t;
 
 static fixture_t fixture;
-static const uint32_t hash[2] = {0x12345678U, 0x9abcdef0U};
+static const uint64_t hash = UINT64_C(0x123456789abcdef0);
 
 static int setup(void** state)
 {
@@ -68,8 +68,8 @@ static void test_limits_init_gives_documented_defaults(void** state)
     rcal_calibration_limits_t l;
     memset(&l, 0xA5, sizeof(l));
     rcal_calibration_limits_init(&l);
-    RCAL_ASSERT_NEAR(l.max_link_translation, 0.025, 0.0, 1e-7);
-    RCAL_ASSERT_NEAR(l.max_link_rotation, 3.0 * PI / 180.0, 0.0, 1e-7);
+    RCAL_ASSERT_NEAR(l.max_link_translation_m, 0.025, 0.0, 1e-7);
+    RCAL_ASSERT_NEAR(l.max_link_rotation_rad, 3.0 * PI / 180.0, 0.0, 1e-7);
     RCAL_ASSERT_NEAR(l.max_correction_revolute, 5.0 * PI / 180.0, 0.0, 1e-7);
     RCAL_ASSERT_NEAR(l.max_correction_prismatic, 0.025, 0.0, 1e-7);
     assert_int_equal(rcal_calibration_limits_validate(&l), RCAL_OK);
@@ -80,7 +80,7 @@ static void test_limits_validate_rejects_unusable_limits(void** state)
     (void)state;
     rcal_calibration_limits_t l;
     rcal_calibration_limits_init(&l);
-    rcal_real_t* const fields[4] = {&l.max_link_translation, &l.max_link_rotation, &l.max_correction_revolute,
+    rcal_real_t* const fields[4] = {&l.max_link_translation_m, &l.max_link_rotation_rad, &l.max_correction_revolute,
                                     &l.max_correction_prismatic};
     const rcal_real_t bad[3] = {RCAL_REAL_C(0.0), RCAL_REAL_C(-1.0), (rcal_real_t)NAN};
     for (int f = 0; f < 4; ++f) {
@@ -91,7 +91,7 @@ static void test_limits_validate_rejects_unusable_limits(void** state)
         }
     }
     rcal_calibration_limits_init(&l);
-    l.max_link_rotation = RCAL_REAL_C(3.2); /* beyond pi: every rotation would pass */
+    l.max_link_rotation_rad = RCAL_REAL_C(3.2); /* beyond pi: every rotation would pass */
     assert_int_equal(rcal_calibration_limits_validate(&l), RCAL_E_ARG);
 }
 
@@ -104,11 +104,11 @@ static void test_calibration_init_is_valid_identity(void** state)
     assert_memory_equal(&cal.nominal, &fixture.robot, sizeof(fixture.robot));
     assert_memory_equal(&cal.calibrated, &fixture.robot, sizeof(fixture.robot));
     assert_int_equal(cal.task_dim, 6);
-    assert_int_equal(cal.sequence[0], 0);
-    assert_int_equal(cal.sequence[1], 0);
-    assert_true(rcal_calibration_get_sequence(&cal) == 0U);
-    assert_int_equal(cal.model_hash[0], hash[0]);
-    assert_int_equal(cal.model_hash[1], hash[1]);
+    assert_true((cal.sequence >> 32) == 0U);
+    assert_true((cal.sequence & 0xFFFFFFFFU) == 0U);
+    assert_true(cal.sequence == 0U);
+    assert_true((cal.model_hash >> 32) == (hash >> 32));
+    assert_true((cal.model_hash & 0xFFFFFFFFU) == (hash & 0xFFFFFFFFU));
     for (int i = 0; i < 6; ++i) {
         RCAL_ASSERT_NEAR(cal.max_correction[i], 5.0 * PI / 180.0, 0.0, 1e-7);
     }
@@ -146,10 +146,10 @@ static void test_validate_rejects_other_robot(void** state)
     (void)state;
     static rcal_calibration_t cal;
     cal = fixture.good;
-    cal.model_hash[0] ^= 1U;
+    cal.model_hash ^= UINT64_C(1) << 32;
     assert_int_equal(validate(&cal), RCAL_E_MISMATCH);
     cal = fixture.good;
-    cal.model_hash[1] ^= 0x80000000U;
+    cal.model_hash ^= UINT64_C(0x80000000);
     assert_int_equal(validate(&cal), RCAL_E_MISMATCH);
     cal = fixture.good;
     cal.calibrated.joint_count = 5;
@@ -287,7 +287,7 @@ static void test_validate_link_bounds_are_25_mm_and_3_deg(void** state)
     cal.calibrated = cal.nominal;
     turn_z(&cal.calibrated.link[2], 1.0 * PI / 180.0);
     assert_int_equal(validate(&cal), RCAL_OK);
-    fixture.limits.max_link_rotation = (rcal_real_t)(0.5 * PI / 180.0);
+    fixture.limits.max_link_rotation_rad = (rcal_real_t)(0.5 * PI / 180.0);
     assert_int_equal(validate(&cal), RCAL_E_BOUNDS);
     rcal_calibration_limits_init(&fixture.limits);
 }
@@ -299,7 +299,7 @@ static void test_validate_reports_first_failure_in_documented_order(void** state
     static rcal_calibration_t cal;
     cal = fixture.good;
     cal.calibrated.link[2].p[0] = (rcal_real_t)NAN;
-    cal.model_hash[0] = 0U;
+    cal.model_hash &= UINT64_C(0xFFFFFFFF);
     assert_int_equal(validate(&cal), RCAL_E_MISMATCH);
     cal = fixture.good;
     cal.calibrated.link[5].p[0] = (rcal_real_t)NAN;

@@ -46,7 +46,7 @@ typedef struct {
 } fixture_t;
 
 static fixture_t fixture;
-static const uint32_t hash[2] = {0xCAFEF00DU, 0x0BADC0DEU};
+static const uint64_t hash = UINT64_C(0xCAFEF00D0BADC0DE);
 
 /* Output buffer: q_c and, right behind its n entries, guard values. */
 typedef struct {
@@ -1492,7 +1492,7 @@ static void test_tracking_blends_in_a_new_calibration(void** state)
         assert_memory_equal(q_c, q_d, n * sizeof(rcal_real_t)); /* identity: no correction */
     }
     assert_int_equal(fixture.data.tracking.calibration_changes, 0U);
-    rcal_calibration_set_sequence(&fixture.cal, 1U);
+    fixture.cal.sequence = 1U;
     assert_int_equal(rcal_slot_install(&slot, &fixture.cal), RCAL_OK);
     rcal_real_t q_free[RCAL_MAX_JOINTS];
     rcal_correction_data_t stateless_data;
@@ -1537,7 +1537,7 @@ static void test_tracking_blends_in_a_new_calibration(void** state)
     static rcal_calibration_t cal2;
     rcal_model_t robot2;
     rcal_test_calibration(&cal2, &robot2, &fixture.nominal, &truth2, 6U, hash);
-    rcal_calibration_set_sequence(&cal2, 2U);
+    cal2.sequence = 2U;
     double moved_wanted = 0.0;
     worst = 0.0;
     int swap_tick = 50;

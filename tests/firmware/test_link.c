@@ -43,7 +43,6 @@ static struct {
     const rcal_calibration_t* held;
 } fx;
 
-static const uint32_t hash_halves[2] = {0xF00DFACEU, 0x12345678U};
 
 static int setup(void** state)
 {
@@ -55,7 +54,7 @@ static int setup(void** state)
     uint64_t rng = 5;
     rcal_test_perturb_model(&fx.calibrated, &fx.robot, &rng, 0.002, 0.001);
     rcal_test_perturb_model(&fx.calibrated2, &fx.robot, &rng, 0.002, 0.001);
-    assert_int_equal(rcal_slot_init(&fx.slot, &fx.robot, hash_halves, NULL), RCAL_OK);
+    assert_int_equal(rcal_slot_init(&fx.slot, &fx.robot, HASH, NULL), RCAL_OK);
     rcal_link_init(&fx.link, &fx.slot, &fx.key, NULL, NULL);
     rcal_test_message_fill(&fx.msg, &fx.robot, &fx.calibrated, T0, HASH);
     memset(&fx.pattern, FILL, sizeof(fx.pattern));
@@ -108,11 +107,11 @@ static void test_convert_copies_chains_and_splits_the_64_bit_numbers(void** stat
     assert_memory_equal(&cal->nominal, &fx.robot, sizeof(fx.robot));
     assert_memory_equal(&cal->calibrated, &fx.calibrated, sizeof(fx.calibrated));
     assert_int_equal(cal->task_dim, 6);
-    assert_true(rcal_calibration_get_sequence(cal) == (uint64_t)T0);
-    assert_int_equal(cal->sequence[0], (uint32_t)((uint64_t)T0 >> 32));
-    assert_int_equal(cal->sequence[1], (uint32_t)((uint64_t)T0 & 0xFFFFFFFFU));
-    assert_int_equal(cal->model_hash[0], hash_halves[0]);
-    assert_int_equal(cal->model_hash[1], hash_halves[1]);
+    assert_true(cal->sequence == (uint64_t)T0);
+    assert_true((cal->sequence >> 32) == ((uint64_t)T0 >> 32));
+    assert_true((cal->sequence & 0xFFFFFFFFU) == ((uint64_t)T0 & 0xFFFFFFFFU));
+    assert_true((cal->model_hash >> 32) == (HASH >> 32));
+    assert_true((cal->model_hash & 0xFFFFFFFFU) == (HASH & 0xFFFFFFFFU));
     /* The message asks for 0.1 rad per joint, the controller allows 5 deg: 5 deg wins. */
     for (int i = 0; i < 6; ++i) {
         RCAL_ASSERT_NEAR(cal->max_correction[i], 0.08726646259971647, 0.0, RCAL_TOL(1e-15, 1e-7));
@@ -126,7 +125,7 @@ static void test_convert_copies_chains_and_splits_the_64_bit_numbers(void** stat
         assert_true(cal->joint_min[i] == RCAL_REAL_C(0.0) && cal->joint_max[i] == RCAL_REAL_C(0.0));
     }
     /* The record passes the controller's own install validation. */
-    assert_int_equal(rcal_calibration_validate(cal, &fx.robot, hash_halves, &limits), RCAL_OK);
+    assert_int_equal(rcal_calibration_validate(cal, &fx.robot, HASH, &limits), RCAL_OK);
 }
 
 static void test_convert_takes_the_tighter_joint_bound(void** state)
@@ -168,7 +167,7 @@ static void test_convert_prismatic_joints_use_the_length_ceiling(void** state)
 /* fx.msg through the receive path of a fresh controller with limits. */
 static rcal_status_t receive_under(const rcal_calibration_limits_t* limits)
 {
-    assert_int_equal(rcal_slot_init(&fx.slot, &fx.robot, hash_halves, limits), RCAL_OK);
+    assert_int_equal(rcal_slot_init(&fx.slot, &fx.robot, HASH, limits), RCAL_OK);
     rcal_link_init(&fx.link, &fx.slot, &fx.key, NULL, NULL);
     encode(&fx.key);
     return rcal_link_receive(&fx.link, fx.buf, RCAL_PARAMS_SIZE);
@@ -201,7 +200,7 @@ static void test_convert_enforces_the_message_link_bounds_when_tighter(void** st
     rcal_test_message_fill(&fx.msg, &fx.robot, &fx.robot, T0, HASH);
     fx.msg.calibrated_link[2][10] += 0.003;
     rcal_calibration_limits_init(&limits);
-    expect_tighter_bound_decides(0.003, &fx.msg.max_link_translation_m, &limits, &limits.max_link_translation);
+    expect_tighter_bound_decides(0.003, &fx.msg.max_link_translation_m, &limits, &limits.max_link_translation_m);
     /* Turn link 4 by 0.01 rad about z (the controller allows 3 deg). */
     rcal_test_message_fill(&fx.msg, &fx.robot, &fx.robot, T0, HASH);
     const double c = cos(0.01);
@@ -214,7 +213,7 @@ static void test_convert_enforces_the_message_link_bounds_when_tighter(void** st
         row[1] = -s * x + c * y;
     }
     rcal_calibration_limits_init(&limits);
-    expect_tighter_bound_decides(0.01, &fx.msg.max_link_rotation_rad, &limits, &limits.max_link_rotation);
+    expect_tighter_bound_decides(0.01, &fx.msg.max_link_rotation_rad, &limits, &limits.max_link_rotation_rad);
 }
 
 static void test_convert_rejects_a_sequence_not_above_zero(void** state)
@@ -233,11 +232,11 @@ static void test_convert_rejects_a_sequence_not_above_zero(void** state)
             assert_int_equal(convert(&limits), RCAL_E_STALE);
         }
     }
-    rcal_calibration_set_sequence(&fx.params.calibration, (uint64_t)INT64_MIN);
+    fx.params.calibration.sequence = (uint64_t)INT64_MIN;
     assert_int_equal(convert(&limits), RCAL_E_STALE);
-    rcal_calibration_set_sequence(&fx.params.calibration, (uint64_t)INT64_MAX);
+    fx.params.calibration.sequence = (uint64_t)INT64_MAX;
     assert_int_equal(convert(&limits), RCAL_OK);
-    assert_true(rcal_calibration_get_sequence(&fx.out.cal) == (uint64_t)INT64_MAX);
+    assert_true(fx.out.cal.sequence == (uint64_t)INT64_MAX);
 }
 
 /* --- rcal_link_receive --------------------------------------------------------------- */
@@ -278,8 +277,8 @@ static void expect_rejected(const size_t size, const rcal_status_t want, const u
 static uint64_t active_sequence(void)
 {
     uint64_t sequence = 0U;
-    uint32_t h[2];
-    rcal_slot_identity(&fx.slot, &sequence, h);
+    uint64_t h = 0U;
+    rcal_slot_identity(&fx.slot, &sequence, &h);
     return sequence;
 }
 

@@ -87,14 +87,13 @@ static void expect_install_rejected_as(const rcal_status_t want, const char* wha
     }
     static rcal_slot_t slot;
     static rcal_link_t link;
-    const uint32_t halves[2] = {(uint32_t)(HASH >> 32), (uint32_t)HASH};
-    assert_int_equal(rcal_slot_init(&slot, &fx.nominal, halves, NULL), RCAL_OK);
+    assert_int_equal(rcal_slot_init(&slot, &fx.nominal, HASH, NULL), RCAL_OK);
     rcal_link_init(&link, &slot, &fx.key, NULL, NULL);
     const rcal_status_t got = rcal_link_receive(&link, fx.buf, RCAL_PARAMS_SIZE);
     if (got != want) {
         fail_msg("%s: got '%s', want '%s'", what, rcal_status_str(got), rcal_status_str(want));
     }
-    assert_true(rcal_calibration_get_sequence(rcal_slot_acquire(&slot)) == 0U);
+    assert_true(rcal_slot_acquire(&slot)->sequence == 0U);
     rcal_slot_release(&slot, slot.buffer);
 }
 
@@ -126,10 +125,10 @@ static void expect_real_from(const rcal_real_t got, const double want)
 static void expect_decoded(const rcal_params_t* params, const rcalmsg_calibration_t* msg)
 {
     const rcal_calibration_t* const out = &params->calibration;
-    assert_true(rcal_calibration_get_sequence(out) == (uint64_t)msg->sequence);
+    assert_true(out->sequence == (uint64_t)msg->sequence);
     uint64_t hash;
     memcpy(&hash, &msg->model_hash, sizeof(hash));
-    assert_true(out->model_hash[0] == (uint32_t)(hash >> 32) && out->model_hash[1] == (uint32_t)hash);
+    assert_true(out->model_hash == hash);
     assert_int_equal(params->utime, msg->utime);
     assert_int_equal(out->task_dim, msg->task_dim);
     const uint32_t n = (uint32_t)msg->joint_count;
@@ -147,8 +146,8 @@ static void expect_decoded(const rcal_params_t* params, const rcalmsg_calibratio
             }
         }
     }
-    expect_real_from(params->max_link_translation, msg->max_link_translation_m);
-    expect_real_from(params->max_link_rotation, msg->max_link_rotation_rad);
+    expect_real_from(params->max_link_translation_m, msg->max_link_translation_m);
+    expect_real_from(params->max_link_rotation_rad, msg->max_link_rotation_rad);
     for (uint32_t i = 0; i < RCAL_MAX_JOINTS; ++i) { /* the tests build with RCAL_MAX_JOINTS = 8 */
         expect_real_from(out->max_correction[i], msg->max_correction[i]);
         expect_real_from(out->joint_min[i], msg->joint_min[i]);
@@ -175,9 +174,8 @@ static void test_params_valid_message_round_trips_exactly(void** state)
     /* The chains come back as the very models that went in. */
     assert_memory_equal(&fx.result.out.calibration.nominal, &fx.nominal, sizeof(fx.nominal));
     assert_memory_equal(&fx.result.out.calibration.calibrated, &fx.calibrated, sizeof(fx.calibrated));
-    assert_true(fx.result.out.calibration.model_hash[0] == (uint32_t)(HASH >> 32) &&
-                fx.result.out.calibration.model_hash[1] == (uint32_t)HASH);
-    assert_true(rcal_calibration_get_sequence(&fx.result.out.calibration) == (uint64_t)(ACTIVE + 1));
+    assert_true(fx.result.out.calibration.model_hash == HASH);
+    assert_true(fx.result.out.calibration.sequence == (uint64_t)(ACTIVE + 1));
 }
 
 static void test_params_tag_is_hmac_of_the_encoding_with_tag_zeroed(void** state)
@@ -374,7 +372,7 @@ static void test_params_old_sequence_is_a_replay(void** state)
     fx.msg.sequence = ACTIVE + 5;
     encode(&fx.key);
     assert_int_equal(verify_buf(RCAL_PARAMS_SIZE, HASH, ACTIVE), RCAL_OK);
-    expect_rejected_as(RCAL_PARAMS_SIZE, HASH, (int64_t)rcal_calibration_get_sequence(&fx.result.out.calibration),
+    expect_rejected_as(RCAL_PARAMS_SIZE, HASH, (int64_t)fx.result.out.calibration.sequence,
                        RCAL_E_STALE, "sent again");
     fx.msg.sequence = INT64_MAX;
     encode(&fx.key);

@@ -25,7 +25,7 @@ typedef struct {
 } fixture_t;
 
 static fixture_t fixture;
-static const uint32_t hash[2] = {0x01234567U, 0x89ABCDEFU};
+static const uint64_t hash = UINT64_C(0x0123456789ABCDEF);
 
 static void make_calibration(rcal_calibration_t* cal, const uint64_t seed, const uint32_t g)
 {
@@ -69,11 +69,11 @@ static void expect_active(const rcal_calibration_t* want)
     assert_memory_equal(cal, want, sizeof(*want));
     rcal_slot_release(&fixture.slot, cal);
     uint64_t sequence = UINT64_MAX;
-    uint32_t h[2] = {0U, 0U};
-    rcal_slot_identity(&fixture.slot, &sequence, h);
-    assert_true(sequence == rcal_calibration_get_sequence(want));
-    assert_int_equal(h[0], want->model_hash[0]);
-    assert_int_equal(h[1], want->model_hash[1]);
+    uint64_t h = 0U;
+    rcal_slot_identity(&fixture.slot, &sequence, &h);
+    assert_true(sequence == want->sequence);
+    assert_true((h >> 32) == (want->model_hash >> 32));
+    assert_true((h & 0xFFFFFFFFU) == (want->model_hash & 0xFFFFFFFFU));
 }
 
 static void test_slot_init_makes_identity_calibration_active(void** state)
@@ -108,28 +108,28 @@ static void test_slot_init_rejects_bad_robot_and_limits(void** state)
     assert_int_equal(rcal_slot_init(&slot, &robot, hash, NULL), RCAL_E_ARG);
     rcal_calibration_limits_t limits;
     rcal_calibration_limits_init(&limits);
-    limits.max_link_translation = RCAL_REAL_C(-1.0);
+    limits.max_link_translation_m = RCAL_REAL_C(-1.0);
     assert_int_equal(rcal_slot_init(&slot, &fixture.robot, hash, &limits), RCAL_E_ARG);
     rcal_calibration_limits_init(&limits);
-    limits.max_link_translation = RCAL_REAL_C(0.1);
+    limits.max_link_translation_m = RCAL_REAL_C(0.1);
     assert_int_equal(rcal_slot_init(&slot, &fixture.robot, hash, &limits), RCAL_OK);
-    RCAL_ASSERT_NEAR(slot.limits.max_link_translation, 0.1, 0.0, 1e-7);
+    RCAL_ASSERT_NEAR(slot.limits.max_link_translation_m, 0.1, 0.0, 1e-7);
     /* The limits a link reads (rcal_slot_limits): the ones given, else the defaults. */
-    RCAL_ASSERT_NEAR(rcal_slot_limits(&slot)->max_link_translation, 0.1, 0.0, 1e-7);
-    RCAL_ASSERT_NEAR(rcal_slot_limits(&slot)->max_link_rotation, 3.0 * 3.14159265358979323846 / 180.0, 0.0, 1e-7);
-    RCAL_ASSERT_NEAR(rcal_slot_limits(&fixture.slot)->max_link_translation, 0.025, 0.0, 1e-7);
+    RCAL_ASSERT_NEAR(rcal_slot_limits(&slot)->max_link_translation_m, 0.1, 0.0, 1e-7);
+    RCAL_ASSERT_NEAR(rcal_slot_limits(&slot)->max_link_rotation_rad, 3.0 * 3.14159265358979323846 / 180.0, 0.0, 1e-7);
+    RCAL_ASSERT_NEAR(rcal_slot_limits(&fixture.slot)->max_link_translation_m, 0.025, 0.0, 1e-7);
 }
 
 static void test_slot_install_makes_record_active(void** state)
 {
     (void)state;
-    rcal_calibration_set_sequence(&fixture.a, 1U);
+    fixture.a.sequence = 1U;
     assert_int_equal(rcal_slot_install(&fixture.slot, &fixture.a), RCAL_OK);
     expect_active(&fixture.a);
-    rcal_calibration_set_sequence(&fixture.b, 7U);
+    fixture.b.sequence = 7U;
     assert_int_equal(rcal_slot_install(&fixture.slot, &fixture.b), RCAL_OK);
     expect_active(&fixture.b);
-    rcal_calibration_set_sequence(&fixture.a, 8U);
+    fixture.a.sequence = 8U;
     assert_int_equal(rcal_slot_install(&fixture.slot, &fixture.a), RCAL_OK);
     expect_active(&fixture.a);
     assert_int_equal(fixture.slot.counters.installed, 3);
@@ -157,60 +157,60 @@ static rcal_status_t install_rejected(const rcal_calibration_t* bad)
 static void test_slot_rejects_bad_calibrations_and_keeps_active(void** state)
 {
     (void)state;
-    rcal_calibration_set_sequence(&fixture.a, 5U);
+    fixture.a.sequence = 5U;
     assert_int_equal(rcal_slot_install(&fixture.slot, &fixture.a), RCAL_OK);
     static rcal_calibration_t bad;
 
     bad = fixture.b;
-    rcal_calibration_set_sequence(&bad, 6U);
+    bad.sequence = 6U;
     bad.calibrated.link[3].R[4] = (rcal_real_t)NAN;
     assert_int_equal(install_rejected(&bad), RCAL_E_NONFINITE);
 
     bad = fixture.b;
-    rcal_calibration_set_sequence(&bad, 6U);
+    bad.sequence = 6U;
     bad.calibrated.link[1].R[0] = (rcal_real_t)(bad.calibrated.link[1].R[0] + 0.01);
     assert_int_equal(install_rejected(&bad), RCAL_E_RANGE);
 
     bad = fixture.b;
-    rcal_calibration_set_sequence(&bad, 6U);
+    bad.sequence = 6U;
     bad.calibrated.joint_count = 5U;
     bad.nominal.joint_count = 5U;
     assert_int_equal(install_rejected(&bad), RCAL_E_MISMATCH);
 
     bad = fixture.b;
-    rcal_calibration_set_sequence(&bad, 6U);
+    bad.sequence = 6U;
     bad.calibrated.joint_type[0] = RCAL_JOINT_PRISMATIC;
     bad.nominal.joint_type[0] = RCAL_JOINT_PRISMATIC;
     assert_int_equal(install_rejected(&bad), RCAL_E_MISMATCH);
 
     bad = fixture.b;
-    rcal_calibration_set_sequence(&bad, 6U);
-    bad.model_hash[1] = 0U;
+    bad.sequence = 6U;
+    bad.model_hash &= ~UINT64_C(0xFFFFFFFF);
     assert_int_equal(install_rejected(&bad), RCAL_E_MISMATCH);
 
     bad = fixture.b;
-    rcal_calibration_set_sequence(&bad, 6U);
+    bad.sequence = 6U;
     bad.calibrated.link[2].p[2] = (rcal_real_t)(bad.calibrated.link[2].p[2] + 0.1); /* axis moved by 10 cm */
     assert_int_equal(install_rejected(&bad), RCAL_E_BOUNDS);
 
     bad = fixture.b;
-    rcal_calibration_set_sequence(&bad, 6U);
+    bad.sequence = 6U;
     bad.task_dim = 2U;
     assert_int_equal(install_rejected(&bad), RCAL_E_ARG);
 
     bad = fixture.b;
-    rcal_calibration_set_sequence(&bad, 5U); /* the active one's */
+    bad.sequence = 5U; /* the active one's */
     assert_int_equal(install_rejected(&bad), RCAL_E_STALE);
-    rcal_calibration_set_sequence(&bad, 4U);
+    bad.sequence = 4U;
     assert_int_equal(install_rejected(&bad), RCAL_E_STALE);
-    rcal_calibration_set_sequence(&bad, 0U);
+    bad.sequence = 0U;
     assert_int_equal(install_rejected(&bad), RCAL_E_STALE);
 
     expect_active(&fixture.a);
     assert_int_equal(fixture.slot.counters.rejected, 10);
     assert_int_equal(fixture.slot.counters.installed, 1);
     /* And a good one still goes in afterwards. */
-    rcal_calibration_set_sequence(&fixture.b, 6U);
+    fixture.b.sequence = 6U;
     assert_int_equal(rcal_slot_install(&fixture.slot, &fixture.b), RCAL_OK);
     expect_active(&fixture.b);
 }
@@ -220,29 +220,29 @@ static void test_slot_rejects_bad_calibrations_and_keeps_active(void** state)
 static void test_slot_compares_sequences_as_64_bit_numbers(void** state)
 {
     (void)state;
-    rcal_calibration_set_sequence(&fixture.a, UINT64_C(0x100000000)); /* 2^32: {1, 0} */
-    assert_int_equal(fixture.a.sequence[0], 1U);
-    assert_int_equal(fixture.a.sequence[1], 0U);
+    fixture.a.sequence = UINT64_C(0x100000000); /* 2^32: {1, 0} */
+    assert_true((fixture.a.sequence >> 32) == 1U);
+    assert_true((fixture.a.sequence & 0xFFFFFFFFU) == 0U);
     assert_int_equal(rcal_slot_install(&fixture.slot, &fixture.a), RCAL_OK);
-    rcal_calibration_set_sequence(&fixture.b, UINT64_C(0xFFFFFFFF)); /* {0, 2^32 - 1}: older */
+    fixture.b.sequence = UINT64_C(0xFFFFFFFF); /* {0, 2^32 - 1}: older */
     assert_int_equal(install_rejected(&fixture.b), RCAL_E_STALE);
-    rcal_calibration_set_sequence(&fixture.b, UINT64_C(0x100000000));
+    fixture.b.sequence = UINT64_C(0x100000000);
     assert_int_equal(install_rejected(&fixture.b), RCAL_E_STALE);
-    rcal_calibration_set_sequence(&fixture.b, UINT64_C(0x100000001));
+    fixture.b.sequence = UINT64_C(0x100000001);
     assert_int_equal(rcal_slot_install(&fixture.slot, &fixture.b), RCAL_OK);
     expect_active(&fixture.b);
     /* A publish time, 2026-12-13T09:00:00Z in us, and one us later. */
     const uint64_t t = UINT64_C(1797152400000000);
-    rcal_calibration_set_sequence(&fixture.a, t);
-    assert_true(rcal_calibration_get_sequence(&fixture.a) == t);
+    fixture.a.sequence = t;
+    assert_true(fixture.a.sequence == t);
     assert_int_equal(rcal_slot_install(&fixture.slot, &fixture.a), RCAL_OK);
-    rcal_calibration_set_sequence(&fixture.b, t - 1U);
+    fixture.b.sequence = t - 1U;
     assert_int_equal(install_rejected(&fixture.b), RCAL_E_STALE);
-    rcal_calibration_set_sequence(&fixture.b, t + 1U);
+    fixture.b.sequence = t + 1U;
     assert_int_equal(rcal_slot_install(&fixture.slot, &fixture.b), RCAL_OK);
     uint64_t sequence = 0U;
-    uint32_t h[2];
-    rcal_slot_identity(&fixture.slot, &sequence, h);
+    uint64_t h = 0U;
+    rcal_slot_identity(&fixture.slot, &sequence, &h);
     assert_true(sequence == t + 1U);
     check_guards();
 }
@@ -252,19 +252,19 @@ static void test_slot_compares_sequences_as_64_bit_numbers(void** state)
 static void test_slot_busy_while_reader_holds_the_spare_buffer(void** state)
 {
     (void)state;
-    rcal_calibration_set_sequence(&fixture.a, 1U);
+    fixture.a.sequence = 1U;
     assert_int_equal(rcal_slot_install(&fixture.slot, &fixture.a), RCAL_OK);
     const rcal_calibration_t* old = rcal_slot_acquire(&fixture.slot);
     const rcal_calibration_t* also = rcal_slot_acquire(&fixture.slot); /* a second reader */
     assert_ptr_equal(old, also);
-    rcal_calibration_set_sequence(&fixture.b, 2U);
+    fixture.b.sequence = 2U;
     assert_int_equal(rcal_slot_install(&fixture.slot, &fixture.b), RCAL_OK); /* into the other buffer */
     assert_memory_equal(old, &fixture.a, sizeof(fixture.a));                /* held record intact */
     /* A new reader meanwhile gets the new record at once. */
     const rcal_calibration_t* now = rcal_slot_acquire(&fixture.slot);
     assert_memory_equal(now, &fixture.b, sizeof(fixture.b));
     rcal_slot_release(&fixture.slot, now);
-    rcal_calibration_set_sequence(&fixture.a, 3U);
+    fixture.a.sequence = 3U;
     assert_int_equal(install_rejected(&fixture.a), RCAL_E_BUSY);
     rcal_slot_release(&fixture.slot, old);
     assert_int_equal(install_rejected(&fixture.a), RCAL_E_BUSY); /* one holder left */
@@ -276,7 +276,7 @@ static void test_slot_busy_while_reader_holds_the_spare_buffer(void** state)
     assert_int_equal(fixture.slot.counters.installed, 3);
     /* Holding the active record never blocks an install. */
     const rcal_calibration_t* active = rcal_slot_acquire(&fixture.slot);
-    rcal_calibration_set_sequence(&fixture.b, 4U);
+    fixture.b.sequence = 4U;
     assert_int_equal(rcal_slot_install(&fixture.slot, &fixture.b), RCAL_OK);
     assert_memory_equal(active, &fixture.a, sizeof(fixture.a));
     rcal_slot_release(&fixture.slot, active);
@@ -307,7 +307,7 @@ static void record_for(const uint32_t sequence, rcal_calibration_t* out)
         return;
     }
     *out = (sequence & 1U) ? fixture.a : fixture.b;
-    rcal_calibration_set_sequence(out, sequence);
+    out->sequence = sequence;
     const rcal_real_t shift = (rcal_real_t)(1e-7 * (double)(sequence % 1024U));
     for (uint32_t k = 0U; k <= 6U; ++k) {
         out->calibrated.link[k].p[k % 3U] += shift;
@@ -366,7 +366,7 @@ static void test_slot_readers_see_whole_records_under_concurrent_installs(void**
         const rcal_calibration_t* cal = rcal_slot_acquire(&fixture.slot);
         memcpy(&copy, cal, sizeof(copy));
         rcal_slot_release(&fixture.slot, cal);
-        const uint32_t seen = (uint32_t)rcal_calibration_get_sequence(&copy);
+        const uint32_t seen = (uint32_t)copy.sequence;
         record_for(seen, &want);
         torn += (memcmp(&copy, &want, sizeof(copy)) != 0) ? 1 : 0;
         older += (seen < last) ? 1 : 0;
@@ -385,8 +385,8 @@ static void test_slot_readers_see_whole_records_under_concurrent_installs(void**
     assert_true(distinct >= 200U);
     /* Afterwards: the last install is active and no hold is left over. */
     uint64_t sequence = 0U;
-    uint32_t h[2];
-    rcal_slot_identity(&fixture.slot, &sequence, h);
+    uint64_t h = 0U;
+    rcal_slot_identity(&fixture.slot, &sequence, &h);
     assert_true(sequence == writer_state.installs);
     assert_int_equal(fixture.slot.state >> 1, 0U);
     check_guards();

@@ -41,14 +41,13 @@ static void verify_one(const rcal_hmac_key_t* key, const uint8_t* msg, const siz
     }
     check(size == RCAL_PARAMS_SIZE);
     const rcal_calibration_t* const cal = &out.calibration;
-    const uint64_t sequence = rcal_calibration_get_sequence(cal);
+    const uint64_t sequence = cal->sequence;
     check((sequence > (uint64_t)FUZZ_ACTIVE_SEQUENCE) && (sequence <= (uint64_t)INT64_MAX));
-    check((cal->model_hash[0] == (uint32_t)(FUZZ_MODEL_HASH >> 32)) &&
-          (cal->model_hash[1] == (uint32_t)FUZZ_MODEL_HASH));
+    check(cal->model_hash == FUZZ_MODEL_HASH);
     check((cal->task_dim == 3U) || (cal->task_dim == 5U) || (cal->task_dim == 6U));
     check(cal->nominal.joint_count == cal->calibrated.joint_count);
     check(memcmp(cal->nominal.joint_type, cal->calibrated.joint_type, sizeof(cal->nominal.joint_type)) == 0);
-    check((out.max_link_translation > 0) && (out.max_link_rotation > 0));
+    check((out.max_link_translation_m > 0) && (out.max_link_rotation_rad > 0));
     for (uint32_t i = 0; i < RCAL_MAX_JOINTS; ++i) {
         check((i < cal->nominal.joint_count) ? (cal->max_correction[i] > 0) : (cal->max_correction[i] == 0));
     }

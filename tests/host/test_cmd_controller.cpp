@@ -99,6 +99,11 @@ void test_controller_help_and_bad_usage(void**)
     expect("rcal-controller", std::string(kRobot) + " --key " + key + " --priority 120", 2, "--priority");
     expect("rcal-controller", std::string(kRobot) + " --key " + key + " --max-link-rotation 200", 2,
            "--max-link-rotation");
+    // --max-joint-step is the deprecated spelling of --max-correction
+    expect("rcal-controller", std::string(kRobot) + " --key " + key + " --max-correction 0", 2,
+           "--max-correction must be positive");
+    expect("rcal-controller", std::string(kRobot) + " --key " + key + " --max-joint-step 0", 2,
+           "--max-correction must be positive");
     expect("rcal-controller", dir + "/missing.yaml --key " + key, 2, "missing.yaml");
     expect("rcal-controller", std::string(kRobot) + " --key " + dir + "/missing.key", 2, "missing.key");
     // a truth made for another robot

@@ -223,8 +223,8 @@ void test_compensate_record_is_what_the_controller_accepts(void**)
     Setup s = make_setup();
     const rcal_calibration_t record = rcal::calibration_record(s.cal, s.robot, "c.yaml");
     assert_int_equal(record.task_dim, 5);
-    assert_true(record.model_hash[0] == static_cast<uint32_t>(s.cal.model_hash >> 32U));
-    assert_true(record.model_hash[1] == static_cast<uint32_t>(s.cal.model_hash));
+    assert_true((record.model_hash >> 32U) == (s.cal.model_hash >> 32U));
+    assert_true((record.model_hash & 0xFFFFFFFFU) == (s.cal.model_hash & 0xFFFFFFFFU));
     // A calibration that moves a joint axis by 10 cm is refused, naming the file.
     s.cal.calibrated.link[2].p[0] += 0.1;
     bool threw = false;
@@ -321,10 +321,8 @@ void test_compensate_registered_fit_works_in_the_robot_frame(void**)
     rcal_hmac_key_t k;
     rcal_hmac_key_init(&k, key.data(), key.size());
     const rcal_model_t controller = rcal::nominal_chain(robot).compile();
-    const uint32_t hash[2] = {static_cast<uint32_t>(cal.model_hash >> 32U),
-                              static_cast<uint32_t>(cal.model_hash & 0xFFFFFFFFU)};
     static rcal_slot_t slot;
-    assert_int_equal(rcal_slot_init(&slot, &controller, hash, nullptr), RCAL_OK);
+    assert_int_equal(rcal_slot_init(&slot, &controller, cal.model_hash, nullptr), RCAL_OK);
     static rcal_link_t link;
     rcal_link_init(&link, &slot, &k, nullptr, nullptr);
     // The chains in the measurement frame (what publish once sent): refused, robot mismatch.

@@ -34,9 +34,8 @@ rcalmsg::calibration_t from_params(const rcal_params_t& params, const uint8_t* t
     rcalmsg::calibration_t c{};
     c.version = RCAL_PARAMS_VERSION;
     c.utime = params.utime;
-    c.sequence = static_cast<int64_t>(rcal_calibration_get_sequence(&p));
-    const uint64_t hash = (static_cast<uint64_t>(p.model_hash[0]) << 32) | p.model_hash[1];
-    std::memcpy(&c.model_hash, &hash, sizeof(c.model_hash));
+    c.sequence = static_cast<int64_t>(p.sequence);
+    std::memcpy(&c.model_hash, &p.model_hash, sizeof(c.model_hash));
     c.joint_count = static_cast<int8_t>(p.nominal.joint_count);
     for (uint32_t i = 0; i < 8; ++i) {
         c.joint_type[i] = static_cast<int8_t>(p.nominal.joint_type[i]);
@@ -47,8 +46,8 @@ rcalmsg::calibration_t from_params(const rcal_params_t& params, const uint8_t* t
     c.task_dim = static_cast<int8_t>(p.task_dim);
     put_chain(c.nominal_link, p.nominal);
     put_chain(c.calibrated_link, p.calibrated);
-    c.max_link_translation_m = params.max_link_translation;
-    c.max_link_rotation_rad = params.max_link_rotation;
+    c.max_link_translation_m = params.max_link_translation_m;
+    c.max_link_rotation_rad = params.max_link_rotation_rad;
     std::memcpy(c.auth_tag, tag, sizeof(c.auth_tag));
     return c;
 }
@@ -112,8 +111,22 @@ void test_lcm_random_messages_round_trip_byte_for_byte(void**)
         // and the host's own translation (lcm_io) is lossless both ways
         std::array<uint8_t, 32> tag{};
         const rcal_params_t m = rcal::decode_calibration(bytes, nullptr, &tag);
-        assert_true(((static_cast<uint64_t>(m.calibration.model_hash[0]) << 32) | m.calibration.model_hash[1]) == hash);
+        assert_true(m.calibration.model_hash == hash);
         assert_memory_equal(&m, &out, sizeof(m));  // LCM's decoder reads what the firmware's does
+        // Field by field, by the one set of names the message, the firmware's decoder
+        // (out) and the host's (m) share: the 64-bit identity and the link bounds.
+        const rcal_params_t* const decoded[2] = {&out, &m};
+        for (const rcal_params_t* d : decoded) {
+            assert_true(d->calibration.sequence == static_cast<uint64_t>(c.sequence));
+            assert_true(d->calibration.model_hash == hash);
+            assert_true(d->calibration.task_dim == static_cast<uint32_t>(c.task_dim));
+            assert_true(d->utime == c.utime);
+            assert_true(static_cast<double>(d->max_link_translation_m) == c.max_link_translation_m);
+            assert_true(static_cast<double>(d->max_link_rotation_rad) == c.max_link_rotation_rad);
+            for (uint32_t i = 0; i < n; ++i) {
+                assert_true(static_cast<double>(d->calibration.max_correction[i]) == c.max_correction[i]);
+            }
+        }
         std::vector<uint8_t> host = rcal::encode_calibration(m);
         std::memcpy(&host[RCAL_PARAMS_TAG_OFFSET], tag.data(), tag.size());
         assert_memory_equal(host.data(), bytes.data(), bytes.size());

@@ -21,6 +21,7 @@
 #include "model/chain.hpp"
 #include "model/robot.hpp"
 #include "rcal/rcal.h"
+#include "util/cli.hpp"
 #include "util/errors.hpp"
 #include "util/io.hpp"
 #include "rcal_test.h"  // last: see its comment
@@ -116,14 +117,14 @@ void test_publish_message_arrives_and_verifies_against_the_file(void**)
     static rcal_params_t out;
     assert_int_equal(rcal_params_verify(&k, cal.model_hash, 0, bytes.data(), bytes.size(), &out), RCAL_OK);
     const rcal_calibration_t& record = out.calibration;
-    assert_int_equal(rcal_calibration_get_sequence(&record), 4242);
-    assert_true(((static_cast<uint64_t>(record.model_hash[0]) << 32) | record.model_hash[1]) == cal.model_hash);
+    assert_int_equal(record.sequence, 4242);
+    assert_true(record.model_hash == cal.model_hash);
     assert_int_equal(record.task_dim, 5);
     assert_int_equal(out.utime, INT64_C(1797152400) * 1000000);  // 2026-12-13T09:00:00Z
     expect_chain(record.nominal, cal.nominal);
     expect_chain(record.calibrated, cal.calibrated);
-    RCAL_ASSERT_NEAR(out.max_link_translation, 0.05, 0, 0);
-    RCAL_ASSERT_NEAR(out.max_link_rotation, 5 * M_PI / 180, 1e-17, 0);
+    RCAL_ASSERT_NEAR(out.max_link_translation_m, 0.05, 0, 0);
+    RCAL_ASSERT_NEAR(out.max_link_rotation_rad, 5 * M_PI / 180, 1e-17, 0);
     for (uint32_t i = 0; i < 5; ++i) {
         RCAL_ASSERT_NEAR(record.max_correction[i], 5 * M_PI / 180, 1e-17, 0);
         // The robot's joint limits, from the calibration file, bit for bit.
@@ -188,11 +189,10 @@ void test_publish_sends_only_what_a_controller_accepts(void**)
     rcal_hmac_key_init(&k, key.data(), key.size());
     // The controller's own limits are wide: the message's bounds decide.
     rcal_calibration_limits_t wide;
-    wide.max_link_translation = 1.0;
-    wide.max_link_rotation = 1.0;
+    wide.max_link_translation_m = 1.0;
+    wide.max_link_rotation_rad = 1.0;
     wide.max_correction_revolute = 1.0;
     wide.max_correction_prismatic = 1.0;
-    const rcal::ModelHashWords hash = rcal::model_hash_words(cal.model_hash);
     int sent = 0;
     int refused = 0;
     for (const double f : {1.0 - 1e-6, 1.0 - 1e-12, 1.0, 1.0 + 1e-12, 1.0 + 1e-6}) {
@@ -215,7 +215,7 @@ void test_publish_sends_only_what_a_controller_accepts(void**)
             ++sent;
             static rcal_slot_t slot;
             static rcal_link_t link;
-            assert_int_equal(rcal_slot_init(&slot, &cal.nominal, hash.w, &wide), RCAL_OK);
+            assert_int_equal(rcal_slot_init(&slot, &cal.nominal, cal.model_hash, &wide), RCAL_OK);
             rcal_link_init(&link, &slot, &k, nullptr, nullptr);
             assert_int_equal(rcal_link_receive(&link, bytes.data(), bytes.size()), RCAL_OK);
         }
@@ -302,6 +302,27 @@ void expect_exit(const std::string& env, const std::string& args, const int code
     }
 }
 
+// An option's deprecated spelling (OptionSpec::alias_of) is read as the option itself.
+void test_publish_deprecated_option_is_an_alias(void**)
+{
+    const std::vector<rcal::OptionSpec> specs = {
+        {"max-correction", true, "bound"},
+        {"max-joint-step", true, "deprecated spelling of --max-correction", {}, "max-correction"},
+    };
+    const rcal::Args old("publish", specs, {"--max-joint-step", "0.25"});
+    assert_true(old.number("max-correction") == 0.25);
+    assert_false(old.number("max-joint-step").has_value());
+    const rcal::Args now("publish", specs, {"--max-correction=0.5"});
+    assert_true(now.number("max-correction") == 0.5);
+    bool threw = false;
+    try {
+        const rcal::Args both("publish", specs, {"--max-correction", "1", "--max-joint-step", "2"});
+    } catch (const rcal::UsageError& e) {
+        threw = std::strstr(e.what(), "'--max-correction' given twice") != nullptr;
+    }
+    assert_true(threw);
+}
+
 void test_publish_command_exit_codes(void**)
 {
     const std::string cal = sample_file();
@@ -323,6 +344,12 @@ void test_publish_command_exit_codes(void**)
     expect_exit("", cal + " --lcm-url memq:// --key " + key + " --sequence 0", 2, "--sequence");
     expect_exit("", cal + " --lcm-url memq:// --key " + key + " --max-link-translation 0.1", 2, "moves link");
     expect_exit("", cal + " --lcm-url memq:// --key " + key + " --bogus", 2, "bogus");
+    // --max-joint-step is the deprecated spelling of --max-correction: the same option
+    expect_exit("", cal + " --lcm-url memq:// --key " + key + " --max-correction 0", 2, "must be positive");
+    expect_exit("", cal + " --lcm-url memq:// --key " + key + " --max-joint-step 0", 2, "must be positive");
+    expect_exit("", cal + " --lcm-url memq:// --key " + key + " --max-correction 1 --max-joint-step 1", 2,
+                "'--max-correction' given twice");
+    expect_exit("", cal + " --lcm-url memq:// --key " + key + " --max-joint-step 1", 0, "tagged");
     // LCM cannot be created from the option either: exit 1
     expect_exit("", cal + " --lcm-url bogus:// --key " + key, 1, "cannot create LCM");
     // a key file others can read works, with a warning
@@ -338,6 +365,7 @@ int main()
         cmocka_unit_test(test_publish_link_deviation_and_bounds),
         cmocka_unit_test(test_publish_sends_only_what_a_controller_accepts),
         cmocka_unit_test(test_publish_utc_times_parse),
+        cmocka_unit_test(test_publish_deprecated_option_is_an_alias),
         cmocka_unit_test(test_publish_key_files),
         cmocka_unit_test(test_publish_command_exit_codes),
     };

@@ -93,8 +93,7 @@ std::vector<std::uint8_t> signed_message(const std::string& cal_file, const std:
     const rcal::Calibration cal = rcal::load_calibration(cal_file);
     rcal_params_t msg = rcal::calibration_message(cal, sequence, rcal::CorrectionBounds{}, cal_file);
     if (model_hash != nullptr) {
-        msg.calibration.model_hash[0] = static_cast<std::uint32_t>(*model_hash >> 32);
-        msg.calibration.model_hash[1] = static_cast<std::uint32_t>(*model_hash & 0xFFFFFFFFU);
+        msg.calibration.model_hash = *model_hash;
     }
     return rcal::signed_calibration(msg, key);
 }

@@ -9,10 +9,10 @@ static rcal_slot_t slot;
 static rcal_correction_data_t work;
 static rcal_correction_config_t config;
 
-int harness_flash_correction(const rcal_model_t* robot, const uint32_t model_hash[2], const rcal_calibration_t* cal,
+int harness_flash_correction(const rcal_model_t* robot, uint64_t model_hash, const rcal_calibration_t* cal,
                              const rcal_real_t* q_d, rcal_real_t* q_c);
 
-int harness_flash_correction(const rcal_model_t* robot, const uint32_t model_hash[2], const rcal_calibration_t* cal,
+int harness_flash_correction(const rcal_model_t* robot, uint64_t model_hash, const rcal_calibration_t* cal,
                              const rcal_real_t* q_d, rcal_real_t* q_c)
 {
     if (rcal_slot_init(&slot, robot, model_hash, NULL) != RCAL_OK || rcal_slot_install(&slot, cal) != RCAL_OK) {

@@ -111,7 +111,7 @@ int32_t harness_correction(const rcal_model_t* const a, const rcal_model_t* cons
 {
     static rcal_calibration_t cal;
     static rcal_correction_data_t work;
-    const uint32_t hash[2] = {0U, 0U};
+    const uint64_t hash = 0U;
     rcal_calibration_init(&cal, a, hash);
     cal.calibrated = *b;
     cal.task_dim = 6U;
@@ -137,7 +137,7 @@ int32_t harness_correct_paths(const rcal_model_t* const a, const rcal_model_t* c
 {
     static rcal_calibration_t cal;
     static rcal_correction_data_t work;
-    const uint32_t hash[2] = {0U, 0U};
+    const uint64_t hash = 0U;
     rcal_calibration_init(&cal, a, hash);
     cal.calibrated = *b;
     cal.task_dim = (uint32_t)in[6];
@@ -179,12 +179,12 @@ int32_t harness_correct_track(const rcal_model_t* const a, const rcal_model_t* c
     static rcal_calibration_t identity;
     static rcal_calibration_t cal;
     static rcal_correction_data_t work;
-    const uint32_t hash[2] = {0U, 0U};
+    const uint64_t hash = 0U;
     rcal_calibration_init(&identity, a, hash);
     rcal_calibration_init(&cal, a, hash);
     cal.calibrated = *b;
     cal.task_dim = 6U;
-    rcal_calibration_set_sequence(&cal, 1U);
+    cal.sequence = 1U;
     rcal_correction_config_t config;
     rcal_correction_config_init(&config);
     config.max_correction_rate = in[13];

@@ -222,7 +222,7 @@ void rcal_test_chain_perturb(const rcal_test_chain_t* const in, uint64_t* const 
 
 void rcal_test_calibration(rcal_calibration_t* const cal, rcal_model_t* const robot,
                            const rcal_test_chain_t* const nominal, const rcal_test_chain_t* const truth,
-                           const uint32_t g, const uint32_t model_hash[2])
+                           const uint32_t g, const uint64_t model_hash)
 {
     rcal_model_t m;
     rcal_test_model_from_chain(&m, nominal);

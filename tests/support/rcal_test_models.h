@@ -63,7 +63,7 @@ void rcal_test_transform_from_mat4(const rcal_test_mat4_t* m, rcal_transform_t* 
  * geometry is truth: rcal_calibration_init on the rounded nominal chain, calibrated =
  * rounded truth, task_dim = g. The rounded nominal chain goes to robot (may be NULL). */
 void rcal_test_calibration(rcal_calibration_t* cal, rcal_model_t* robot, const rcal_test_chain_t* nominal,
-                           const rcal_test_chain_t* truth, uint32_t g, const uint32_t model_hash[2]);
+                           const rcal_test_chain_t* truth, uint32_t g, uint64_t model_hash);
 
 /* Deterministic uniform numbers in [lo, hi) (xorshift64*; same sequence everywhere). */
 double rcal_test_uniform(uint64_t* state, double lo, double hi);

@@ -21,9 +21,9 @@
 extern "C" {
 #endif
 
-/// Default rcal_calibration_limits_t.max_link_translation [m] (25 mm).
+/// Default rcal_calibration_limits_t.max_link_translation_m [m] (25 mm).
 #define RCAL_DEFAULT_MAX_LINK_TRANSLATION RCAL_REAL_C(0.025)
-/// Default rcal_calibration_limits_t.max_link_rotation [rad] (3 deg).
+/// Default rcal_calibration_limits_t.max_link_rotation_rad [rad] (3 deg).
 #define RCAL_DEFAULT_MAX_LINK_ROTATION RCAL_REAL_C(0.05235987755982988)
 /// Default per-joint correction bound of revolute joints [rad] (5 deg): the record's
 /// max_correction from rcal_calibration_init and the limits' ceiling.
@@ -59,17 +59,14 @@ typedef struct {
     /// G, the measured task coordinates the correction matches: 3 (tool point),
     /// 5 (tool point and tool z axis) or 6 (full pose).
     uint32_t task_dim;
-    /// Install order, a 64-bit number in two halves: [0] the high 32 bits, [1] the low
-    /// 32 bits (read and write it with rcal_calibration_get_sequence / _set_sequence).
-    /// A slot accepts only a record with a larger sequence than the active one's,
-    /// compared as one 64-bit number; 0 is the identity record of rcal_slot_init. 64
-    /// bits because `rcal publish` numbers calibrations by the publish time in us since
-    /// 1970; two halves, like model_hash, so the record holds no 64-bit object that
-    /// anyone might read atomically (the slot reads it only inside an acquired record).
-    uint32_t sequence[2];
-    /// 64-bit model hash of the robot description (host rcal::model_hash): [0] the high
-    /// 32 bits, [1] the low 32 bits. Two halves, so no 64-bit atomics are ever needed.
-    uint32_t model_hash[2];
+    /// Install order: a slot accepts only a record with a larger sequence than the
+    /// active one's; 0 is the identity record of rcal_slot_init. 64 bits because
+    /// `rcal publish` numbers calibrations by the publish time in us since 1970. No
+    /// 64-bit atomics are needed: the slot reads it only inside an acquired record.
+    uint64_t sequence;
+    /// Model hash of the robot description (host rcal::model_hash, the message's
+    /// model_hash bit for bit). Read, like sequence, only inside an acquired record.
+    uint64_t model_hash;
     /// Per-joint bound on a correction, |q_c[i] - q_d[i]| <= max_correction[i]
     /// [rad revolute, m prismatic]; finite and > 0.
     rcal_real_t max_correction[RCAL_MAX_JOINTS];
@@ -82,9 +79,9 @@ typedef struct {
 /// What a controller accepts: bounds on how far a calibration may move its robot.
 typedef struct {
     /// Largest |p| of nominal.link[i]^-1 * calibrated.link[i], any link [m].
-    rcal_real_t max_link_translation;
+    rcal_real_t max_link_translation_m;
     /// Largest rotation angle of nominal.link[i]^-1 * calibrated.link[i] [rad], < pi.
-    rcal_real_t max_link_rotation;
+    rcal_real_t max_link_rotation_rad;
     /// Largest max_correction a record may ask for: revolute joints [rad] ...
     rcal_real_t max_correction_revolute;
     /// ... and prismatic joints [m].
@@ -95,7 +92,7 @@ typedef struct {
 /// 25 mm per joint (the RCAL_DEFAULT_* macros). Cannot fail by contract.
 void rcal_calibration_limits_init(rcal_calibration_limits_t* limits);
 
-/// Checks that limits are usable: every field finite and > 0, max_link_rotation < pi.
+/// Checks that limits are usable: every field finite and > 0, max_link_rotation_rad < pi.
 /// Returns RCAL_OK, or RCAL_E_ARG (changes nothing). No allocation, reentrant.
 rcal_status_t rcal_calibration_limits_validate(const rcal_calibration_limits_t* limits);
 
@@ -104,15 +101,7 @@ rcal_status_t rcal_calibration_limits_validate(const rcal_calibration_limits_t* 
 /// (RCAL_DEFAULT_MAX_CORRECTION_*) and joint limits +-RCAL_JOINT_LIMIT_NONE. A correction with it returns q_d unchanged.
 /// Writes every field of cal. Requires robot to pass rcal_model_validate.
 /// Cannot fail by contract. No allocation, reentrant.
-void rcal_calibration_init(rcal_calibration_t* cal, const rcal_model_t* robot, const uint32_t model_hash[2]);
-
-/// The record's sequence as one number: sequence[0] * 2^32 + sequence[1].
-/// Cannot fail by contract. No allocation, reentrant.
-uint64_t rcal_calibration_get_sequence(const rcal_calibration_t* cal);
-
-/// Sets the record's sequence to sequence (high half into sequence[0], low half into
-/// sequence[1]); writes nothing else. Cannot fail by contract.
-void rcal_calibration_set_sequence(rcal_calibration_t* cal, uint64_t sequence);
+void rcal_calibration_init(rcal_calibration_t* cal, const rcal_model_t* robot, uint64_t model_hash);
 
 /// Checks that cal is a calibration the controller of robot (its nominal chain and the
 /// model hash of its description) may run under limits; changes nothing. The checks and
@@ -128,15 +117,15 @@ void rcal_calibration_set_sequence(rcal_calibration_t* cal, uint64_t sequence);
 ///   RCAL_E_MISMATCH   cal->nominal differs from *robot by more than
 ///                     RCAL_CHAIN_MATCH_TOL in any entry (another nominal model);
 ///   RCAL_E_BOUNDS     for some link i, D = nominal.link[i]^-1 * calibrated.link[i] moves
-///                     more than max_link_translation or turns more than
-///                     max_link_rotation; or a max_correction[i] above the limit of its
+///                     more than max_link_translation_m or turns more than
+///                     max_link_rotation_rad; or a max_correction[i] above the limit of its
 ///                     joint type.
 /// Returns RCAL_OK when every check passes. The sequence number is not checked here
 /// (rcal_slot_install compares it with the active record's).
 /// Requires robot to pass rcal_model_validate and limits rcal_calibration_limits_validate.
 /// Cost: O(joint_count), about 90 flops per link and one cos; no allocation, reentrant.
 rcal_status_t rcal_calibration_validate(const rcal_calibration_t* cal, const rcal_model_t* robot,
-                                        const uint32_t model_hash[2], const rcal_calibration_limits_t* limits);
+                                        uint64_t model_hash, const rcal_calibration_limits_t* limits);
 
 #ifdef __cplusplus
 }

@@ -139,7 +139,7 @@ typedef struct {
     /// False after rcal_correction_data_init / rcal_correction_tracking_reset: the next
     /// tracking call starts from a zero correction (the command was q_d itself).
     bool active;
-    /// rcal_calibration_get_sequence of the calibration the last call ran with.
+    /// The sequence of the calibration the last call ran with.
     uint64_t sequence;
     /// The correction q_c - q_d the last call returned, per joint [rad or m].
     rcal_real_t delta[RCAL_MAX_JOINTS];
@@ -303,7 +303,7 @@ rcal_status_t rcal_correct_joints(const rcal_calibration_t* cal, const rcal_corr
 /// one case where the change may exceed r: data->tracking.forced). Where
 /// |D*[i] - D[i]| <= r, q_c[i] is the stateless answer exactly. So the correction
 /// changes by at most r per call, and a new calibration taking over in the slot
-/// (detected by its sequence, rcal_calibration_get_sequence, counted in
+/// (detected by its sequence, rcal_calibration_t.sequence, counted in
 /// tracking.calibration_changes) blends in from the old correction at that rate
 /// instead of stepping; the first call after init or reset blends in from zero. The
 /// status and diagnostics (position_error, ...) are those of the stateless answer the

@@ -45,14 +45,14 @@ extern "C" {
 /// message's link bounds and the controller's).
 typedef struct {
     /// The record as the message carries it: both chains (joint count and types from
-    /// the message), task_dim, sequence and model_hash (the message's 64-bit numbers in
-    /// two halves, as rcal_calibration_t holds them), max_correction as the message asks
+    /// the message), task_dim, sequence and model_hash (the message's int64 bit
+    /// patterns as uint64_t), max_correction as the message asks
     /// (rcal_params_to_calibration applies the controller's ceiling), joint_min and
     /// joint_max; every entry beyond joint_count zero.
     rcal_calibration_t calibration;
     int64_t utime;                    ///< time of the fit [us since the Unix epoch, UTC]
-    rcal_real_t max_link_translation; ///< the message's bound on |p_cal - p_nom| per link [m], > 0
-    rcal_real_t max_link_rotation;    ///< the message's bound on the angle of R_nom^T R_cal per link [rad], > 0
+    rcal_real_t max_link_translation_m; ///< the message's bound on |p_cal - p_nom| per link [m], > 0
+    rcal_real_t max_link_rotation_rad;  ///< the message's bound on the angle of R_nom^T R_cal per link [rad], > 0
 } rcal_params_t;
 
 /// Decodes and verifies one received calibration message of size bytes, for a
@@ -98,7 +98,7 @@ rcal_status_t rcal_params_verify(const rcal_hmac_key_t* key, uint64_t model_hash
 /// int64 sequence); else RCAL_OK and all of *cal.
 /// Nothing else is checked here: rcal_slot_install validates the record, once
 /// (rcal_calibration_validate), and rcal_link_receive has it do so under the tighter of
-/// the message's link bounds (max_link_translation, max_link_rotation) and the limits'.
+/// the message's link bounds (max_link_translation_m, max_link_rotation_rad) and the limits'.
 /// Requires params to have passed rcal_params_verify and limits
 /// rcal_calibration_limits_validate. Cost: one copy of the record; no allocation,
 /// reentrant.

@@ -76,7 +76,7 @@ typedef struct {
     /// The controller's own robot: its nominal chain and the model hash of its
     /// description; every record is validated against them.
     rcal_model_t robot;
-    uint32_t model_hash[2];
+    uint64_t model_hash;
     /// What the controller accepts (rcal_calibration_validate).
     rcal_calibration_limits_t limits;
     /// The writer's counters.
@@ -92,7 +92,7 @@ typedef struct {
 /// Returns RCAL_OK; the status of rcal_model_validate(robot) if that fails; RCAL_E_ARG
 /// for limits failing rcal_calibration_limits_validate. On failure slot is unusable.
 /// O(joint_count), no allocation.
-rcal_status_t rcal_slot_init(rcal_slot_t* slot, const rcal_model_t* robot, const uint32_t model_hash[2],
+rcal_status_t rcal_slot_init(rcal_slot_t* slot, const rcal_model_t* robot, uint64_t model_hash,
                              const rcal_calibration_limits_t* limits);
 
 /// Validates cal against the slot's robot and limits and, if it passes, makes it the
@@ -101,8 +101,8 @@ rcal_status_t rcal_slot_init(rcal_slot_t* slot, const rcal_model_t* robot, const
 ///   RCAL_OK               cal is active; readers acquiring from now on get it;
 ///   any status of rcal_calibration_validate (RCAL_E_MISMATCH, RCAL_E_NONFINITE,
 ///                         RCAL_E_RANGE, RCAL_E_ARG, RCAL_E_BOUNDS): rejected;
-///   RCAL_E_STALE          cal's sequence is not larger than the active record's, both
-///                         read as 64-bit numbers (rcal_calibration_get_sequence): rejected;
+///   RCAL_E_STALE          cal's sequence is not larger than the active record's:
+///                         rejected;
 ///   RCAL_E_BUSY           a reader still holds the inactive buffer (it acquired before
 ///                         the previous install and has not released): nothing done,
 ///                         retry later.
@@ -126,12 +126,11 @@ const rcal_calibration_t* rcal_slot_acquire(rcal_slot_t* slot);
 /// read-modify-write. Cannot fail by contract.
 void rcal_slot_release(rcal_slot_t* slot, const rcal_calibration_t* cal);
 
-/// The identity of the active record: its sequence number (both halves as one 64-bit
-/// number) and model hash ([0] high, [1] low 32 bits), read consistently from one
-/// record: no 64-bit atomics, the four words are copied while the record is held.
-/// Wait-free: acquire, copy four words, release; callable from any thread.
-/// Cannot fail by contract.
-void rcal_slot_identity(rcal_slot_t* slot, uint64_t* sequence, uint32_t model_hash[2]);
+/// The identity of the active record: its sequence number and model hash, read
+/// consistently from one record: no 64-bit atomics, both are copied while the record
+/// is held. Wait-free: acquire, copy two 64-bit numbers, release; callable from any
+/// thread. Cannot fail by contract.
+void rcal_slot_identity(rcal_slot_t* slot, uint64_t* sequence, uint64_t* model_hash);
 
 /// The limits the slot validates every record with (set by rcal_slot_init, never
 /// changed after it): what a link applies when it turns a message into a record.

@@ -80,17 +80,17 @@ rcal_calibration_limits_t limits_option(const Args& args, const Robot& robot)
     const double length = robot.units.length_to_si;
     const double angle = robot.units.angle_to_si;
     if (const auto v = args.number("max-link-translation")) {
-        limits.max_link_translation = *v * length;
+        limits.max_link_translation_m = *v * length;
     }
     if (const auto v = args.number("max-link-rotation")) {
-        limits.max_link_rotation = *v * angle;
+        limits.max_link_rotation_rad = *v * angle;
     }
-    if (const auto v = args.number("max-joint-step")) {
+    if (const auto v = args.number("max-correction")) {
         limits.max_correction_revolute = *v * angle;
         limits.max_correction_prismatic = *v * length;
     }
     if (rcal_calibration_limits_validate(&limits) != RCAL_OK) {
-        throw UsageError("--max-link-translation, --max-link-rotation and --max-joint-step must be positive, "
+        throw UsageError("--max-link-translation, --max-link-rotation and --max-correction must be positive, "
                          "the rotation below 180 deg");
     }
     return limits;
@@ -118,8 +118,9 @@ int run(const std::vector<std::string>& argv)
         {"no-mlock", false, "do not lock the process's memory (mlockall)"},
         {"max-link-translation", true, "largest |p_cal - p_nom| per link it accepts, robot length units (default 25 mm)"},
         {"max-link-rotation", true, "largest rotation of a calibrated link it accepts, robot angle units (default 3 deg)"},
-        {"max-joint-step", true, "largest correction per joint, robot units: angle for R, length for P (default 5 deg / "
+        {"max-correction", true, "largest correction per joint, robot units: angle for R, length for P (default 5 deg / "
                                  "25 mm); a message's smaller bounds win"},
+        {"max-joint-step", true, "deprecated spelling of --max-correction", {}, "max-correction"},
         {"quiet", false, "no line on stderr per received calibration"},
     };
     const Args args("rcal-controller", specs, argv);

@@ -46,9 +46,10 @@ int run(const std::vector<std::string>& argv)
                                            fmt("%g", d.max_link_translation_m * 1e3) + " mm)"},
         {"max-link-rotation", true, "bound on the rotation between calibrated and nominal link, file angle units "
                                     "(default " + fmt("%g", d.max_link_rotation_rad / kRadPerDeg) + " deg)"},
-        {"max-joint-step", true, "bound on |q_corrected - q_target| per joint, file units: angle for R, length "
-                                 "for P (default " + fmt("%g", d.max_correction_rad / kRadPerDeg) + " deg / " +
-                                 fmt("%g", d.max_correction_m * 1e3) + " mm)"},
+        {"max-correction", true, "bound on |q_corrected - q_target| per joint, file units: angle for R, length "
+                                 "for P (default " + fmt("%g", d.max_correction_revolute / kRadPerDeg) + " deg / " +
+                                 fmt("%g", d.max_correction_prismatic * 1e3) + " mm)"},
+        {"max-joint-step", true, "deprecated spelling of --max-correction", {}, "max-correction"},
     };
     const Args args("publish", specs, argv);
     if (args.help()) {
@@ -78,7 +79,7 @@ int run(const std::vector<std::string>& argv)
         std::cerr << "rcal: warning: key file " << key.file << " is readable by others (chmod 600 it)\n";
     }
     const CorrectionBounds bounds = correction_bounds(cal, args.number("max-link-translation"),
-                                                      args.number("max-link-rotation"), args.number("max-joint-step"));
+                                                      args.number("max-link-rotation"), args.number("max-correction"));
     const rcal_params_t msg = calibration_message(cal, sequence, bounds, cal_file);
     const std::vector<std::uint8_t> bytes = signed_calibration(msg, key.bytes);
 

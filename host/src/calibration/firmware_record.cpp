@@ -4,9 +4,8 @@ namespace rcal {
 
 rcal_calibration_t firmware_record(const Calibration& cal)
 {
-    const ModelHashWords hash = model_hash_words(cal.model_hash);
     rcal_calibration_t record;
-    rcal_calibration_init(&record, &cal.nominal, hash.w);
+    rcal_calibration_init(&record, &cal.nominal, cal.model_hash);
     record.calibrated = cal.calibrated;
     record.task_dim = static_cast<uint32_t>(cal.task_dim);
     for (size_t i = 0; i < cal.joint_min.size() && i < static_cast<size_t>(RCAL_MAX_JOINTS); ++i) {

@@ -9,7 +9,7 @@
 namespace rcal {
 
 /// cal as the firmware record: both chains (already in the robot's frame), task_dim,
-/// model_hash in two words (model_hash_words), joint_min / joint_max, sequence 0 and
+/// model_hash, joint_min / joint_max, sequence 0 and
 /// the default max_correction of each joint type (rcal_calibration_init). Not
 /// validated: rcal_calibration_validate does that.
 rcal_calibration_t firmware_record(const Calibration& cal);

@@ -172,7 +172,7 @@ Controller::Controller(const Robot& robot, const std::vector<std::uint8_t>& key,
       state_(std::make_unique<State>())
 {
     State& s = *state_;
-    const rcal_status_t st = rcal_slot_init(&s.slot, &robot_, model_hash_words(model_hash_).w, &limits);
+    const rcal_status_t st = rcal_slot_init(&s.slot, &robot_, model_hash_, &limits);
     if (st != RCAL_OK) {
         throw InputError(std::string("cannot run a controller for ") + robot.name + ": " + rcal_status_str(st) +
                          (st == RCAL_E_ARG ? " (the calibration limits must be positive, rotation below 180 deg)" : ""));
@@ -276,7 +276,7 @@ void Controller::step(const double t_s, TickRecord* const record)
     const std::int64_t start = monotonic_ns();
     const rcal_calibration_t* const cal = rcal_slot_acquire(&s.slot);
     const rcal_status_t st = rcal_correct_joints_tracking(cal, &s.config, &s.work, in, out);
-    const std::uint64_t sequence = rcal_calibration_get_sequence(cal);
+    const std::uint64_t sequence = cal->sequence;
     rcal_slot_release(&s.slot, cal);
     record->correction_ns = monotonic_ns() - start;
     if (st == RCAL_E_NONFINITE || st == RCAL_E_ARG || st == RCAL_E_JOINT_LIMIT) {

@@ -81,8 +81,8 @@ std::vector<std::uint8_t> encode_calibration(const rcal_params_t& params)
     rcalmsg::calibration_t c{};
     c.version = RCAL_PARAMS_VERSION;
     c.utime = params.utime;
-    c.sequence = i64(rcal_calibration_get_sequence(&p));
-    c.model_hash = i64((static_cast<std::uint64_t>(p.model_hash[0]) << 32) | p.model_hash[1]);
+    c.sequence = i64(p.sequence);
+    c.model_hash = i64(p.model_hash);
     const int n = static_cast<int>(std::min<uint32_t>(p.nominal.joint_count, 1000U));
     c.joint_count = to_int8(n, "joint_count");
     if (n > static_cast<int>(RCAL_PARAMS_MESSAGE_JOINTS) || p.calibrated.joint_count != p.nominal.joint_count) {
@@ -98,8 +98,8 @@ std::vector<std::uint8_t> encode_calibration(const rcal_params_t& params)
     c.task_dim = to_int8(static_cast<int>(std::min<uint32_t>(p.task_dim, 1000U)), "task_dim");
     put_chain(c.nominal_link, p.nominal);
     put_chain(c.calibrated_link, p.calibrated);
-    c.max_link_translation_m = params.max_link_translation;
-    c.max_link_rotation_rad = params.max_link_rotation;
+    c.max_link_translation_m = params.max_link_translation_m;
+    c.max_link_rotation_rad = params.max_link_rotation_rad;
     std::vector<std::uint8_t> bytes(static_cast<size_t>(c.getEncodedSize()));
     if (c.encode(bytes.data(), 0, static_cast<int>(bytes.size())) != static_cast<int>(bytes.size())) {
         throw ComputeError("calibration message: LCM's encoder failed");
@@ -122,16 +122,14 @@ rcal_params_t decode_calibration(const std::vector<std::uint8_t>& bytes, std::in
     rcal_params_t params;
     std::memset(&params, 0, sizeof(params));
     rcal_calibration_t& p = params.calibration;
-    rcal_calibration_set_sequence(&p, u64(c.sequence));
-    const std::uint64_t hash = u64(c.model_hash);
-    p.model_hash[0] = static_cast<std::uint32_t>(hash >> 32);
-    p.model_hash[1] = static_cast<std::uint32_t>(hash & 0xFFFFFFFFU);
+    p.sequence = u64(c.sequence);
+    p.model_hash = u64(c.model_hash);
     p.task_dim = static_cast<uint32_t>(static_cast<uint8_t>(c.task_dim));
     get_chain(p.nominal, c, c.nominal_link);
     get_chain(p.calibrated, c, c.calibrated_link);
     params.utime = c.utime;
-    params.max_link_translation = c.max_link_translation_m;
-    params.max_link_rotation = c.max_link_rotation_rad;
+    params.max_link_translation_m = c.max_link_translation_m;
+    params.max_link_rotation_rad = c.max_link_rotation_rad;
     for (size_t i = 0; i < static_cast<size_t>(c.joint_count); ++i) {
         p.max_correction[i] = c.max_correction[i];
         p.joint_min[i] = c.joint_min[i];

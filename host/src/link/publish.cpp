@@ -93,8 +93,8 @@ bool parse_utc_time(const std::string& text, std::int64_t* const utime_us)
 rcal_params_t calibration_message(const Calibration& cal, const std::int64_t sequence,
                                        const CorrectionBounds& bounds, const std::string& cal_file)
 {
-    const double all[] = {bounds.max_link_translation_m, bounds.max_link_rotation_rad, bounds.max_correction_rad,
-                          bounds.max_correction_m};
+    const double all[] = {bounds.max_link_translation_m, bounds.max_link_rotation_rad,
+                          bounds.max_correction_revolute, bounds.max_correction_prismatic};
     for (const double b : all) {
         if (!(b > 0.0) || !std::isfinite(b)) {
             throw InputError("correction bounds must be positive and finite");
@@ -107,14 +107,15 @@ rcal_params_t calibration_message(const Calibration& cal, const std::int64_t seq
     const uint32_t n = record.nominal.joint_count;
     for (uint32_t i = 0; i < n; ++i) {
         record.max_correction[i] =
-            record.nominal.joint_type[i] == RCAL_JOINT_PRISMATIC ? bounds.max_correction_m : bounds.max_correction_rad;
+            record.nominal.joint_type[i] == RCAL_JOINT_PRISMATIC ? bounds.max_correction_prismatic
+                                                                 : bounds.max_correction_revolute;
     }
     rcal_calibration_limits_t limits;
-    limits.max_link_translation = bounds.max_link_translation_m;
+    limits.max_link_translation_m = bounds.max_link_translation_m;
     // A bound of half a turn or more limits nothing; the firmware's limits stay below it.
-    limits.max_link_rotation = std::min(bounds.max_link_rotation_rad, std::nextafter(kPi, 0.0));
-    limits.max_correction_revolute = bounds.max_correction_rad;
-    limits.max_correction_prismatic = bounds.max_correction_m;
+    limits.max_link_rotation_rad = std::min(bounds.max_link_rotation_rad, std::nextafter(kPi, 0.0));
+    limits.max_correction_revolute = bounds.max_correction_revolute;
+    limits.max_correction_prismatic = bounds.max_correction_prismatic;
     const rcal_status_t s = rcal_calibration_validate(&record, &record.nominal, record.model_hash, &limits);
     if (s == RCAL_E_BOUNDS) {
         throw InputError(cal_file + ": " + bound_broken(cal, bounds) + "; the controller would reject it");
@@ -131,11 +132,9 @@ rcal_params_t calibration_message(const Calibration& cal, const std::int64_t seq
         throw InputError(cal_file + ": created '" + cal.created + "' is not an ISO 8601 UTC time");
     }
     m.calibration = record;
-    std::uint64_t bits;
-    std::memcpy(&bits, &sequence, sizeof(bits));
-    rcal_calibration_set_sequence(&m.calibration, bits);
-    m.max_link_translation = bounds.max_link_translation_m;
-    m.max_link_rotation = bounds.max_link_rotation_rad;
+    std::memcpy(&m.calibration.sequence, &sequence, sizeof(m.calibration.sequence));
+    m.max_link_translation_m = bounds.max_link_translation_m;
+    m.max_link_rotation_rad = bounds.max_link_rotation_rad;
     return m;
 }
 
@@ -160,7 +159,7 @@ std::int64_t default_sequence()
 
 CorrectionBounds correction_bounds(const Calibration& cal, const std::optional<double> max_link_translation,
                                    const std::optional<double> max_link_rotation,
-                                   const std::optional<double> max_joint_step)
+                                   const std::optional<double> max_correction)
 {
     const double length = length_unit_to_si(cal.length_unit);
     if (length == 0.0) {
@@ -177,9 +176,9 @@ CorrectionBounds correction_bounds(const Calibration& cal, const std::optional<d
     if (max_link_rotation) {
         bounds.max_link_rotation_rad = *max_link_rotation * angle;
     }
-    if (max_joint_step) {
-        bounds.max_correction_rad = *max_joint_step * angle;
-        bounds.max_correction_m = *max_joint_step * length;
+    if (max_correction) {
+        bounds.max_correction_revolute = *max_correction * angle;
+        bounds.max_correction_prismatic = *max_correction * length;
     }
     return bounds;
 }

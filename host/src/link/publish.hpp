@@ -18,13 +18,15 @@
 namespace rcal {
 
 /// Correction bounds written into the message (SI). A controller applies the smaller
-/// of these and its own configured bounds.
+/// of these and its own configured bounds. The names are the firmware's
+/// (rcal_calibration_limits_t, field for field) and the message's (calibration_t's
+/// max_link_translation_m, max_link_rotation_rad; max_correction[i] per joint type).
 struct CorrectionBounds {
     static constexpr double kFiveDegrees = 5.0 * kRadPerDeg;
     double max_link_translation_m = 0.05;         ///< |p_cal - p_nom| per link
     double max_link_rotation_rad = kFiveDegrees;  ///< angle of R_nom^T R_cal per link
-    double max_correction_rad = kFiveDegrees;     ///< |q_c - q_d|, revolute joints
-    double max_correction_m = 0.05;               ///< |q_c - q_d|, prismatic joints
+    double max_correction_revolute = kFiveDegrees;  ///< |q_c - q_d|, revolute joints [rad]
+    double max_correction_prismatic = 0.05;         ///< |q_c - q_d|, prismatic joints [m]
 };
 
 /// The largest difference between the calibrated and the nominal chain, per link:
@@ -63,10 +65,10 @@ bool parse_utc_time(const std::string& text, std::int64_t* utime_us);
 
 /// The bounds `rcal publish` sends: CorrectionBounds' defaults, each one given in its
 /// place, in cal's file units (length: link translation and prismatic joints; angle:
-/// link rotation and revolute joints; max_joint_step sets both joint bounds). Throws
+/// link rotation and revolute joints; max_correction sets both joint bounds). Throws
 /// InputError for a calibration file whose length or angle unit is unknown.
 CorrectionBounds correction_bounds(const Calibration& cal, std::optional<double> max_link_translation,
-                                   std::optional<double> max_link_rotation, std::optional<double> max_joint_step);
+                                   std::optional<double> max_link_rotation, std::optional<double> max_correction);
 
 /// `rcal publish`'s line after sending: the file, robot, model hash, sequence, channel
 /// and size.

@@ -421,11 +421,6 @@ std::uint64_t model_hash(const Robot& robot)
     return fnv1a(out.str());
 }
 
-ModelHashWords model_hash_words(const std::uint64_t hash)
-{
-    return ModelHashWords{{static_cast<std::uint32_t>(hash >> 32U), static_cast<std::uint32_t>(hash & 0xFFFFFFFFU)}};
-}
-
 double length_unit_to_si(const std::string& unit)
 {
     return unit == "mm" ? 1e-3 : unit == "m" ? 1.0 : 0.0;

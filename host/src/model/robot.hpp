@@ -119,13 +119,6 @@ std::uint64_t model_hash(const Robot& robot);
 /// The hash as the 16-digit hex text used in files ("0x0123456789abcdef").
 std::string model_hash_text(std::uint64_t hash);
 
-/// The hash as the firmware holds it (rcal_calibration_t.model_hash, rcal_slot_init):
-/// [0] the high 32 bits, [1] the low 32 bits.
-struct ModelHashWords {
-    std::uint32_t w[2];
-};
-ModelHashWords model_hash_words(std::uint64_t hash);
-
 /// Metres per length unit and radians per angle unit by the unit's name ("mm", "m";
 /// "deg", "rad": the names robot and calibration files use); 0 for any other name.
 double length_unit_to_si(const std::string& unit);

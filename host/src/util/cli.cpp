@@ -63,6 +63,9 @@ Args::Args(const std::string& command, const std::vector<OptionSpec>& specs, con
             const std::string program = command_.rfind("rcal", 0) == 0 ? command_ : "rcal " + command_;
             throw UsageError("unknown option '" + a + "' for " + program + " (see " + program + " --help)");
         }
+        if (!spec->alias_of.empty()) {
+            name = spec->alias_of;
+        }
         if (values_.count(name) != 0) {
             throw UsageError("option '--" + name + "' given twice");
         }

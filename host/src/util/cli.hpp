@@ -17,6 +17,9 @@ struct OptionSpec {
     /// --name WORD (only a listed word is taken) or --name=WORD; value() is then the
     /// word, "" for the bare flag.
     std::vector<std::string> optional_values = {};
+    /// A deprecated spelling of another option: when set, --name is read as --alias_of
+    /// (its value is that option's; giving both is an option given twice).
+    std::string alias_of = {};
 };
 
 /// Parsed command line of one command.
