@@ -14,6 +14,7 @@
 #include "calibration/calibration_file.hpp"
 #include "calibration/calibration_of.hpp"
 #include "command.hpp"
+#include "fit_help.hpp"
 #include "model_options.hpp"
 #include "data/dataset.hpp"
 #include "fit/fit_report.hpp"
@@ -36,27 +37,45 @@ const char* const kUsage =
     "         [--outliers auto|off|LIST] [--control N|FRACTION] [--seed S] [-o CALIB.yaml] [--report DIR]\n"
     "         [--json] [--verbose] [...]";
 
+// "0.01,0.001": SI lengths (and lengths per metre) in mm, as the tracker options take them.
+std::string mm_list(const std::vector<double>& si)
+{
+    std::string s;
+    for (const double v : si) {
+        s += (s.empty() ? "" : ",") + fmt("%g", v * 1e3);
+    }
+    return s;
+}
+
 std::vector<OptionSpec> option_specs()
 {
     const IdentifyOptions d;
     std::vector<OptionSpec> specs = model_option_specs();
     const std::vector<OptionSpec> own = {
         {"solver", true, "ipopt (default) | linear | amoeba | kalman, a comma list, or all"},
-        {"eiv-form", true, "auto (default: full up to 250 poses, reduced above) | full | reduced"},
+        {"eiv-form", true, "auto (default: full up to " + std::to_string(kReducedAbovePoses) +
+                               " poses, reduced above) | full | reduced"},
         {"select", false, "forward selection from --params on the mean position error (Sec. 11.3): bare or "
-                          "in-sample, stop under a 5% gain; cv, stop when the held-out error stops falling",
+                          "in-sample, stop under a " + fmt("%g", d.select.min_gain * 100.0) +
+                              "% gain; cv, stop when the held-out error stops falling",
          {"in-sample", "cv"}},
         {"folds", true, "k of --select cv's k-fold cross-validation, dealt by --seed " +
                             by_default(d.select.folds, 1.0)},
         {"outliers", true, "auto (default): find gross errors and fit without them | off | a comma list of pose ids"},
         {"outlier-share", true, "the largest share of calibration poses --outliers auto removes " +
                                     by_default(d.outliers.max_share, 1.0) + "; more: exit 1"},
-        {"control", true, "N | FRACTION of the poses for control (default 0; not with a set column)"},
-        {"seed", true, "seed of the --control split and of --select cv's folds (default 1)"},
+        {"control", true, "N | FRACTION of the poses for control (default " + d.control.value_or("0") +
+                              "; not with a set column)"},
+        {"seed", true, "seed of the --control split and of --select cv's folds (default " + std::to_string(d.seed) +
+                           ")"},
         {"instrument", true, "isotropic (default: --sigma-position for every point) | laser-tracker"},
-        {"tracker-at", true, "X,Y,Z: the laser tracker in the data's frame, mm (default 0,0,0: the data are its own)"},
-        {"sigma-radial", true, "A,B: the tracker's noise along the beam, A mm + B mm per m (default 0.01,0.001)"},
-        {"sigma-angular", true, "A,B: its noise across the beam, A mm + B mm per m (default 0.015,0.006)"},
+        {"tracker-at", true, "X,Y,Z: the laser tracker in the data's frame, mm (default " +
+                                 mm_list({d.tracker.at.x(), d.tracker.at.y(), d.tracker.at.z()}) +
+                                 ": the data are its own)"},
+        {"sigma-radial", true, "A,B: the tracker's noise along the beam, A mm + B mm per m (default " +
+                                   mm_list({d.tracker.radial_a, d.tracker.radial_b}) + ")"},
+        {"sigma-angular", true, "A,B: its noise across the beam, A mm + B mm per m (default " +
+                                    mm_list({d.tracker.angular_a, d.tracker.angular_b}) + ")"},
         {"bound-length", true, "bound on every translation error, mm " + by_default(d.bound_length, 1e-3)},
         {"bound-angle", true, "bound on every rotation error, deg " + by_default(d.bound_angle, kRadPerDeg)},
         {"kalman-passes", true, "passes of the Kalman filter over the poses " + by_default(d.fit.kalman_passes, 1.0)},
@@ -137,59 +156,7 @@ int run(const std::vector<std::string>& argv)
     const std::vector<OptionSpec> specs = option_specs();
     const Args args("fit", specs, argv);
     if (args.help()) {
-        std::cout << format_help(
-            kUsage,
-            "Identifies the error parameters (rcal model) from measured poses and prints, like\n"
-            "the chapter's Tables 4-7, the position (and axis / orientation) errors before and\n"
-            "after on the calibration, control and complete sets, the time, and the parameters\n"
-            "with their standard deviations.\n"
-            "\n"
-            "Residuals: per pose the measured minus the predicted tool point (G = 3), plus the\n"
-            "tool axis (G = 5: the rotation taking the predicted axis onto the measured one,\n"
-            "about the tool's x and y) or orientation (G = 6: log(R_meas R_pred^T)), each\n"
-            "divided by its sigma; predictions by the firmware's FK. Jacobians are analytic\n"
-            "(Eq. 26-31). Every parameter is bounded (--bound-length, --bound-angle).\n"
-            "\n"
-            "Modes (Sec. 3): measuring = joints exact, poses measured with noise; matching =\n"
-            "known poses (a dime), joints read with noise. Matching, or a stated encoder noise\n"
-            "(--sigma-joint, --sigma-joint-length) in either mode, turns on errors in\n"
-            "variables (EIV, --no-eiv turns it off; --eiv turns it on when measuring): each\n"
-            "pose also gets joint corrections dq with the prior N(0, sigma-joint), and the\n"
-            "poses are weighted by the tight pose sigmas. With EIV Ipopt solves the full space\n"
-            "(the arrowhead of joint corrections and parameters) up to 250 poses and the\n"
-            "reduced form above (the corrections eliminated per pose inside each evaluation,\n"
-            "the same minimum); --eiv-form chooses.\n"
-            "\n"
-            "Solvers (Sec. 3.4): ipopt (Gauss-Newton Hessian, exact gradient); linear = the\n"
-            "iterative linearisation of Eq. 10, SuiteSparseQR steps until E_it is stable;\n"
-            "amoeba = Nelder-Mead (NLopt) on E_op, restarted until a restart gains nothing,\n"
-            "no EIV; kalman = the extended Kalman filter with P0 from the bounds, one pass\n"
-            "over the poses in file order (--kalman-passes). A list runs each: the table\n"
-            "compares them (Table 5), the first is written (-o) and is the JSON's; the\n"
-            "others are under \"runs\".\n"
-            "\n"
-            "Honesty: std from the covariance at the solution, scaled by the reduced\n"
-            "chi-square; the condition number of the column-scaled Jacobian; parameters whose\n"
-            "column lies within 1e-4 of the span of the ones before it (a rank-revealing QR)\n"
-            "cannot be resolved: exit 1 naming them, and no calibration file. Parameters whose\n"
-            "std is over 100 times what it would be alone are warned about. A solver that does\n"
-            "not converge also exits 1.\n"
-            "\n"
-            "The measurement frame is registered first (Horn/Kabsch on the tool points) with\n"
-            "base: auto or when the nominal mean error exceeds 20 mm; the calibration file's\n"
-            "chains stay in the robot's frame, and its registration carries the measured one.\n"
-            "--select: start from --params, add the parameter whose fit lowers the mean\n"
-            "position error over the calibration poses most (Sec. 11.3), stop when that gains\n"
-            "under 5%; --select cv: the same path, stopped when the k-fold held-out error\n"
-            "(--folds, dealt by --seed) stops falling.\n"
-            "\n"
-            "Outliers (--outliers auto, the default): a least-squares fit of every\n"
-            "calibration pose, then a robust fit from there (IRLS: Huber, then Cauchy weights\n"
-            "per pose, the scale from the median residual), then each pose's standardised\n"
-            "residual with its leverage; a pose above chi2_G(0.999) is a gross error, named\n"
-            "(id, line, residual) and left out of the fit. More than --outlier-share of the\n"
-            "calibration poses: exit 1 naming them. --outliers LIST removes the poses named.",
-            specs);
+        std::cout << format_help(kUsage, fit_summary(), specs);
         return 0;
     }
     args.expect_positional(2, 2, kUsage);

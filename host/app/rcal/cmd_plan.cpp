@@ -15,6 +15,7 @@
 #include "plan/plan_report.hpp"
 #include "util/cli.hpp"
 #include "util/errors.hpp"
+#include "util/format.hpp"
 #include "util/io.hpp"
 #include "util/report_dir.hpp"
 
@@ -39,7 +40,8 @@ std::vector<OptionSpec> option_specs()
         {"existing", true, "a data file of poses already measured: plan the next K given them"},
         {"box", true, "XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX: keep the poses whose tool point is in this box "
                       "(measurement frame, robot length unit; needs a known base)"},
-        {"min-joint-distance", true, "no two poses closer than this in every joint (robot units; default 0)"},
+        {"min-joint-distance", true, "no two poses closer than this in every joint (robot units; default " +
+                                         fmt("%g", d.min_joint_distance) + ")"},
         {"seed", true, "seed of the random candidates and working volume (default " + std::to_string(d.seed) + ")"},
         {"curve", true, "K1,K2,...: the predicted position error of a plan of each pose count"},
         {"report", true, "create DIR with report.json and render it (tools/report.py: index.html + PNGs)"},

@@ -43,12 +43,14 @@ int run(const std::vector<std::string>& argv)
 {
     const std::vector<OptionSpec> specs = {
         {"n", true, "number of poses K (required)"},
-        {"approach", true, "edh | inc | modinc: the error model of the true robot (default modinc)"},
+        {"approach", true, std::string("edh | inc | modinc: the error model of the true robot (default ") +
+                               approach_name(D::approach) + ")"},
         {"error-length", true, "std of each translation error of the true robot, mm" + deflt(D::error_length_mm)},
         {"error-angle", true, "std of each rotation error of the true robot, deg" + deflt(D::error_angle_deg)},
         {"truth-in", true, "use this calibration file's calibrated chain as the true robot instead"},
-        {"noise-joint", true, "std of the noise on each recorded revolute joint, deg (default 0)"},
-        {"noise-joint-length", true, "std of the noise on each recorded prismatic joint, mm (default 0)"},
+        {"noise-joint", true, "std of the noise on each recorded revolute joint, deg" + deflt(D::noise_joint_deg)},
+        {"noise-joint-length", true,
+         "std of the noise on each recorded prismatic joint, mm" + deflt(D::noise_joint_length_mm)},
         {"noise-position", true, "std of the noise on each measured coordinate, mm" + deflt(D::noise_position_mm)},
         {"noise-angle", true,
          "std of the noise on the measured axis / orientation per axis, deg" + deflt(D::noise_angle_deg)},
@@ -89,13 +91,13 @@ int run(const std::vector<std::string>& argv)
     }
     const auto seed = static_cast<std::uint64_t>(seed_in);
     const Robot robot = load_robot(args.positional()[0]);
-    const Approach approach = parse_approach(args.value_or("approach", "modinc"));
+    const Approach approach = parse_approach(args.value_or("approach", approach_name(D::approach)));
 
     SimulationOptions so;
     so.poses = static_cast<int>(*n);
     so.seed = seed;
-    so.noise_joint = option(args, "noise-joint", 0.0, kRadPerDeg);
-    so.noise_joint_length = option(args, "noise-joint-length", 0.0, 1e-3);
+    so.noise_joint = option(args, "noise-joint", D::noise_joint_deg, kRadPerDeg);
+    so.noise_joint_length = option(args, "noise-joint-length", D::noise_joint_length_mm, 1e-3);
     so.noise_position = option(args, "noise-position", D::noise_position_mm, 1e-3);
     so.noise_angle = option(args, "noise-angle", D::noise_angle_deg, kRadPerDeg);
 

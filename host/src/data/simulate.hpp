@@ -40,7 +40,10 @@ struct SimulateDefaults {
     static constexpr double error_angle_deg = 0.05;
     static constexpr double noise_position_mm = 0.05;
     static constexpr double noise_angle_deg = 0.01;
+    static constexpr double noise_joint_deg = 0.0;
+    static constexpr double noise_joint_length_mm = 0.0;
     static constexpr long seed = 1;
+    static constexpr Approach approach = Approach::ModInc;  ///< the true robot's error model
 };
 
 /// Parameter errors for model, drawn in parameter order: translations ~ N(0,
