@@ -98,6 +98,8 @@ rcal_calibration_limits_t limits_option(const Args& args, const Robot& robot)
 
 int run(const std::vector<std::string>& argv)
 {
+    rcal_calibration_limits_t d;  // the firmware's defaults, printed from their one home
+    rcal_calibration_limits_init(&d);
     const std::vector<OptionSpec> specs = {
         {"lcm-url", true, "LCM URL (default: $LCM_DEFAULT_URL, else LCM's default udpm://239.255.76.67:7667?ttl=0)"},
         {"key", true, "pre-shared key file, hex digits as for rcal publish (default: $RCAL_KEY_FILE)"},
@@ -116,10 +118,14 @@ int run(const std::vector<std::string>& argv)
         {"truth", true, "calibration file whose calibrated chain is the simulated TRUE robot (tool error in the status)"},
         {"priority", true, "SCHED_FIFO priority of the loop, 1-99, 0 for normal scheduling (default 80)"},
         {"no-mlock", false, "do not lock the process's memory (mlockall)"},
-        {"max-link-translation", true, "largest |p_cal - p_nom| per link it accepts, robot length units (default 25 mm)"},
-        {"max-link-rotation", true, "largest rotation of a calibrated link it accepts, robot angle units (default 3 deg)"},
-        {"max-correction", true, "largest correction per joint, robot units: angle for R, length for P (default 5 deg / "
-                                 "25 mm); a message's smaller bounds win"},
+        {"max-link-translation", true, "largest |p_cal - p_nom| per link it accepts, robot length units (default " +
+                                           fmt("%g", static_cast<double>(d.max_link_translation_m) * 1e3) + " mm)"},
+        {"max-link-rotation", true, "largest rotation of a calibrated link it accepts, robot angle units (default " +
+                                        fmt("%g", static_cast<double>(d.max_link_rotation_rad) * kDegPerRad) + " deg)"},
+        {"max-correction", true, "largest correction per joint, robot units: angle for R, length for P (default " +
+                                     fmt("%g", static_cast<double>(d.max_correction_revolute) * kDegPerRad) +
+                                     " deg / " + fmt("%g", static_cast<double>(d.max_correction_prismatic) * 1e3) +
+                                     " mm); a message's smaller bounds win"},
         {"max-joint-step", true, "deprecated spelling of --max-correction", {}, "max-correction"},
         {"quiet", false, "no line on stderr per received calibration"},
     };
