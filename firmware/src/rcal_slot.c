@@ -87,8 +87,8 @@ rcal_status_t rcal_slot_install_within(rcal_slot_t* const slot, const rcal_calib
     const uint32_t state = rcal_port_load_acquire(&slot->state);
     const uint32_t active = state & ACTIVE_BIT;
     /* Only this (the single writer's) thread ever writes a buffer, and never the
-     * active one, so reading the active record's sequence here races with nothing.
-     * Both halves are compared as one 64-bit number: plain integers, no atomics. */
+     * active one, so reading the active record's 64-bit sequence here races with
+     * nothing: a plain integer, no atomics. */
     if (cal->sequence <= slot->buffer[active].sequence) {
         return finish(slot, RCAL_E_STALE);
     }
