@@ -213,13 +213,19 @@ OutlierDetection detect_outliers(const CalibrationProblem& problem, const Eigen:
     // to far below the noise over the robust fit's steps (parameters move by
     // micrometres to millimetres, the Jacobian varies on the scale of the links); each
     // time the model's solution settles, the residuals are linearised again there,
-    // until a settled solution moves less than a nanometre (or nanoradian) from the
-    // point it was linearised at, which is then the robust solution. Each round's step
+    // until a settled solution lies within kRelinearise of the point it was
+    // linearised at, where the linear model is exact to far below a nanometre: that
+    // solution is the robust one. Each round's step
     // uses the exact weighted gradient A^T W e and a normal matrix A'^T W' A' with
     // weights W' within 0.05 of the round's own (rebuilt when any moves further) and
     // A' the Jacobian of this or an earlier linearisation, so the rounds converge to
     // the same fixed point as with A^T W A itself.
     constexpr int kMaxLinearisations = 8;
+    // A settled step from xl below this (scaled units: 0.1 um, 0.1 urad) needs no new
+    // linearisation: the linear model's residuals at xl + d are then exact to within
+    // about |d|^2 / (the links' length), far below a nanometre, and its Jacobian to
+    // 1e-4 of itself.
+    constexpr double kRelinearise = 1e-4;
     bool settled = false;
     for (int lin = 0; lin < kMaxLinearisations; ++lin) {
         linearise();
@@ -254,25 +260,27 @@ OutlierDetection detect_outliers(const CalibrationProblem& problem, const Eigen:
                 settled = round > 0 && change < 1e-3 && moved < 1e-6;
             }
         }
-        if (d.lpNorm<Eigen::Infinity>() < 1e-6) {
-            break;  // xl is the robust solution: its residuals and Jacobian are at hand
+        if (d.lpNorm<Eigen::Infinity>() < kRelinearise) {
+            break;  // the linear model at xl holds at xl + d (see kRelinearise)
         }
         xl += d;
+        d.setZero();
         if (lin + 1 == kMaxLinearisations) {
             linearise();
         }
-        d.setZero();
         settled = false;
     }
     out.converged = settled;
-    d.setZero();
+    // The robust solution xl + d, the residuals e = r + A d there (the linear model's),
+    // their scale and weights.
     reweight(Loss::Cauchy);
     out.scale = std::sqrt(s2);
-    out.x = xl;
+    out.x = xl + d;
     out.threshold = chi2_quantile(G, 1.0 - options.alpha);
 
-    // Each pose's leverage and standardised residual at the robust solution: with the
-    // weighted normal matrix N = L L^T, H_kk = B_k^T B_k for B = L^-1 A^T.
+    // Each pose's leverage and standardised residual at the robust solution (its
+    // residuals e, the Jacobian A of xl): with the weighted normal matrix N = L L^T,
+    // H_kk = B_k^T B_k for B = L^-1 A^T.
     weighted_gram();
     const Eigen::LLT<Eigen::MatrixXd> llt(N.selfadjointView<Eigen::Lower>());
     const bool factored = llt.info() == Eigen::Success;
@@ -287,7 +295,7 @@ OutlierDetection detect_outliers(const CalibrationProblem& problem, const Eigen:
         }
         for (Eigen::Index k = r0 / G; k < (r0 + n) / G; ++k) {
             const auto ks = static_cast<size_t>(k);
-            const auto rk = r.segment(k * G, G);
+            const auto rk = e.segment(k * G, G);
             PoseVerdict& v = out.poses[ks];
             v.weight = w[ks];
             v.distance = rk.norm();

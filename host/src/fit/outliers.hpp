@@ -15,7 +15,8 @@
 //     median(chi2_G), recomputed every round (1 when the sigmas are right). The rounds
 //     run on the residuals linearised at a point (r + J dx, exact to far below the
 //     noise over such steps) and the residuals are linearised again where that
-//     settles, until the settled solution is the point itself: two or three
+//     settles, until the settled solution lies within 0.1 um (0.1 urad) of the point,
+//     where the linear model is exact to far below a nanometre: two or three
 //     evaluations of the problem in all, not two a round.
 //  2. At the robust solution each pose's standardised residual with its leverage:
 //     t_k = r^_k^T (I - w_k H_kk)^-1 r^_k / s^2, H_kk = J^_k (sum_i w_i J^_i^T J^_i)^-1
