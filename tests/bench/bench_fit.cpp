@@ -285,29 +285,31 @@ Proc run_rcal(const std::vector<std::string>& args, const int n, const std::stri
         posix_spawn_file_actions_destroy(&fa);
         best.status = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
         if (s < best.seconds) {
+            // The best run's own output and RSS, so its stages add up to its time.
             best.seconds = s;
             best.rss_kb = ru.ru_maxrss;
-        }
-    }
-    if (!rss_file.empty()) {
-        std::FILE* f = std::fopen(rss_file.c_str(), "r");
-        long kb = 0;
-        if (f != nullptr && std::fscanf(f, "%ld", &kb) == 1) {
-            best.rss_kb = kb;
-        }
-        if (f != nullptr) {
-            std::fclose(f);
-        }
-    }
-    if (out_file != "/dev/null") {
-        std::FILE* f = std::fopen(out_file.c_str(), "r");
-        if (f != nullptr) {
-            char buf[4096];
-            size_t k = 0;
-            while ((k = std::fread(buf, 1, sizeof(buf), f)) > 0) {
-                best.out.append(buf, k);
+            if (!rss_file.empty()) {
+                std::FILE* f = std::fopen(rss_file.c_str(), "r");
+                long kb = 0;
+                if (f != nullptr && std::fscanf(f, "%ld", &kb) == 1) {
+                    best.rss_kb = kb;
+                }
+                if (f != nullptr) {
+                    std::fclose(f);
+                }
             }
-            std::fclose(f);
+            best.out.clear();
+            if (out_file != "/dev/null") {
+                std::FILE* f = std::fopen(out_file.c_str(), "r");
+                if (f != nullptr) {
+                    char buf[4096];
+                    size_t k = 0;
+                    while ((k = std::fread(buf, 1, sizeof(buf), f)) > 0) {
+                        best.out.append(buf, k);
+                    }
+                    std::fclose(f);
+                }
+            }
         }
     }
     return best;
@@ -325,10 +327,11 @@ std::string stages_text(const nlohmann::json& j, const double whole)
     char buf[400];
     std::snprintf(buf, sizeof(buf),
                   "start %.2f, load %.2f, registration %.2f, model %.2f, assembly %.2f, solve %.2f, analysis %.2f, "
-                  "statistics %.2f ms",
+                  "statistics %.2f, outliers %.2f, output %.2f ms",
                   1e3 * (whole - sum), 1e3 * s["load"].get<double>(), 1e3 * s["registration"].get<double>(),
                   1e3 * s["model"].get<double>(), 1e3 * s["assembly"].get<double>(), 1e3 * s["solve"].get<double>(),
-                  1e3 * s["analysis"].get<double>(), 1e3 * s["statistics"].get<double>());
+                  1e3 * s["analysis"].get<double>(), 1e3 * s["statistics"].get<double>(),
+                  1e3 * s.value("outliers", 0.0), 1e3 * s.value("output", 0.0));
     return buf;
 }
 
