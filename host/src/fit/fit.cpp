@@ -414,12 +414,8 @@ Eigen::MatrixXd reduced_normal(const CalibrationProblem& p, const Eigen::VectorX
     const ReducedProblem rp(p);
     rp.set_joint_corrections(z);
     const GaussNewton gn(rp, threads);
-    const size_t nnz = gn.hessian_nonzeros();
-    std::vector<int> hr(nnz);
-    std::vector<int> hc(nnz);
-    std::vector<double> hv(nnz);
+    std::vector<double> hv(gn.hessian_nonzeros());
     std::vector<double> grad(static_cast<size_t>(m));
-    gn.hessian_structure(hr.data(), hc.data());
     double cost = 0.0;
     if (x.size() != m || !gn.linearize(x.data(), &cost, grad.data(), hv.data())) {
         throw ComputeError("the residuals cannot be evaluated at the solution");
@@ -435,13 +431,8 @@ Eigen::MatrixXd reduced_normal(const CalibrationProblem& p, const Eigen::VectorX
             }
         }
     }
-    Eigen::MatrixXd N = Eigen::MatrixXd::Zero(m, m);
-    for (size_t e = 0; e < nnz; ++e) {
-        N(hr[e], hc[e]) = hv[e];
-        N(hc[e], hr[e]) = hv[e];
-    }
     *cost_out = cost;
-    return N;
+    return gn.dense_hessian(hv.data());
 }
 
 }  // namespace
@@ -602,10 +593,9 @@ FitResult fit(const CalibrationProblem& problem, const FitOptions& options)
     out.delta = problem.delta(out.x);
     const Clock::time_point ta = Clock::now();
     try {
-        // Ipopt's last linearisation, where it is at the solution (no errors in
-        // variables: the same residuals as the analysis's).
-        const bool reuse = options.solver == Solver::Ipopt && !problem.eiv && out.report.normal_at_x.rows() == m &&
-                           out.report.x.size() == m && out.report.x == out.x;
+        // Ipopt's last linearisation (only Ipopt fills it), where it is at the
+        // solution; analyze takes it without errors in variables.
+        const bool reuse = out.report.x.size() == m && out.report.x == out.x;
         out.resolution = analyze(problem, out.x, out.z, options.threads, &out.z,
                                  reuse ? &out.report.normal_at_x : nullptr, out.report.final_cost);
         out.residual = std::sqrt(out.resolution.chi2 / out.resolution.rows);

@@ -204,16 +204,7 @@ public:
         if (!same_point(n, x) || spec_.variable_count != spec_.global_count) {
             return Eigen::MatrixXd();
         }
-        const size_t nnz = hessian_.size();
-        std::vector<int> rows(nnz);
-        std::vector<int> cols(nnz);
-        gn_.hessian_structure(rows.data(), cols.data());
-        Eigen::MatrixXd N = Eigen::MatrixXd::Zero(n, n);
-        for (size_t e = 0; e < nnz; ++e) {
-            N(rows[e], cols[e]) = hessian_[e];
-            N(cols[e], rows[e]) = hessian_[e];
-        }
-        return N;
+        return gn_.dense_hessian(hessian_.data());
     }
 
     const std::vector<double>& x() const { return x_; }

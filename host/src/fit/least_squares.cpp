@@ -5,7 +5,6 @@
 #include <cmath>
 #include <limits>
 #include <stdexcept>
-#include <thread>
 
 #include "util/parallel.hpp"
 
@@ -139,8 +138,7 @@ struct GaussNewton::Chunk {
 GaussNewton::GaussNewton(const LeastSquaresProblem& problem, const int threads) : problem_(problem)
 {
     const LeastSquaresSpec& s = problem.spec();
-    const int hw = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
-    threads_ = threads > 0 ? threads : hw;
+    threads_ = thread_count(threads);
     const size_t B = s.block_count();
     chunk_count_ = (B + kChunkBlocks - 1) / kChunkBlocks;
     has_prior_ = s.prior_sigma.size() > 0;
@@ -233,6 +231,20 @@ void GaussNewton::hessian_structure(int* rows, int* cols) const
             }
         }
     }
+}
+
+Eigen::MatrixXd GaussNewton::dense_hessian(const double* hessian_values) const
+{
+    std::vector<int> rows(hessian_nnz_);
+    std::vector<int> cols(hessian_nnz_);
+    hessian_structure(rows.data(), cols.data());
+    const int n = problem_.spec().variable_count;
+    Eigen::MatrixXd H = Eigen::MatrixXd::Zero(n, n);
+    for (size_t e = 0; e < hessian_nnz_; ++e) {
+        H(rows[e], cols[e]) = hessian_values[e];
+        H(cols[e], rows[e]) = hessian_values[e];
+    }
+    return H;
 }
 
 template <typename Fn>

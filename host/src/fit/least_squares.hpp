@@ -115,6 +115,10 @@ public:
     /// Writes the Hessian pattern (row >= col, 0-based) into rows/cols, each
     /// hessian_nonzeros() long.
     void hessian_structure(int* rows, int* cols) const;
+    /// The variable_count-square symmetric matrix of hessian_values (hessian_nonzeros()
+    /// entries in the layout above, e.g. from linearize), dense; zero where the pattern
+    /// has no entry.
+    Eigen::MatrixXd dense_hessian(const double* hessian_values) const;
 
     /// cost = 0.5 |r(x)|^2 + the prior term. Returns false if a block fails.
     bool cost(const double* x, double* cost) const;

@@ -12,13 +12,17 @@
 
 namespace rcal {
 
-/// The threads parallel_for runs count indices on: threads (<= 0: every core), at most
+/// A thread count as the options give it: threads, or every core for threads <= 0.
+inline int thread_count(const int threads)
+{
+    return threads > 0 ? threads : static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
+}
+
+/// The threads parallel_for runs count indices on: thread_count(threads), at most
 /// count, at least 1.
 inline int worker_count(const size_t count, const int threads)
 {
-    const int hw = static_cast<int>(std::max(1U, std::thread::hardware_concurrency()));
-    const size_t want = static_cast<size_t>(threads > 0 ? threads : hw);
-    return static_cast<int>(std::max<size_t>(1, std::min(want, count)));
+    return static_cast<int>(std::max<size_t>(1, std::min(static_cast<size_t>(thread_count(threads)), count)));
 }
 
 /// Runs fn(i, w) for every i in [0, count), each once, on worker_count(count, threads)
